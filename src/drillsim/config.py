@@ -1,0 +1,400 @@
+"""Typed model and simulation parameters, loaded from the YAML configuration.
+
+Every modelling choice that the paper (Cunha Jr, Soize & Sampaio 2015) leaves open is a
+field here with a documented default; ``docs/model.md`` lists them. Units are SI
+throughout: m, s, kg, N, Pa, rad.
+
+The configuration file has (among the pipeline's own sections) a ``model:`` section read
+by :func:`ModelParameters.from_dict` and a ``simulation:`` section read by
+:func:`SimulationSettings.from_dict`. Any wrong value raises :class:`ConfigError` with a
+one-line message that names the key, for example
+``model.outer_radius: must be greater than model.inner_radius (0.05), got 0.04``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, of the wrong type or out of range."""
+
+
+@dataclass(frozen=True)
+class WallContact:
+    """Wall shock (Hunt–Crossley, paper eq. 2) and Coulomb friction (eqs. 3–4).
+
+    Attributes
+    ----------
+    stiffness_linear : float
+        k_FS1, N/m.
+    stiffness_cubic : float
+        k_FS2, N/m³.
+    damping : float
+        c_FS, N s/m⁴ (force −c_FS |δ|³ δ̇).
+    friction : float
+        μ_FS, pipe/wall friction coefficient (the paper gives none; 0.3 is a typical
+        steel/rock side-friction value).
+    sign_velocity : float
+        ε, m/s: the Coulomb sign is regularised as tanh(v/ε), with v = u̇ for the axial
+        friction and v = R_bh θ̇x (the surface speed) for the friction torque.
+    """
+
+    stiffness_linear: float = 1.0e10
+    stiffness_cubic: float = 1.0e16
+    damping: float = 1.0e16
+    friction: float = 0.3
+    sign_velocity: float = 1.0e-3
+
+
+@dataclass(frozen=True)
+class BitRock:
+    """Nominal bit-rock interaction law (paper eqs. 5–6).
+
+    Attributes
+    ----------
+    alpha : float
+        α_BR, rate of change of the bit-rock force, s/m.
+    gamma : float
+        Γ_BR, bit-rock limit force, N.
+    mu : float
+        μ_BR, bit-rock friction coefficient.
+    """
+
+    alpha: float = 400.0
+    gamma: float = 30.0e3
+    mu: float = 0.4
+
+
+@dataclass(frozen=True)
+class ReducedBasisSettings:
+    """How the reduced basis Φ is chosen (paper §2.5; model.md §8).
+
+    Attributes
+    ----------
+    n_modes : int
+        Number of normal modes kept (the paper's 49), used when ``cutoff_hz`` is None.
+    cutoff_hz : float or None
+        If set, keep every mode with natural frequency below this value, Hz.
+    static_corrections : tuple of str
+        Static correction vectors appended to the modes and M-orthonormalised against
+        them: any of ``"bit_force"`` (static response to a unit axial force at the bit)
+        and ``"bit_torque"`` (to a unit torque at the bit).
+    """
+
+    n_modes: int = 49
+    cutoff_hz: float | None = None
+    static_corrections: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class ModelParameters:
+    """Physical and discretisation parameters of the drillstring (model.md §1–8).
+
+    Defaults are the paper's values (Table 1 and §2.4) and our documented choices.
+
+    Attributes
+    ----------
+    length : float
+        L, drillstring length, m.
+    inner_radius, outer_radius : float
+        R_int, R_ext, tube radii, m.
+    borehole_radius : float
+        R_bh, borehole radius, m (gap = R_bh − R_ext).
+    density : float
+        ρ, kg/m³.
+    young_modulus : float
+        E, Pa.
+    poisson_ratio : float
+        ν; G = E / (2 (1 + ν)).
+    shear_factor : float
+        κ_s, Timoshenko shear correction factor (6/7 in the paper).
+    gravity : float
+        g, m/s², acting along −z.
+    damping : float
+        c, 1/s: [C] = c [M].
+    n_elements : int
+        Number of two-node beam elements (6 DOF per node).
+    ultimate_tensile_strength : float
+        UTS, Pa (paper eq. 24).
+    initial_state : str
+        ``"static"``: static equilibrium under gravity with wall contact;
+        ``"straight"``: straight and centred.
+    wall, bit_rock, reduced_basis
+        See :class:`WallContact`, :class:`BitRock`, :class:`ReducedBasisSettings`.
+    """
+
+    length: float = 100.0
+    inner_radius: float = 0.050
+    outer_radius: float = 0.080
+    borehole_radius: float = 0.095
+    density: float = 7900.0
+    young_modulus: float = 203.0e9
+    poisson_ratio: float = 0.3
+    shear_factor: float = 6.0 / 7.0
+    gravity: float = 9.81
+    damping: float = 0.01
+    n_elements: int = 500
+    ultimate_tensile_strength: float = 650.0e6
+    initial_state: str = "static"
+    wall: WallContact = field(default_factory=WallContact)
+    bit_rock: BitRock = field(default_factory=BitRock)
+    reduced_basis: ReducedBasisSettings = field(default_factory=ReducedBasisSettings)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | None, prefix: str = "model") -> "ModelParameters":
+        """Build from the ``model:`` section of a config; missing keys take defaults."""
+        params = _build(cls, data or {}, prefix)
+        _check_model(params, prefix)
+        return params
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain nested dict (YAML/JSON-serialisable), inverse of :meth:`from_dict`."""
+        return _to_plain(self)
+
+    # Derived section and material properties (model.md §1 check values).
+    @property
+    def shear_modulus(self) -> float:
+        """G = E / (2(1 + ν)), Pa."""
+        return self.young_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+    @property
+    def area(self) -> float:
+        """Cross-section area A = π (R_ext² − R_int²), m²."""
+        return math.pi * (self.outer_radius**2 - self.inner_radius**2)
+
+    @property
+    def second_moment(self) -> float:
+        """Area moment of inertia I = π (R_ext⁴ − R_int⁴) / 4, m⁴."""
+        return math.pi * (self.outer_radius**4 - self.inner_radius**4) / 4.0
+
+    @property
+    def polar_moment(self) -> float:
+        """Polar moment J = 2 I, m⁴."""
+        return 2.0 * self.second_moment
+
+    @property
+    def sixth_moment(self) -> float:
+        """I_r4 = ∫ (y² + z²)² dA = π (R_ext⁶ − R_int⁶) / 3, m⁶."""
+        return math.pi * (self.outer_radius**6 - self.inner_radius**6) / 3.0
+
+    @property
+    def gap(self) -> float:
+        """Radial clearance R_bh − R_ext, m."""
+        return self.borehole_radius - self.outer_radius
+
+    @property
+    def element_length(self) -> float:
+        """h = L / n_elements, m."""
+        return self.length / self.n_elements
+
+    @property
+    def n_nodes(self) -> int:
+        return self.n_elements + 1
+
+    @property
+    def n_dofs(self) -> int:
+        return 6 * self.n_nodes
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """Time integration and output settings (model.md §8).
+
+    Attributes
+    ----------
+    t_final : float
+        End of the analysis window t_f, s (the window starts at t_0 = 0).
+    time_step : float
+        Newmark time step Δt, s (chosen by the convergence study in docs/model.md).
+    tolerance : float
+        Relative tolerance of the fixed-point iteration on the reduced displacement
+        increment.
+    max_iterations : int
+        Iteration cap per step; beyond it the step is halved.
+    max_halvings : int
+        How many times a step may be halved before the run ends with a failure status.
+    tangent_refresh : int
+        Every how many steps the frozen contact/friction tangent of the iteration matrix
+        is rebuilt (0: never use a tangent, i.e. the plain fixed-point iteration).
+    output_stride : int
+        Keep every ``output_stride``-th step in the stored time series.
+    stations : tuple of float
+        Positions x/L (0–1) where lateral displacement and contact force are recorded.
+    """
+
+    t_final: float = 10.0
+    time_step: float = 5.0e-5
+    tolerance: float = 1.0e-6
+    max_iterations: int = 30
+    max_halvings: int = 4
+    tangent_refresh: int = 20
+    output_stride: int = 100
+    stations: tuple[float, ...] = (0.25, 0.5, 0.75)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | None, prefix: str = "simulation") -> "SimulationSettings":
+        settings = _build(cls, data or {}, prefix)
+        _positive(settings, prefix, "t_final", "time_step", "tolerance")
+        _positive(settings, prefix, "max_iterations", "output_stride")
+        if settings.time_step > settings.t_final:
+            raise ConfigError(f"{prefix}.time_step: must not exceed {prefix}.t_final "
+                              f"({settings.t_final}), got {settings.time_step}")
+        if settings.max_halvings < 0 or settings.tangent_refresh < 0:
+            key = "max_halvings" if settings.max_halvings < 0 else "tangent_refresh"
+            raise ConfigError(f"{prefix}.{key}: must be >= 0, got {getattr(settings, key)}")
+        for s in settings.stations:
+            if not 0.0 <= s <= 1.0:
+                raise ConfigError(f"{prefix}.stations: positions are fractions of L in [0, 1], got {s}")
+        return settings
+
+    def to_dict(self) -> dict[str, Any]:
+        return _to_plain(self)
+
+
+def load_config(path: str | Path) -> dict[str, Any]:
+    """Read a YAML config file into a dict; errors name the file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read config ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping of sections")
+    return data
+
+
+def load_model_parameters(path: str | Path) -> ModelParameters:
+    """Model parameters from the ``model:`` section of a YAML config file."""
+    return ModelParameters.from_dict(load_config(path).get("model"))
+
+
+# ----------------------------------------------------------------------------------------
+# Generic typed loading from nested dicts.
+
+def _build(cls, data: Mapping[str, Any], prefix: str):
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{prefix}: must be a mapping, got {type(data).__name__}")
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - names)
+    if unknown:
+        raise ConfigError(f"{prefix}.{unknown[0]}: unknown key (expected one of: {', '.join(sorted(names))})")
+    values = {}
+    for name in names & set(data):
+        values[name] = _coerce(data[name], hints[name], f"{prefix}.{name}")
+    return cls(**values)
+
+
+def _coerce(value: Any, hint: Any, key: str):
+    origin = typing.get_origin(hint)
+    if dataclasses.is_dataclass(hint):
+        return _build(hint, value if value is not None else {}, key)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        if value is None:
+            return None
+        return _coerce(value, args[0], key)
+    if origin is tuple:
+        (item,) = {a for a in typing.get_args(hint) if a is not Ellipsis}
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{key}: must be a list, got {type(value).__name__}")
+        return tuple(_coerce(v, item, key) for v in value)
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            value = _number_from_string(value, key)
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"{key}: must be a finite number, got {value}")
+        return value
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                return int(value)
+            raise ConfigError(f"{key}: must be an integer, got {value!r}")
+        return value
+    if hint is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{key}: must be a string, got {value!r}")
+        return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key}: must be true or false, got {value!r}")
+        return value
+    raise TypeError(f"unsupported config type {hint} for {key}")
+
+
+def _number_from_string(value: Any, key: str) -> float:
+    # YAML 1.1 reads "1e10" (no dot) as a string: accept numeric strings, reject the rest.
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            pass
+    raise ConfigError(f"{key}: must be a number, got {value!r}")
+
+
+def _to_plain(obj):
+    if dataclasses.is_dataclass(obj):
+        return {f.name: _to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, tuple):
+        return [_to_plain(v) for v in obj]
+    return obj
+
+
+def _positive(obj, prefix: str, *names: str) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if not value > 0:
+            raise ConfigError(f"{prefix}.{name}: must be > 0, got {value}")
+
+
+def _check_model(p: ModelParameters, prefix: str) -> None:
+    _positive(p, prefix, "length", "inner_radius", "outer_radius", "borehole_radius",
+              "density", "young_modulus", "shear_factor", "n_elements",
+              "ultimate_tensile_strength")
+    if p.inner_radius >= p.outer_radius:
+        raise ConfigError(f"{prefix}.outer_radius: must be greater than {prefix}.inner_radius "
+                          f"({p.inner_radius}), got {p.outer_radius}")
+    if p.borehole_radius <= p.outer_radius:
+        raise ConfigError(f"{prefix}.borehole_radius: must be greater than {prefix}.outer_radius "
+                          f"({p.outer_radius}): the borehole is smaller than the pipe, got {p.borehole_radius}")
+    if not -1.0 < p.poisson_ratio < 0.5:
+        raise ConfigError(f"{prefix}.poisson_ratio: must be in (-1, 0.5), got {p.poisson_ratio}")
+    for name in ("gravity", "damping"):
+        if getattr(p, name) < 0:
+            raise ConfigError(f"{prefix}.{name}: must be >= 0, got {getattr(p, name)}")
+    if p.initial_state not in ("static", "straight"):
+        raise ConfigError(f"{prefix}.initial_state: must be 'static' or 'straight', got {p.initial_state!r}")
+    w = p.wall
+    _positive(w, f"{prefix}.wall", "sign_velocity")
+    for name in ("stiffness_linear", "stiffness_cubic", "damping", "friction"):
+        if getattr(w, name) < 0:
+            raise ConfigError(f"{prefix}.wall.{name}: must be >= 0, got {getattr(w, name)}")
+    b = p.bit_rock
+    _positive(b, f"{prefix}.bit_rock", "alpha", "gamma")
+    if not 0 <= b.mu <= 1:
+        raise ConfigError(f"{prefix}.bit_rock.mu: must be in [0, 1], got {b.mu}")
+    rb = p.reduced_basis
+    if rb.n_modes < 1:
+        raise ConfigError(f"{prefix}.reduced_basis.n_modes: must be >= 1, got {rb.n_modes}")
+    if rb.cutoff_hz is not None and rb.cutoff_hz <= 0:
+        raise ConfigError(f"{prefix}.reduced_basis.cutoff_hz: must be > 0, got {rb.cutoff_hz}")
+    for name in rb.static_corrections:
+        if name not in ("bit_force", "bit_torque"):
+            raise ConfigError(f"{prefix}.reduced_basis.static_corrections: unknown correction {name!r} "
+                              "(expected 'bit_force' or 'bit_torque')")

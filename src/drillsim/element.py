@@ -1,0 +1,201 @@
+"""Two-node, 12-DOF, three-dimensional Timoshenko beam element.
+
+Nodal DOF order: (u, v, w, θx, θy, θz), the neutral-fibre displacements and the section
+rotations (paper eq. 1). Interpolation is linear for every field; the transverse shear
+terms are integrated with one Gauss point (reduced integration), which removes shear
+locking (the element passes the thin-beam test, see ``tests/test_element.py``). With linear
+interpolation the axial, torsional and bending strain measures are constant in an
+element, so the one-point rule integrates the whole nonlinear strain energy exactly,
+shear terms aside.
+
+Strain measures (model.md §3, objective set)::
+
+    a   = u' + (u'² + v'² + w'²) / 2            stretch of the neutral fibre
+    κ   = θx'                                   twist rate
+    γy  = v' − θz,   γz = w' + θy               transverse shear
+
+Strain energy per unit length, integrated over the annular section::
+
+    W = ½E [A a² + J a κ² + ¼ I_r4 κ⁴ + I (θy'² + θz'²)]
+        + ½ κs G A (γy² + γz²) + ½ G J κ²
+
+Its quadratic part gives the linear stiffness [K]; the remainder is the geometric
+stiffness force of the paper's force operator F (eq. 10).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .config import ModelParameters
+
+DOFS_PER_NODE = 6
+U, V, W, THETA_X, THETA_Y, THETA_Z = range(DOFS_PER_NODE)
+FIELD_NAMES = ("u", "v", "w", "theta_x", "theta_y", "theta_z")
+
+
+@dataclass(frozen=True)
+class Section:
+    """Section and material constants of a uniform pipe (SI units).
+
+    Attributes
+    ----------
+    rho_a : float
+        ρA, mass per unit length, kg/m.
+    rho_i : float
+        ρI, transverse rotary inertia per length, kg m.
+    rho_j : float
+        ρJ, polar rotary inertia per length, kg m.
+    ea, ei, gj, kga : float
+        EA (N), EI (N m²), GJ (N m²), κs G A (N).
+    ej, e_ir4 : float
+        E J (N m²) and E I_r4 (N m⁴): the stretch–twist coupling constants.
+    """
+
+    rho_a: float
+    rho_i: float
+    rho_j: float
+    ea: float
+    ei: float
+    gj: float
+    kga: float
+    ej: float
+    e_ir4: float
+
+    @classmethod
+    def from_parameters(cls, p: ModelParameters) -> "Section":
+        e, g = p.young_modulus, p.shear_modulus
+        return cls(
+            rho_a=p.density * p.area,
+            rho_i=p.density * p.second_moment,
+            rho_j=p.density * p.polar_moment,
+            ea=e * p.area,
+            ei=e * p.second_moment,
+            gj=g * p.polar_moment,
+            kga=p.shear_factor * g * p.area,
+            ej=e * p.polar_moment,
+            e_ir4=e * p.sixth_moment,
+        )
+
+    def as_array(self) -> np.ndarray:
+        """Constants packed for the compiled kernels: (EA, EI, GJ, κsGA, EJ, E I_r4)."""
+        return np.array([self.ea, self.ei, self.gj, self.kga, self.ej, self.e_ir4])
+
+
+def _pair(value: float) -> np.ndarray:
+    return value * np.array([[1.0, -1.0], [-1.0, 1.0]])
+
+
+def element_stiffness(section: Section, h: float) -> np.ndarray:
+    """Linear stiffness matrix of one element, 12 × 12 (N/m, N, N m / rad).
+
+    Parameters
+    ----------
+    section : Section
+        Section constants.
+    h : float
+        Element length, m.
+    """
+    k = np.zeros((12, 12))
+    a, b = np.arange(6), np.arange(6, 12)
+    for field_index, rigidity in ((U, section.ea), (THETA_X, section.gj),
+                                  (THETA_Y, section.ei), (THETA_Z, section.ei)):
+        idx = [a[field_index], b[field_index]]
+        k[np.ix_(idx, idx)] += _pair(rigidity / h)
+    # Shear at the element midpoint (one-point rule):
+    #   γy = (v2 − v1)/h − (θz1 + θz2)/2,   γz = (w2 − w1)/h + (θy1 + θy2)/2.
+    gamma_y = np.zeros(12)
+    gamma_y[[a[V], b[V]]] = [-1.0 / h, 1.0 / h]
+    gamma_y[[a[THETA_Z], b[THETA_Z]]] = -0.5
+    gamma_z = np.zeros(12)
+    gamma_z[[a[W], b[W]]] = [-1.0 / h, 1.0 / h]
+    gamma_z[[a[THETA_Y], b[THETA_Y]]] = 0.5
+    k += section.kga * h * (np.outer(gamma_y, gamma_y) + np.outer(gamma_z, gamma_z))
+    return k
+
+
+def element_mass(section: Section, h: float) -> np.ndarray:
+    """Consistent mass matrix of one element, 12 × 12 (kg, kg m²).
+
+    Translations carry ρA, the twist ρJ and the transverse rotations ρI (rotary
+    inertia of the Timoshenko beam), each with the linear-interpolation mass h/6 [2 1; 1 2].
+    """
+    m = np.zeros((12, 12))
+    consistent = (h / 6.0) * np.array([[2.0, 1.0], [1.0, 2.0]])
+    inertia = (section.rho_a, section.rho_a, section.rho_a,
+               section.rho_j, section.rho_i, section.rho_i)
+    for field_index, value in enumerate(inertia):
+        idx = [field_index, 6 + field_index]
+        m[np.ix_(idx, idx)] += value * consistent
+    return m
+
+
+@numba.njit(cache=True)
+def internal_force(q, h, constants, force):
+    """Elastic internal force f_int(Q) = ∂U/∂Q of the whole mesh, and the strain energy U.
+
+    Parameters
+    ----------
+    q : ndarray, shape (n_dofs,)
+        Total generalised displacements Q (m, rad).
+    h : float
+        Element length, m.
+    constants : ndarray, shape (6,)
+        (EA, EI, GJ, κsGA, EJ, E I_r4) from :meth:`Section.as_array`.
+    force : ndarray, shape (n_dofs,)
+        Output, overwritten with f_int (N, N m).
+
+    Returns
+    -------
+    float
+        Strain energy U, J.
+    """
+    ea, ei, gj, kga, ej, e_ir4 = (constants[0], constants[1], constants[2],
+                                  constants[3], constants[4], constants[5])
+    n_el = q.shape[0] // 6 - 1
+    force[:] = 0.0
+    energy = 0.0
+    for e in range(n_el):
+        i = 6 * e
+        j = i + 6
+        du = (q[j] - q[i]) / h
+        dv = (q[j + 1] - q[i + 1]) / h
+        dw = (q[j + 2] - q[i + 2]) / h
+        kappa = (q[j + 3] - q[i + 3]) / h
+        dthy = (q[j + 4] - q[i + 4]) / h
+        dthz = (q[j + 5] - q[i + 5]) / h
+        thy = 0.5 * (q[i + 4] + q[j + 4])
+        thz = 0.5 * (q[i + 5] + q[j + 5])
+        stretch = du + 0.5 * (du * du + dv * dv + dw * dw)
+        gam_y = dv - thz
+        gam_z = dw + thy
+        axial = ea * stretch + 0.5 * ej * kappa * kappa          # ∂W/∂a
+        torque = ej * stretch * kappa + 0.5 * e_ir4 * kappa ** 3 + gj * kappa  # ∂W/∂κ
+        shear_y = kga * gam_y
+        shear_z = kga * gam_z
+        fu = axial * (1.0 + du)
+        fv = axial * dv + shear_y
+        fw = axial * dw + shear_z
+        my = ei * dthy
+        mz = ei * dthz
+        force[i] -= fu
+        force[j] += fu
+        force[i + 1] -= fv
+        force[j + 1] += fv
+        force[i + 2] -= fw
+        force[j + 2] += fw
+        force[i + 3] -= torque
+        force[j + 3] += torque
+        half_z = 0.5 * h * shear_z
+        half_y = 0.5 * h * shear_y
+        force[i + 4] += -my + half_z
+        force[j + 4] += my + half_z
+        force[i + 5] += -mz - half_y
+        force[j + 5] += mz - half_y
+        energy += h * (0.5 * (ea * stretch * stretch + ej * stretch * kappa * kappa
+                              + 0.25 * e_ir4 * kappa ** 4 + ei * (dthy * dthy + dthz * dthz))
+                       + 0.5 * (kga * (gam_y * gam_y + gam_z * gam_z) + gj * kappa * kappa))
+    return energy

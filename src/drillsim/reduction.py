@@ -1,0 +1,140 @@
+"""Modal analysis of the constrained linear model and the reduced basis Φ (model.md §8).
+
+The basis holds the lowest normal modes of ([K], [M]) with every constraint of the
+lifted problem homogeneous (all of node 0, v and w at the bit), M-normalised, optionally
+augmented by static correction vectors (the static response to a unit bit force or torque),
+M-orthonormalised against the modes. Each mode is labelled by its dominant field through
+its kinetic-energy fractions: ``axial`` (u), ``torsional`` (θx) or ``bending`` (v, w, θy, θz).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse.linalg as spla
+
+from .assembly import FiniteElementModel
+from .config import ReducedBasisSettings
+from .element import DOFS_PER_NODE, THETA_X, U
+
+MODE_KINDS = ("axial", "torsional", "bending", "static-correction")
+
+
+@dataclass(frozen=True)
+class ReducedBasis:
+    """A reduced basis of the lifted problem.
+
+    Attributes
+    ----------
+    vectors : ndarray, shape (n_dofs, n_basis)
+        Φ, zero on the constrained DOFs, ΦᵀMΦ = I.
+    omega_squared : ndarray, shape (n_basis,)
+        Diagonal of ΦᵀKΦ, rad²/s² (the squared natural circular frequencies for modes).
+    kinds : tuple of str
+        Label of each vector, from :data:`MODE_KINDS`.
+    """
+
+    vectors: np.ndarray
+    omega_squared: np.ndarray
+    kinds: tuple[str, ...]
+
+    @property
+    def size(self) -> int:
+        return self.vectors.shape[1]
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Natural frequencies √(ΦᵀKΦ)_ii / 2π, Hz."""
+        return np.sqrt(np.maximum(self.omega_squared, 0.0)) / (2.0 * np.pi)
+
+
+def mode_kind(model: FiniteElementModel, shape: np.ndarray) -> str:
+    """Dominant field of a mode shape by its kinetic energy ½ φᵀMφ split by field."""
+    kinetic = shape * (model.mass @ shape)
+    per_field = np.array([kinetic[k::DOFS_PER_NODE].sum() for k in range(DOFS_PER_NODE)])
+    axial, torsion = per_field[U], per_field[THETA_X]
+    bending = per_field.sum() - axial - torsion
+    return ("axial", "torsional", "bending")[int(np.argmax([axial, torsion, bending]))]
+
+
+def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None = None):
+    """Lowest natural modes of the constrained model (sparse shift-invert Lanczos).
+
+    Parameters
+    ----------
+    model : FiniteElementModel
+    count : int
+        Number of modes when ``cutoff_hz`` is None, else the initial request size.
+    cutoff_hz : float, optional
+        Return every mode below this frequency (Hz) instead.
+
+    Returns
+    -------
+    omega_squared : ndarray, shape (n,)
+        ω², rad²/s², ascending.
+    shapes : ndarray, shape (n_dofs, n)
+        M-normalised mode shapes, zero on the constrained DOFs.
+    """
+    free = model.free_dofs
+    k_ff = model.stiffness[free][:, free].tocsc()
+    m_ff = model.mass[free][:, free].tocsc()
+    n_free = free.size
+    request = min(count, n_free - 2)
+    while True:
+        values, vectors = spla.eigsh(k_ff, k=request, M=m_ff, sigma=0.0, which="LM")
+        order = np.argsort(values)
+        values, vectors = values[order], vectors[:, order]
+        if cutoff_hz is None:
+            break
+        cutoff_w2 = (2.0 * np.pi * cutoff_hz) ** 2
+        if values[-1] > cutoff_w2 or request >= n_free - 2:
+            keep = values < cutoff_w2
+            values, vectors = values[keep], vectors[:, keep]
+            break
+        request = min(2 * request, n_free - 2)
+    shapes = np.zeros((model.n_dofs, values.size))
+    shapes[free] = vectors
+    # Normalise exactly (eigsh's M-normalisation is to solver tolerance).
+    shapes /= np.sqrt(np.einsum("ij,ij->j", shapes, model.mass @ shapes))
+    return values, shapes
+
+
+def static_correction(model: FiniteElementModel, name: str) -> np.ndarray:
+    """Static response of the constrained linear model to a unit load at the bit.
+
+    ``"bit_force"``: unit axial force (N) at x = L; ``"bit_torque"``: unit torque (N m).
+    """
+    field_index = {"bit_force": U, "bit_torque": THETA_X}[name]
+    load = np.zeros(model.n_dofs)
+    load[model.dof(-1, field_index)] = 1.0
+    free = model.free_dofs
+    k_ff = model.stiffness[free][:, free].tocsc()
+    response = np.zeros(model.n_dofs)
+    response[free] = spla.spsolve(k_ff, load[free])
+    return response
+
+
+def reduced_basis(model: FiniteElementModel, settings: ReducedBasisSettings) -> ReducedBasis:
+    """Build Φ: the lowest modes (by count or cut-off) plus static corrections.
+
+    Static corrections are M-orthogonalised against the modes and each other (twice, for
+    round-off), M-normalised, and the added subspace is rotated so that ΦᵀKΦ stays diagonal.
+    """
+    omega2, shapes = natural_modes(model, settings.n_modes, settings.cutoff_hz)
+    kinds = [mode_kind(model, shapes[:, j]) for j in range(shapes.shape[1])]
+    if settings.static_corrections:
+        extra = np.column_stack([static_correction(model, n) for n in settings.static_corrections])
+        for _ in range(2):
+            extra -= shapes @ (shapes.T @ (model.mass @ extra))
+        # Rayleigh–Ritz on the added subspace keeps ΦᵀKΦ diagonal.
+        k_sub = extra.T @ (model.stiffness @ extra)
+        m_sub = extra.T @ (model.mass @ extra)
+        w2_extra, rotation = la.eigh(k_sub, m_sub)
+        extra = extra @ rotation
+        extra /= np.sqrt(np.einsum("ij,ij->j", extra, model.mass @ extra))
+        shapes = np.column_stack([shapes, extra])
+        omega2 = np.concatenate([omega2, w2_extra])
+        kinds += ["static-correction"] * extra.shape[1]
+    return ReducedBasis(vectors=shapes, omega_squared=omega2, kinds=tuple(kinds))

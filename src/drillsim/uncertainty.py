@@ -1,0 +1,473 @@
+"""Probabilistic model of the bit-rock interaction parameters (paper §3).
+
+The three parameters of the bit-rock law (paper eqs. 5–6) are independent random
+variables whose laws follow from the maximum-entropy principle:
+
+* ``alpha`` — α_BR (s/m), Gamma law, paper eqs. 15–18;
+* ``gamma`` — Γ_BR (N), Gamma law, same available information as α_BR;
+* ``mu`` — μ_BR (dimensionless), Beta law on [0, 1], paper eqs. 19–22.
+
+Each law is fixed by its mean ``m`` and its dispersion ``δ`` (coefficient of
+variation, standard deviation / mean):
+
+* Gamma: shape ``k = 1/δ²``, scale ``θ = δ² m`` (eq. 18);
+* Beta: ``σ = δ m``, ``ν = m (1 − m)/σ² − 1``, ``a = m ν``, ``b = (1 − m) ν`` (eq. 22).
+
+Realisations are reproducible one by one: for the ``random`` and ``sobol`` designs the
+value of realisation ``i`` depends only on the study seed and on ``i``, never on how many
+realisations are drawn, on the block size or on the job layout. The uniforms are drawn
+with :class:`numpy.random.Generator` / :mod:`scipy.stats.qmc` and mapped through each
+law's inverse CDF; chaospy's own ``seed=`` argument is never used because it reseeds
+numpy's global generator.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import numbers
+import warnings
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import chaospy
+import numpy as np
+import scipy.stats
+from scipy.stats import qmc
+
+#: Order of the random parameters: column ``j`` of a design's uniforms feeds law ``j``.
+PARAMETER_NAMES: tuple[str, ...] = ("alpha", "gamma", "mu")
+
+#: SI unit of each parameter.
+PARAMETER_UNITS: dict[str, str] = {"alpha": "s/m", "gamma": "N", "mu": "1"}
+
+#: Sampling designs accepted by :func:`sample_realisations`.
+DESIGNS: tuple[str, ...] = ("random", "sobol", "lhs")
+
+_SECTION = "uncertainty"
+_LAW_KEYS: tuple[str, ...] = ("mean", "dispersion")
+_STUDY_KEYS: tuple[str, ...] = ("seed", "design")
+
+
+@dataclass(frozen=True)
+class ParameterLaw:
+    """Mean and dispersion of one random bit-rock parameter.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, one of :data:`PARAMETER_NAMES`.
+    mean : float
+        Mean value ``m`` in SI units (s/m for alpha, N for gamma, 1 for mu).
+    dispersion : float
+        Dispersion ``δ`` = standard deviation / mean, in (0, 1).
+    """
+
+    name: str
+    mean: float
+    dispersion: float
+
+    @property
+    def standard_deviation(self) -> float:
+        """Standard deviation ``σ = δ m``, in the parameter's SI unit."""
+        return self.dispersion * self.mean
+
+
+@dataclass(frozen=True)
+class BitRockLaws:
+    """The laws of the three independent bit-rock parameters (paper §3).
+
+    Parameters
+    ----------
+    alpha : ParameterLaw
+        Law of α_BR (s/m), Gamma distributed (eq. 18).
+    gamma : ParameterLaw
+        Law of Γ_BR (N), Gamma distributed (eq. 18 with Γ_BR's mean and dispersion).
+    mu : ParameterLaw
+        Law of μ_BR (1), Beta distributed on [0, 1] (eq. 22).
+    """
+
+    alpha: ParameterLaw
+    gamma: ParameterLaw
+    mu: ParameterLaw
+
+    @classmethod
+    def from_config(cls, section: Mapping[str, Any]) -> "BitRockLaws":
+        """Build and validate the laws from the ``uncertainty`` config section.
+
+        Parameters
+        ----------
+        section : mapping
+            The ``uncertainty`` section as loaded from YAML, with keys ``alpha``,
+            ``gamma``, ``mu`` (each ``{mean, dispersion}``) and optionally ``seed`` and
+            ``design`` (validated by :meth:`UncertaintyStudy.from_config`).
+
+        Returns
+        -------
+        BitRockLaws
+
+        Raises
+        ------
+        ValueError
+            On an unknown or missing key, a non-numeric value, a mean ≤ 0, a dispersion
+            outside (0, 1), a mean of mu outside (0, 1) or a Beta law with ν ≤ 0.
+        """
+        _require_mapping(section, _SECTION)
+        _check_keys(section, _SECTION, required=PARAMETER_NAMES, optional=_STUDY_KEYS)
+        laws = {name: _parse_law(section[name], name) for name in PARAMETER_NAMES}
+        return cls(**laws)
+
+    def law(self, name: str) -> ParameterLaw:
+        """Return the law of parameter ``name`` (one of :data:`PARAMETER_NAMES`)."""
+        if name not in PARAMETER_NAMES:
+            raise ValueError(f"parameter: must be one of {PARAMETER_NAMES}, got {name!r}")
+        return getattr(self, name)
+
+
+@dataclass(frozen=True)
+class UncertaintyStudy:
+    """The whole ``uncertainty`` config section: laws, study seed and design.
+
+    Parameters
+    ----------
+    laws : BitRockLaws
+        Laws of the random bit-rock parameters.
+    seed : int
+        Study seed (≥ 0); realisation ``i`` uses the stream ``SeedSequence([seed, i])``.
+    design : str
+        Sampling design, one of :data:`DESIGNS`.
+    """
+
+    laws: BitRockLaws
+    seed: int
+    design: str
+
+    @classmethod
+    def from_config(cls, section: Mapping[str, Any]) -> "UncertaintyStudy":
+        """Build and validate the study from the ``uncertainty`` config section.
+
+        All five keys (``alpha``, ``gamma``, ``mu``, ``seed``, ``design``) are required.
+
+        Raises
+        ------
+        ValueError
+            On any invalid entry; the message names the config key.
+        """
+        _require_mapping(section, _SECTION)
+        _check_keys(section, _SECTION, required=PARAMETER_NAMES + _STUDY_KEYS, optional=())
+        laws = BitRockLaws.from_config(section)
+        seed = _parse_seed(section["seed"], f"{_SECTION}.seed")
+        design = _parse_design(section["design"], f"{_SECTION}.design")
+        return cls(laws=laws, seed=seed, design=design)
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _require_mapping(value: Any, key: str) -> None:
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{key}: must be a mapping, got {type(value).__name__}")
+
+
+def _check_keys(
+    section: Mapping[str, Any], key: str, required: tuple[str, ...], optional: tuple[str, ...]
+) -> None:
+    allowed = set(required) | set(optional)
+    for name in section:
+        if name not in allowed:
+            raise ValueError(
+                f"{key}.{name}: unknown key (allowed: {', '.join(sorted(allowed))})"
+            )
+    for name in required:
+        if name not in section:
+            raise ValueError(f"{key}.{name}: missing key")
+
+
+def _parse_real(value: Any, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{key}: must be a number, got {type(value).__name__} {value!r}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{key}: must be finite, got {number}")
+    return number
+
+
+def _parse_law(entry: Any, name: str) -> ParameterLaw:
+    key = f"{_SECTION}.{name}"
+    _require_mapping(entry, key)
+    _check_keys(entry, key, required=_LAW_KEYS, optional=())
+    mean = _parse_real(entry["mean"], f"{key}.mean")
+    dispersion = _parse_real(entry["dispersion"], f"{key}.dispersion")
+    if mean <= 0.0:
+        raise ValueError(f"{key}.mean: must be > 0, got {mean}")
+    if not 0.0 < dispersion < 1.0:
+        raise ValueError(f"{key}.dispersion: must be in (0, 1), got {dispersion}")
+    if name == "mu":
+        if not mean < 1.0:
+            raise ValueError(f"{key}.mean: must be in (0, 1) for a Beta law, got {mean}")
+        nu = _beta_nu(mean, dispersion)
+        if nu <= 0.0:
+            raise ValueError(
+                f"{key}.dispersion: too large for mean {mean} "
+                f"(Beta ν = m(1-m)/σ² - 1 = {nu:.4g} must be > 0)"
+            )
+    return ParameterLaw(name=name, mean=mean, dispersion=dispersion)
+
+
+def _parse_seed(value: Any, key: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{key}: must be an integer >= 0, got {type(value).__name__} {value!r}")
+    if value < 0:
+        raise ValueError(f"{key}: must be an integer >= 0, got {value}")
+    return int(value)
+
+
+def _parse_design(value: Any, key: str) -> str:
+    if value not in DESIGNS:
+        raise ValueError(f"{key}: must be one of {', '.join(DESIGNS)}, got {value!r}")
+    return str(value)
+
+
+# ----------------------------------------------------------------- law parametrisation
+
+
+def _beta_nu(mean: float, dispersion: float) -> float:
+    """ν = m(1 − m)/σ² − 1 with σ = δ m (paper eq. 22)."""
+    sigma = dispersion * mean
+    return mean * (1.0 - mean) / sigma**2 - 1.0
+
+
+def gamma_shape_scale(law: ParameterLaw) -> tuple[float, float]:
+    """Shape and scale of the maximum-entropy Gamma law (paper eq. 18).
+
+    Parameters
+    ----------
+    law : ParameterLaw
+        Mean ``m`` (SI unit of the parameter) and dispersion ``δ``.
+
+    Returns
+    -------
+    shape : float
+        ``k = 1/δ²`` (dimensionless).
+    scale : float
+        ``θ = δ² m``, in the parameter's unit; mean ``k θ = m``, std ``√k θ = δ m``.
+    """
+    return 1.0 / law.dispersion**2, law.dispersion**2 * law.mean
+
+
+def beta_shape_parameters(law: ParameterLaw) -> tuple[float, float]:
+    """Shape parameters ``(a, b)`` of the maximum-entropy Beta law on [0, 1] (eq. 22).
+
+    Parameters
+    ----------
+    law : ParameterLaw
+        Mean ``m`` in (0, 1) and dispersion ``δ``.
+
+    Returns
+    -------
+    a, b : float
+        ``a = m ν``, ``b = (1 − m) ν`` with ``ν = m(1 − m)/(δ m)² − 1``.
+    """
+    nu = _beta_nu(law.mean, law.dispersion)
+    return law.mean * nu, (1.0 - law.mean) * nu
+
+
+def chaospy_distributions(laws: BitRockLaws) -> dict[str, chaospy.Distribution]:
+    """Marginal chaospy distributions of α_BR, Γ_BR and μ_BR.
+
+    ``chaospy.Gamma(shape, scale)`` for alpha and gamma, ``chaospy.Beta(a, b)`` for mu.
+    Note: chaospy's Beta ``pdf`` underflows (returns 0) for the paper's large shape
+    parameters (a ≈ 2.4e4); use :func:`scipy_distributions` for densities. Its ``inv``
+    is accurate and is what :func:`sample_realisations` uses.
+    """
+    alpha_shape, alpha_scale = gamma_shape_scale(laws.alpha)
+    gamma_shape, gamma_scale = gamma_shape_scale(laws.gamma)
+    mu_a, mu_b = beta_shape_parameters(laws.mu)
+    return {
+        "alpha": chaospy.Gamma(alpha_shape, alpha_scale),
+        "gamma": chaospy.Gamma(gamma_shape, gamma_scale),
+        "mu": chaospy.Beta(mu_a, mu_b),
+    }
+
+
+def joint_distribution(laws: BitRockLaws) -> chaospy.Distribution:
+    """Joint law of the independent parameters, ``chaospy.J(alpha, gamma, mu)``."""
+    marginals = chaospy_distributions(laws)
+    return chaospy.J(*(marginals[name] for name in PARAMETER_NAMES))
+
+
+def scipy_distributions(laws: BitRockLaws) -> dict[str, Any]:
+    """Frozen :mod:`scipy.stats` distributions equal to :func:`chaospy_distributions`.
+
+    Returns
+    -------
+    dict
+        ``{"alpha": gamma(k, scale=θ), "gamma": gamma(k, scale=θ), "mu": beta(a, b)}``.
+    """
+    alpha_shape, alpha_scale = gamma_shape_scale(laws.alpha)
+    gamma_shape, gamma_scale = gamma_shape_scale(laws.gamma)
+    mu_a, mu_b = beta_shape_parameters(laws.mu)
+    return {
+        "alpha": scipy.stats.gamma(alpha_shape, scale=alpha_scale),
+        "gamma": scipy.stats.gamma(gamma_shape, scale=gamma_scale),
+        "mu": scipy.stats.beta(mu_a, mu_b),
+    }
+
+
+def nominal_parameters(laws: BitRockLaws) -> dict[str, float]:
+    """Nominal (mean) bit-rock parameters used by the deterministic study.
+
+    Returns
+    -------
+    dict
+        ``{"alpha": m_α (s/m), "gamma": m_Γ (N), "mu": m_μ (1)}``.
+    """
+    return {name: laws.law(name).mean for name in PARAMETER_NAMES}
+
+
+# ------------------------------------------------------------------------------ designs
+
+
+def _validate_indices(indices: Any) -> np.ndarray:
+    realisation_indices = np.asarray(indices)
+    if realisation_indices.ndim == 0:
+        realisation_indices = realisation_indices.reshape(1)
+    if realisation_indices.ndim != 1:
+        raise ValueError(
+            f"indices: must be one-dimensional, got shape {realisation_indices.shape}"
+        )
+    if realisation_indices.size and not np.issubdtype(realisation_indices.dtype, np.integer):
+        raise ValueError(f"indices: must be integers, got dtype {realisation_indices.dtype}")
+    realisation_indices = realisation_indices.astype(np.int64)
+    if realisation_indices.size and realisation_indices.min() < 0:
+        raise ValueError(f"indices: must be >= 0, got {realisation_indices.min()}")
+    return realisation_indices
+
+
+def _random_uniforms(indices: np.ndarray, seed: int) -> np.ndarray:
+    """One independent PCG64 stream per realisation, keyed by ``[seed, i]``."""
+    uniforms = np.empty((indices.size, len(PARAMETER_NAMES)))
+    for row, index in enumerate(indices):
+        stream = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, int(index)])))
+        uniforms[row] = stream.random(len(PARAMETER_NAMES))
+    return uniforms
+
+
+def _qmc_rng_kwargs(engine: type, seed: int) -> dict[str, Any]:
+    # scipy >= 1.15 names the argument `rng`, older releases `seed`; a Generator built
+    # from the seed gives the same points under both names.
+    generator = np.random.default_rng(seed)
+    if "rng" in _parameters_of(engine):
+        return {"rng": generator}
+    return {"seed": generator}
+
+
+def _parameters_of(engine: type) -> set[str]:
+    return set(inspect.signature(engine).parameters)
+
+
+def _sobol_uniforms(indices: np.ndarray, seed: int) -> np.ndarray:
+    """Point ``i`` of one scrambled Sobol' sequence (d = 3) per realisation ``i``."""
+    if indices.size == 0:
+        return np.empty((0, len(PARAMETER_NAMES)))
+    first, last = int(indices.min()), int(indices.max())
+    engine = qmc.Sobol(d=len(PARAMETER_NAMES), scramble=True, **_qmc_rng_kwargs(qmc.Sobol, seed))
+    if first > 0:  # scipy's fast_forward(0) overflows
+        engine.fast_forward(first)
+    with warnings.catch_warnings():
+        # Points are used as an indexed stream; balance holds for N = 2^k from index 0.
+        warnings.filterwarnings("ignore", message=".*balance properties of Sobol.*")
+        block = engine.random(last - first + 1)
+    return block[indices - first]
+
+
+def _lhs_uniforms(indices: np.ndarray, seed: int, design_size: int) -> np.ndarray:
+    """Rows of one Latin hypercube of ``design_size`` points (depends on the size)."""
+    engine = qmc.LatinHypercube(d=len(PARAMETER_NAMES), **_qmc_rng_kwargs(qmc.LatinHypercube, seed))
+    return engine.random(design_size)[indices]
+
+
+def design_uniforms(
+    indices: Any, seed: int, design: str = "random", design_size: int | None = None
+) -> np.ndarray:
+    """Uniforms in [0, 1)³ of the given realisations; column order :data:`PARAMETER_NAMES`.
+
+    Parameters
+    ----------
+    indices : array_like of int
+        Realisation indices (≥ 0), in any order, repeats allowed.
+    seed : int
+        Study seed (≥ 0).
+    design : {"random", "sobol", "lhs"}
+        ``random``: 3 uniforms from ``Generator(PCG64(SeedSequence([seed, i])))``;
+        ``sobol``: point ``i`` of a scrambled Sobol' sequence seeded by ``seed``;
+        ``lhs``: row ``i`` of a Latin hypercube of ``design_size`` points.
+    design_size : int, optional
+        Total number of realisations N. Required by ``lhs``, whose row ``i`` changes
+        with N; for ``random`` and ``sobol`` it only checks that indices are < N.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(len(indices), 3)``.
+    """
+    realisation_indices = _validate_indices(indices)
+    seed = _parse_seed(seed, "seed")
+    design = _parse_design(design, "design")
+    if design_size is not None:
+        design_size = _parse_seed(design_size, "design_size")
+        if realisation_indices.size and realisation_indices.max() >= design_size:
+            raise ValueError(
+                f"indices: must be < design_size = {design_size}, got {realisation_indices.max()}"
+            )
+    if design == "random":
+        return _random_uniforms(realisation_indices, seed)
+    if design == "sobol":
+        return _sobol_uniforms(realisation_indices, seed)
+    if design_size is None:
+        raise ValueError(
+            "design_size: required for design 'lhs' (a Latin hypercube's point i depends "
+            "on the number of points N)"
+        )
+    return _lhs_uniforms(realisation_indices, seed, design_size)
+
+
+def sample_realisations(
+    laws: BitRockLaws,
+    indices: Any,
+    seed: int,
+    design: str = "random",
+    design_size: int | None = None,
+) -> dict[str, np.ndarray]:
+    """Draw the bit-rock parameters of the given realisations (paper §3).
+
+    The uniforms of :func:`design_uniforms` are mapped through each law's inverse CDF
+    (chaospy ``inv``; identical to :mod:`scipy.stats` ``ppf``). For ``random`` and
+    ``sobol``, realisation ``i`` is the same whatever the total number of realisations,
+    the block size or the job layout; for ``lhs`` it depends on ``design_size``.
+
+    Parameters
+    ----------
+    laws : BitRockLaws
+        Laws of α_BR, Γ_BR, μ_BR.
+    indices : array_like of int
+        Realisation indices (≥ 0).
+    seed : int
+        Study seed (≥ 0), the ``uncertainty.seed`` config entry.
+    design : {"random", "sobol", "lhs"}
+        Sampling design, the ``uncertainty.design`` config entry.
+    design_size : int, optional
+        Number of realisations N of the study; required for ``lhs``.
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        ``alpha`` (s/m), ``gamma`` (N), ``mu`` (1), each of shape ``(len(indices),)``
+        and aligned with ``indices``.
+    """
+    uniforms = design_uniforms(indices, seed, design, design_size)
+    marginals = chaospy_distributions(laws)
+    return {
+        name: np.asarray(marginals[name].inv(uniforms[:, column]), dtype=float).reshape(-1)
+        for column, name in enumerate(PARAMETER_NAMES)
+    }
