@@ -1,0 +1,205 @@
+"""Command line interface: ``drillsim <command> CONFIG ...``.
+
+Commands (each one function, registered in :data:`COMMANDS`)::
+
+    drillsim modes CONFIG [--count N] [--json]   lowest natural frequencies (Hz) and kinds
+    drillsim static CONFIG --out FILE.nc         static state under gravity with wall contact
+    drillsim model CONFIG --out FILE.nc          FE model, reduced basis and static state
+
+CONFIG is a YAML file; its ``model:`` section is read by
+:meth:`drillsim.config.ModelParameters.from_dict` (missing keys take the defaults). A bad
+configuration or argument value prints one line ``drillsim: error: <message>`` on stderr
+and exits with status 2, writing nothing; a failed computation (for example a static solve
+that does not converge) or an unwritable output exits with status 1. Output files are
+written atomically (:func:`drillsim.io.write_dataset_atomic`).
+
+To add a command, write ``configure(parser)`` (adds its arguments) and ``run(args) -> int``
+(does the work, raises ConfigError/ValueError for bad input) and add one entry to
+:data:`COMMANDS`, for example ``"simulate": Command("run one grid cell", _configure_simulate,
+_run_simulate)``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from . import __version__
+from .config import ConfigError, ModelParameters, load_config
+
+
+@dataclass(frozen=True)
+class Command:
+    """A subcommand: its help line, its argument set-up and the function that runs it."""
+
+    help: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line ``drillsim: error: ...`` with status 2."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        self.exit(2, f"drillsim: error: {message} (see '{self.prog} --help')\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
+def _add_config_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("config", metavar="CONFIG",
+                        help="YAML configuration file (its model: section is used)")
+
+
+def _add_out_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", required=True, metavar="FILE.nc",
+                        help="output NetCDF file (written atomically; parent directories are created)")
+
+
+def read_model_parameters(path: str) -> ModelParameters:
+    """The model parameters of a YAML config file (raises ConfigError naming the key)."""
+    return ModelParameters.from_dict(load_config(path).get("model"), prefix="model")
+
+
+# ------------------------------------------------------------------------------ modes
+
+def _configure_modes(parser: argparse.ArgumentParser) -> None:
+    _add_config_argument(parser)
+    parser.add_argument("--count", type=_positive_int, metavar="N",
+                        help="number of modes (default: the reduced basis of the config, "
+                             "model.reduced_basis.n_modes or every mode below cutoff_hz)")
+    parser.add_argument("--json", action="store_true",
+                        help='print a JSON list of {"frequency_hz": ..., "kind": ...}')
+
+
+def _run_modes(args: argparse.Namespace) -> int:
+    from .assembly import build_finite_element_model
+    from .reduction import mode_kind, natural_modes
+
+    parameters = read_model_parameters(args.config)
+    fe = build_finite_element_model(parameters)
+    available = fe.free_dofs.size - 2  # the sparse eigensolver's limit
+    if args.count is not None:
+        if args.count > available:
+            raise ValueError(f"--count: at most {available} modes for {parameters.n_elements} "
+                             f"elements, got {args.count}")
+        omega2, shapes = natural_modes(fe, args.count)
+    else:
+        settings = parameters.reduced_basis
+        omega2, shapes = natural_modes(fe, min(settings.n_modes, available), settings.cutoff_hz)
+    frequencies = (np.sqrt(np.clip(omega2, 0.0, None)) / (2.0 * np.pi)).tolist()
+    kinds = [mode_kind(fe, shapes[:, j]) for j in range(shapes.shape[1])]
+    if args.json:
+        print(json.dumps([{"frequency_hz": f, "kind": k} for f, k in zip(frequencies, kinds)],
+                         indent=1))
+        return 0
+    print(f"# {len(frequencies)} lowest natural modes, {args.config} "
+          f"({parameters.n_elements} elements, {fe.free_dofs.size} free DOFs)")
+    print(f"{'mode':>4}  {'frequency_hz':>14}  kind")
+    for index, (f, k) in enumerate(zip(frequencies, kinds), start=1):
+        print(f"{index:>4}  {f:>14.6g}  {k}")
+    return 0
+
+
+# ------------------------------------------------------------------------------ static
+
+def _configure_static(parser: argparse.ArgumentParser) -> None:
+    _add_config_argument(parser)
+    _add_out_argument(parser)
+
+
+def _run_static(args: argparse.Namespace) -> int:
+    from .io import static_state_dataset, write_dataset_atomic
+    from .model import build_model
+
+    model = build_model(read_model_parameters(args.config))
+    dataset = static_state_dataset(model)
+    write_dataset_atomic(dataset, args.out)
+    in_contact = dataset["contact_force"].values < 0.0
+    print(f"wrote {args.out}: {int(in_contact.sum())} of {in_contact.size} nodes on the wall, "
+          f"{model.static.iterations} Newton iterations")
+    return 0
+
+
+# ------------------------------------------------------------------------------ model
+
+def _configure_model(parser: argparse.ArgumentParser) -> None:
+    _add_config_argument(parser)
+    _add_out_argument(parser)
+
+
+def _run_model(args: argparse.Namespace) -> int:
+    from .io import save_model
+    from .model import build_model
+
+    model = build_model(read_model_parameters(args.config))
+    save_model(model, args.out)
+    basis = model.basis
+    print(f"wrote {args.out}: {basis.size} basis vectors "
+          f"({basis.frequencies_hz.min():.4g}-{basis.frequencies_hz.max():.4g} Hz), "
+          f"{model.fe.n_dofs} DOFs, static state in {model.static.iterations} Newton iterations")
+    return 0
+
+
+# ------------------------------------------------------------------------------ entry point
+
+#: Registered subcommands, by name, in the order ``drillsim --help`` lists them.
+COMMANDS: dict[str, Command] = {
+    "modes": Command("print the lowest natural frequencies (Hz) of the constrained linear model",
+                     _configure_modes, _run_modes),
+    "static": Command("write the static state under gravity with wall contact (NetCDF)",
+                      _configure_static, _run_static),
+    "model": Command("build and save the FE model, reduced basis and static state (NetCDF)",
+                     _configure_model, _run_model),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one subparser per registered command."""
+    parser = _ArgumentParser(prog="drillsim",
+                             description="Nonlinear stochastic dynamics of horizontal drillstrings "
+                                         "(Cunha Jr, Soize & Sampaio 2015).")
+    parser.add_argument("--version", action="version", version=f"drillsim {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
+                                       parser_class=_ArgumentParser)
+    for name, cmd in COMMANDS.items():
+        sub = subparsers.add_parser(name, help=cmd.help, description=cmd.help)
+        cmd.configure(sub)
+        sub.set_defaults(run=cmd.run)
+    return parser
+
+
+def _error(message: str, status: int) -> int:
+    first_line = str(message).strip().splitlines()[0] if str(message).strip() else "unknown error"
+    print(f"drillsim: error: {first_line}", file=sys.stderr)
+    return status
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 1 failure, 2 bad input)."""
+    args = build_parser().parse_args(argv)
+    from .static import StaticSolveError
+
+    try:
+        return args.run(args)
+    except (ConfigError, ValueError) as exc:
+        return _error(str(exc), 2)
+    except (StaticSolveError, OSError) as exc:
+        return _error(str(exc), 1)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,136 @@
+"""The nonlinear force vector F(Q, Q̇, Q̈) of the full model (paper eq. 10).
+
+Evaluated in physical coordinates, node by node and element by element, then projected
+on the reduced basis by the integrator. ``total_force`` returns
+
+    F = −(f_int(Q) − [K]Q) − [K]Q + F_gravity + F_wall + F_bit + F_gyro
+      = −f_int(Q) + F_gravity + F_wall + F_bit + F_gyro,
+
+i.e. the whole elastic force (linear and geometric stiffness, :mod:`drillsim.element`),
+the wall shock and friction (:mod:`drillsim.contact`), the bit-rock force and torque at
+x = L (:mod:`drillsim.bitrock`) and the gyroscopic inertial force of model.md §3::
+
+    F_θx = −(ρJ/2)(θz θ̈y − θy θ̈z)
+    F_θy = −ρJ θ̇x θ̇z − (ρJ/2) θ̈x θz
+    F_θz = +ρJ θ̇x θ̇y + (ρJ/2) θ̈x θy
+
+from T_gyro = ½∫ρJ θ̇x (θz θ̇y − θy θ̇z) dx, integrated with the nodal (trapezoidal) rule.
+Only [C]Q̇ and [M]Q̈ are left out: the integrator handles them in reduced coordinates.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from .bitrock import bit_damping, bit_force, bit_torque
+from .contact import wall_forces
+from .element import internal_force
+
+# Indices of the scalars returned by total_force.
+STRAIN_ENERGY, CONTACT_ENERGY, CONTACT_DISSIPATION, N_CONTACTS, BIT_FORCE, BIT_TORQUE, \
+    GYRO_ENERGY = range(7)
+N_SCALARS = 7
+
+
+@numba.njit(cache=True)
+def total_force(q, qd, qdd, h, section, wall, gravity_load, rho_j_nodal, alpha, gamma, mu,
+                borehole_radius, force, node_normal, scalars):
+    """F(Q, Q̇, Q̈) without the damping and mass terms; see the module docstring.
+
+    Parameters
+    ----------
+    q, qd, qdd : ndarray, shape (n_dofs,)
+        Total displacement (m, rad), velocity and acceleration.
+    h : float
+        Element length, m.
+    section : ndarray
+        ``Section.as_array()``.
+    wall : ndarray
+        ``contact.wall_constants(parameters)``.
+    gravity_load : ndarray, shape (n_dofs,)
+        N.
+    rho_j_nodal : ndarray, shape (n_nodes,)
+        ρJ times the nodal integration weight (kg m²).
+    alpha, gamma, mu : float
+        Bit-rock parameters α_BR (s/m), Γ_BR (N), μ_BR.
+    borehole_radius : float
+        R_bh, m.
+    force : ndarray, shape (n_dofs,)
+        Output F, N and N m.
+    node_normal : ndarray, shape (n_nodes,)
+        Output: wall normal force per node, N.
+    scalars : ndarray, shape (N_SCALARS,)
+        Output: strain energy (J), contact energy (J), contact dissipation power (W),
+        number of contacts, F_BR (N), T_BR (N m), gyroscopic kinetic energy T_gyro (J).
+    """
+    strain = internal_force(q, h, section, force)
+    for k in range(force.shape[0]):
+        force[k] = gravity_load[k] - force[k]
+    potential, dissipation, n_contacts = wall_forces(q, qd, wall, force, node_normal)
+    n_nodes = q.shape[0] // 6
+    bit = 6 * (n_nodes - 1)
+    f_br = bit_force(qd[bit], alpha, gamma)
+    t_br = bit_torque(f_br, qd[bit + 3], mu, borehole_radius)
+    force[bit] += f_br
+    force[bit + 3] += t_br
+    gyro = 0.0
+    for n in range(n_nodes):
+        i = 6 * n
+        rj = rho_j_nodal[n]
+        thx_d = qd[i + 3]
+        thy, thz = q[i + 4], q[i + 5]
+        force[i + 3] -= 0.5 * rj * (thz * qdd[i + 4] - thy * qdd[i + 5])
+        force[i + 4] -= rj * (thx_d * qd[i + 5] + 0.5 * qdd[i + 3] * thz)
+        force[i + 5] += rj * (thx_d * qd[i + 4] + 0.5 * qdd[i + 3] * thy)
+        gyro += 0.5 * rj * thx_d * (thz * qd[i + 4] - thy * qd[i + 5])
+    scalars[STRAIN_ENERGY] = strain
+    scalars[CONTACT_ENERGY] = potential
+    scalars[CONTACT_DISSIPATION] = dissipation
+    scalars[N_CONTACTS] = n_contacts
+    scalars[BIT_FORCE] = f_br
+    scalars[BIT_TORQUE] = t_br
+    scalars[GYRO_ENERGY] = gyro
+
+
+@numba.njit(cache=True)
+def tangent_coefficients(q, qd, wall, alpha, gamma, mu, borehole_radius, normal_stiffness,
+                         normal_damping, axial_damping, torsion_damping, normal_y, normal_z):
+    """Per-node slopes of the wall and bit forces, for the frozen iteration matrix.
+
+    Fills, for every node: the normal stiffness ∂|F_n|/∂δ (N/m) and damping ∂|F_n|/∂δ̇
+    (N s/m) with the unit normal (normal_y, normal_z); the friction slopes
+    μ|F_n|/ε sech²(u̇/ε) (N s/m) and μ|F_n| R_bh²/ε sech²(R_bh θ̇x/ε) (N m s/rad).
+    Returns the bit slopes (−∂F_BR/∂u̇, −∂T_BR/∂ω).
+    """
+    gap, k1, k2, c_fs, mu_fs, r_bh, eps = (wall[0], wall[1], wall[2], wall[3], wall[4],
+                                           wall[5], wall[6])
+    n_nodes = q.shape[0] // 6
+    for n in range(n_nodes):
+        i = 6 * n
+        v, w = q[i + 1], q[i + 2]
+        r = np.sqrt(v * v + w * w)
+        delta = r - gap
+        if delta <= 0.0:
+            normal_stiffness[n] = 0.0
+            normal_damping[n] = 0.0
+            axial_damping[n] = 0.0
+            torsion_damping[n] = 0.0
+            normal_y[n] = 0.0
+            normal_z[n] = 0.0
+            continue
+        ny, nz = v / r, w / r
+        rate = ny * qd[i + 1] + nz * qd[i + 2]
+        fn = k1 * delta + k2 * delta ** 3 + c_fs * delta ** 3 * rate
+        if fn < 0.0:
+            fn = 0.0
+        normal_stiffness[n] = max(k1 + 3.0 * k2 * delta * delta + 3.0 * c_fs * delta * delta * rate, 0.0)
+        normal_damping[n] = c_fs * delta ** 3
+        su = np.tanh(qd[i] / eps)
+        st = np.tanh(r_bh * qd[i + 3] / eps)
+        axial_damping[n] = mu_fs * fn / eps * (1.0 - su * su)
+        torsion_damping[n] = mu_fs * fn * r_bh * r_bh / eps * (1.0 - st * st)
+        normal_y[n] = ny
+        normal_z[n] = nz
+    bit = 6 * (n_nodes - 1)
+    return bit_damping(qd[bit], qd[bit + 3], alpha, gamma, mu, borehole_radius)
