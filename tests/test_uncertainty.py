@@ -1,0 +1,288 @@
+"""Tests of the probabilistic model of the bit-rock parameters (paper §3)."""
+
+import copy
+
+import numpy as np
+import pytest
+from scipy.special import gammaln
+
+from drillsim.uncertainty import (
+    PARAMETER_NAMES,
+    BitRockLaws,
+    UncertaintyStudy,
+    beta_shape_parameters,
+    chaospy_distributions,
+    design_uniforms,
+    gamma_shape_scale,
+    joint_distribution,
+    nominal_parameters,
+    sample_realisations,
+    scipy_distributions,
+)
+
+PAPER_SECTION = {
+    "alpha": {"mean": 400.0, "dispersion": 0.005},
+    "gamma": {"mean": 30000.0, "dispersion": 0.01},
+    "mu": {"mean": 0.4, "dispersion": 0.005},
+    "seed": 20150907,
+    "design": "random",
+}
+SEED = PAPER_SECTION["seed"]
+
+
+@pytest.fixture(scope="module")
+def laws():
+    return BitRockLaws.from_config(PAPER_SECTION)
+
+
+def gamma_density_eq18(alpha, mean, dispersion):
+    """Paper eq. 18 written out, in log form to avoid overflow of (1/δ²)^(1/δ²)."""
+    shape = 1.0 / dispersion**2
+    alpha = np.asarray(alpha, dtype=float)
+    on_support = alpha > 0  # indicator 1_]0,∞[
+    ratio = np.where(on_support, alpha, mean) / mean
+    log_density = (
+        -np.log(mean)
+        + shape * np.log(shape)
+        - gammaln(shape)
+        + (shape - 1.0) * np.log(ratio)
+        - ratio * shape
+    )
+    return np.where(on_support, np.exp(log_density), 0.0)
+
+
+def beta_density_eq22(mu, mean, dispersion):
+    """Paper eq. 22 with σ = δm, ν = m(1−m)/σ² − 1, a = mν, b = (1−m)ν."""
+    sigma = dispersion * mean
+    nu = mean * (1.0 - mean) / sigma**2 - 1.0
+    a, b = mean * nu, (1.0 - mean) * nu
+    log_density = (
+        gammaln(a + b) - gammaln(a) - gammaln(b) + (a - 1) * np.log(mu) + (b - 1) * np.log1p(-mu)
+    )
+    return np.exp(log_density)
+
+
+# ----------------------------------------------------------------------------- laws
+
+
+def test_parametrisation_reproduces_mean_and_dispersion(laws):
+    for name in ("alpha", "gamma"):
+        shape, scale = gamma_shape_scale(laws.law(name))
+        assert shape * scale == pytest.approx(laws.law(name).mean, rel=1e-12)
+        assert np.sqrt(shape) * scale == pytest.approx(laws.law(name).standard_deviation)
+    a, b = beta_shape_parameters(laws.mu)
+    beta_mean = a / (a + b)
+    beta_std = np.sqrt(a * b / ((a + b) ** 2 * (a + b + 1)))
+    assert beta_mean == pytest.approx(0.4, rel=1e-12)
+    assert beta_std == pytest.approx(0.005 * 0.4, rel=1e-10)
+
+
+def test_scipy_and_chaospy_laws_agree(laws):
+    frozen = scipy_distributions(laws)
+    marginals = chaospy_distributions(laws)
+    levels = np.array([1e-6, 0.01, 0.3, 0.5, 0.7, 0.99, 1 - 1e-6])
+    for name in PARAMETER_NAMES:
+        inverse_cdf = marginals[name].inv(levels)
+        np.testing.assert_allclose(inverse_cdf, frozen[name].ppf(levels), rtol=1e-10)
+    for name in ("alpha", "gamma"):  # chaospy's Beta moments overflow at a ≈ 2.4e4
+        assert float(marginals[name].mom(1)) == pytest.approx(frozen[name].mean(), rel=1e-10)
+    joint = joint_distribution(laws)
+    columns = np.tile(levels, (3, 1))
+    expected = np.array([frozen[name].ppf(levels) for name in PARAMETER_NAMES])
+    np.testing.assert_allclose(joint.inv(columns), expected, rtol=1e-10)
+
+
+def test_gamma_densities_match_eq18(laws):
+    frozen = scipy_distributions(laws)
+    marginals = chaospy_distributions(laws)
+    for name in ("alpha", "gamma"):
+        law = laws.law(name)
+        points = law.mean * np.linspace(0.97, 1.03, 13)
+        by_hand = gamma_density_eq18(points, law.mean, law.dispersion)
+        np.testing.assert_allclose(frozen[name].pdf(points), by_hand, rtol=1e-8)
+        np.testing.assert_allclose(marginals[name].pdf(points), by_hand, rtol=1e-8)
+    assert gamma_density_eq18(np.array([-1.0]), 400.0, 0.005)[0] == 0.0
+
+
+def test_beta_density_matches_eq22(laws):
+    frozen = scipy_distributions(laws)
+    points = np.linspace(0.39, 0.41, 11)
+    by_hand = beta_density_eq22(points, 0.4, 0.005)
+    np.testing.assert_allclose(frozen["mu"].pdf(points), by_hand, rtol=1e-8)
+    # chaospy's Beta pdf underflows at the paper's a ≈ 2.4e4; check it at a wider law.
+    wide = BitRockLaws.from_config({**PAPER_SECTION, "mu": {"mean": 0.4, "dispersion": 0.2}})
+    wide_points = np.linspace(0.05, 0.95, 19)
+    np.testing.assert_allclose(
+        chaospy_distributions(wide)["mu"].pdf(wide_points),
+        beta_density_eq22(wide_points, 0.4, 0.2),
+        rtol=1e-8,
+    )
+
+
+@pytest.mark.parametrize("design", ["random", "sobol"])
+def test_sampled_moments_match_config(laws, design):
+    n = 200_000
+    draws = sample_realisations(laws, np.arange(n), SEED, design=design)
+    for name in PARAMETER_NAMES:
+        law = laws.law(name)
+        sample = draws[name]
+        sigma = law.standard_deviation
+        mean_se = sigma / np.sqrt(n)
+        # std error of the sample std for a near-normal law: σ/√(2(n−1))
+        std_se = sigma / np.sqrt(2 * (n - 1))
+        assert abs(sample.mean() - law.mean) < 4 * mean_se, name
+        assert abs(sample.std(ddof=1) - sigma) < 4 * std_se, name
+        assert sample.std(ddof=1) / sample.mean() == pytest.approx(law.dispersion, rel=0.02)
+    assert np.all(draws["alpha"] > 0) and np.all(draws["gamma"] > 0)
+    assert np.all((draws["mu"] > 0) & (draws["mu"] < 1))
+
+
+def test_nominal_parameters_are_the_means(laws):
+    assert nominal_parameters(laws) == {"alpha": 400.0, "gamma": 30000.0, "mu": 0.4}
+
+
+# -------------------------------------------------------------------- reproducibility
+
+
+@pytest.mark.parametrize("design", ["random", "sobol"])
+def test_realisation_unchanged_when_n_grows(laws, design):
+    first = sample_realisations(laws, np.arange(128), SEED, design)
+    more = sample_realisations(laws, np.arange(256), SEED, design)
+    for name in PARAMETER_NAMES:
+        np.testing.assert_array_equal(more[name][:128], first[name])
+
+
+@pytest.mark.parametrize("design", ["random", "sobol"])
+def test_realisation_independent_of_block_layout(laws, design):
+    indices = np.arange(256)
+    whole = sample_realisations(laws, indices, SEED, design)
+    blocks = [sample_realisations(laws, block, SEED, design) for block in np.split(indices, 16)]
+    shuffled_indices = np.random.default_rng(3).permutation(indices)
+    shuffled = sample_realisations(laws, shuffled_indices, SEED, design)
+    for name in PARAMETER_NAMES:
+        np.testing.assert_array_equal(np.concatenate([b[name] for b in blocks]), whole[name])
+        np.testing.assert_array_equal(shuffled[name], whole[name][shuffled_indices])
+    single = sample_realisations(laws, [200], SEED, design)
+    assert single["alpha"][0] == whole["alpha"][200]
+
+
+@pytest.mark.parametrize("design", ["random", "sobol"])
+def test_different_seeds_give_different_draws(laws, design):
+    one = sample_realisations(laws, np.arange(64), SEED, design)
+    other = sample_realisations(laws, np.arange(64), SEED + 1, design)
+    for name in PARAMETER_NAMES:
+        assert not np.any(one[name] == other[name])
+
+
+def test_random_design_is_the_documented_stream(laws):
+    uniforms = design_uniforms([7], SEED, "random")
+    stream = np.random.Generator(np.random.PCG64(np.random.SeedSequence([SEED, 7])))
+    np.testing.assert_array_equal(uniforms[0], stream.random(3))
+    draws = sample_realisations(laws, [7], SEED, "random")
+    frozen = scipy_distributions(laws)
+    for column, name in enumerate(PARAMETER_NAMES):
+        assert draws[name][0] == pytest.approx(frozen[name].ppf(uniforms[0, column]), rel=1e-12)
+
+
+def test_sampling_leaves_numpy_global_state_alone(laws):
+    np.random.seed(123)
+    expected = np.random.random(4)
+    np.random.seed(123)
+    for design in ("random", "sobol"):
+        sample_realisations(laws, np.arange(32), SEED, design)
+    sample_realisations(laws, np.arange(32), SEED, "lhs", design_size=32)
+    np.testing.assert_array_equal(np.random.random(4), expected)
+
+
+def test_lhs_needs_design_size_and_stratifies(laws):
+    with pytest.raises(ValueError, match="design_size"):
+        sample_realisations(laws, np.arange(8), SEED, "lhs")
+    n = 64
+    uniforms = design_uniforms(np.arange(n), SEED, "lhs", design_size=n)
+    for column in range(3):
+        strata = np.sort(np.floor(uniforms[:, column] * n).astype(int))
+        np.testing.assert_array_equal(strata, np.arange(n))
+    draws = sample_realisations(laws, np.arange(n), SEED, "lhs", design_size=n)
+    again = sample_realisations(laws, np.arange(n), SEED, "lhs", design_size=n)
+    np.testing.assert_array_equal(draws["mu"], again["mu"])
+
+
+@pytest.mark.parametrize(
+    "indices, message",
+    [
+        ([-1, 2], "indices: must be >= 0"),
+        ([0.5], "indices: must be integers"),
+        ([[0, 1]], "one-dim"),
+    ],
+)
+def test_bad_indices_are_rejected(laws, indices, message):
+    with pytest.raises(ValueError, match=message):
+        sample_realisations(laws, indices, SEED)
+
+
+def test_bad_seed_and_design_are_rejected(laws):
+    with pytest.raises(ValueError, match="seed"):
+        sample_realisations(laws, [0], -1)
+    with pytest.raises(ValueError, match="design: must be one of random, sobol, lhs"):
+        sample_realisations(laws, [0], SEED, design="halton")
+    with pytest.raises(ValueError, match="design_size"):
+        sample_realisations(laws, [10], SEED, design="random", design_size=10)
+
+
+# ---------------------------------------------------------------------- config errors
+
+
+def _broken(path, value):
+    section = copy.deepcopy(PAPER_SECTION)
+    *parents, leaf = path
+    target = section
+    for key in parents:
+        target = target[key]
+    if value is _DELETE:
+        del target[leaf]
+    else:
+        target[leaf] = value
+    return section
+
+
+_DELETE = object()
+
+
+@pytest.mark.parametrize(
+    "path, value, message",
+    [
+        (
+            ("gamma", "dispersion"),
+            1.5,
+            r"uncertainty\.gamma\.dispersion: must be in \(0, 1\), got 1\.5",
+        ),
+        (("alpha", "dispersion"), 0.0, r"uncertainty\.alpha\.dispersion: must be in \(0, 1\)"),
+        (("alpha", "mean"), -400.0, r"uncertainty\.alpha\.mean: must be > 0"),
+        (("gamma", "mean"), "30 kN", r"uncertainty\.gamma\.mean: must be a number"),
+        (("gamma", "mean"), True, r"uncertainty\.gamma\.mean: must be a number"),
+        (("alpha", "mean"), float("nan"), r"uncertainty\.alpha\.mean: must be finite"),
+        (("mu", "mean"), 1.2, r"uncertainty\.mu\.mean: must be in \(0, 1\)"),
+        (("mu",), {"mean": 0.9, "dispersion": 0.5}, r"uncertainty\.mu\.dispersion: too large"),
+        (("alpha", "sd"), 2.0, r"uncertainty\.alpha\.sd: unknown key"),
+        (("alpha", "dispersion"), _DELETE, r"uncertainty\.alpha\.dispersion: missing key"),
+        (("mu",), _DELETE, r"uncertainty\.mu: missing key"),
+        (("rho",), 1.0, r"uncertainty\.rho: unknown key"),
+        (("gamma",), 30000.0, r"uncertainty\.gamma: must be a mapping"),
+        (("seed",), -3, r"uncertainty\.seed: must be an integer >= 0"),
+        (("seed",), 1.5, r"uncertainty\.seed: must be an integer >= 0"),
+        (("design",), "grid", r"uncertainty\.design: must be one of random, sobol, lhs"),
+        (("design",), _DELETE, r"uncertainty\.design: missing key"),
+    ],
+)
+def test_config_errors_name_the_key(path, value, message):
+    with pytest.raises(ValueError, match=message):
+        UncertaintyStudy.from_config(_broken(path, value))
+
+
+def test_study_from_config_accepts_the_paper_section():
+    study = UncertaintyStudy.from_config(PAPER_SECTION)
+    assert study.seed == 20150907 and study.design == "random"
+    assert study.laws.gamma.mean == 30000.0 and study.laws.mu.dispersion == 0.005
+    # integer means from YAML are accepted and stored as floats
+    laws = BitRockLaws.from_config(_broken(("alpha", "mean"), 400))
+    assert laws.alpha.mean == 400.0 and isinstance(laws.alpha.mean, float)
