@@ -66,6 +66,74 @@ def _forces_batch(qp, qp_n, qdp_n, qddp_n, dt, base, rigid_velocity, h, section,
                     node_normal[b], scalars[b])
 
 
+class BlockBasis:
+    """Φ stored as dense blocks over the fields each vector spans.
+
+    Modes of the linear model are pure (one field group each, see
+    :mod:`drillsim.reduction`), so Φ is block-sparse: an axial mode lives on the u DOFs, a
+    bending mode on (v, θz) or (w, θy). Grouping the columns by the set of DOFs where they
+    are nonzero cuts the cost of Φq and ΦᵀF about threefold; a vector that spans every
+    field simply makes a dense block.
+    """
+
+    def __init__(self, basis: np.ndarray):
+        n, m = basis.shape
+        nonzero_fields = [tuple(k for k in range(DOFS_PER_NODE)
+                                if np.any(basis[k::DOFS_PER_NODE, j] != 0.0)) for j in range(m)]
+        rows, cols, blocks = [], [], []
+        for signature in sorted(set(nonzero_fields)):
+            columns = np.array([j for j in range(m) if nonzero_fields[j] == signature])
+            dofs = np.sort(np.concatenate([np.arange(k, n, DOFS_PER_NODE) for k in signature]))
+            rows.append(dofs)
+            cols.append(columns)
+            blocks.append(np.ascontiguousarray(basis[np.ix_(dofs, columns)]))
+        self.rows = tuple(rows)
+        self.cols = tuple(cols)
+        self.blocks = tuple(blocks)
+        self.n_dofs, self.size = n, m
+
+    def expand(self, q: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """out = q Φᵀ for a batch q of shape (B, m); returns out, shape (B, n)."""
+        out[:] = 0.0
+        for rows, cols, block in zip(self.rows, self.cols, self.blocks):
+            _expand_block(q, rows, cols, block, out)
+        return out
+
+    def project(self, force: np.ndarray) -> np.ndarray:
+        """F Φ for a batch F of shape (B, n); returns shape (B, m)."""
+        reduced = np.empty((force.shape[0], self.size))
+        for rows, cols, block in zip(self.rows, self.cols, self.blocks):
+            _project_block(force, rows, cols, block, reduced)
+        return reduced
+
+
+@numba.njit(cache=True)
+def _expand_block(q, rows, cols, block, out):
+    n_batch = q.shape[0]
+    for i in range(rows.size):
+        row = rows[i]
+        for b in range(n_batch):
+            total = 0.0
+            for j in range(cols.size):
+                total += block[i, j] * q[b, cols[j]]
+            out[b, row] += total
+
+
+@numba.njit(cache=True)
+def _project_block(force, rows, cols, block, reduced):
+    n_batch = force.shape[0]
+    acc = np.zeros((n_batch, cols.size))
+    for i in range(rows.size):
+        row = rows[i]
+        for b in range(n_batch):
+            f = force[b, row]
+            for j in range(cols.size):
+                acc[b, j] += block[i, j] * f
+    for b in range(n_batch):
+        for j in range(cols.size):
+            reduced[b, cols[j]] = acc[b, j]
+
+
 @dataclass
 class StepRecord:
     """Quantities at the end of an accepted step, per realisation (arrays of shape (B,))."""
@@ -197,7 +265,9 @@ class NewmarkSolver:
         self._force = np.zeros((n_batch, n))
         self._normal = np.zeros((n_batch, n // DOFS_PER_NODE))
         self._scalars = np.zeros((n_batch, N_SCALARS))
+        self._q_trial = np.zeros((n_batch, n))
         self._tangent = None
+        self.block_basis = BlockBasis(self.basis)
 
     def _evaluate(self, time, dt, q_phys_trial):
         """F at the trial state; returns the reduced force Φᵀ F, shape (B, m)."""
@@ -207,7 +277,7 @@ class NewmarkSolver:
                       self.mu, self.borehole_radius, self.active, self._q_total,
                       self._qd_total, self._qdd_total, self._force, self._normal,
                       self._scalars)
-        return self._force @ self.basis
+        return self.block_basis.project(self._force)
 
     def _initial_acceleration(self):
         """q̈(0) from the equations of motion at t = 0 (a few passes for the gyroscopic term)."""
@@ -221,8 +291,9 @@ class NewmarkSolver:
                             *self.kernel_args, self.alpha[b], self.gamma[b], self.mu[b],
                             self.borehole_radius, self._force[b], self._normal[b],
                             self._scalars[b])
-            self.qdd = self._force @ self.basis - self.damping * self.qd - self.rigid_damping_load
-            self.qdd_phys = self.qdd @ self.basis.T
+            self.qdd = (self.block_basis.project(self._force) - self.damping * self.qd
+                        - self.rigid_damping_load)
+            self.qdd_phys = self.block_basis.expand(self.qdd, np.empty_like(self.qdd_phys))
 
     def _build_tangent(self):
         """Frozen slopes G of the wall, friction and bit forces in reduced coordinates."""
@@ -278,7 +349,7 @@ class NewmarkSolver:
         q = q_n + dt * qd_n + 0.25 * dt * dt * qdd_n
         solver = self._solver_for(dt)
         for iteration in range(1, self.max_iterations + 1):
-            q_phys = q @ self.basis.T
+            q_phys = self.block_basis.expand(q, self._q_trial)
             reduced_force = self._evaluate(t_new, dt, q_phys)
             qd = (2.0 / dt) * (q - q_n) - qd_n
             qdd = (4.0 / (dt * dt)) * (q - q_n) - (4.0 / dt) * qd_n - qdd_n
@@ -298,7 +369,7 @@ class NewmarkSolver:
         # of a step.
         qd = (2.0 / dt) * (q - q_n) - qd_n
         qdd = (4.0 / (dt * dt)) * (q - q_n) - (4.0 / dt) * qd_n - qdd_n
-        return converged, iteration, (q, qd, qdd, q @ self.basis.T)
+        return converged, iteration, (q, qd, qdd, self.block_basis.expand(q, np.empty_like(self.q_phys)))
 
     def _accept(self, dt, state, mask):
         q, qd, qdd, q_phys = state

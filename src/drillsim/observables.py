@@ -43,6 +43,10 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress):
     n_el = q.shape[0] // 6 - 1
     best = 0.0
     where = 0
+    e2 = young_modulus * young_modulus
+    g2 = 3.0 * shear_modulus * shear_modulus
+    cosines = np.cos(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
+    sines = np.sin(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
     for e in range(n_el):
         i = 6 * e
         j = i + 6
@@ -55,21 +59,29 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress):
         gam_y = dv - 0.5 * (q[i + 5] + q[j + 5])
         gam_z = dw + 0.5 * (q[i + 4] + q[j + 4])
         stretch = du + 0.5 * (du * du + dv * dv + dw * dw)
-        # Bending strain −y θz' + z θy' peaks along ±(−θz', θy').
-        peak = np.arctan2(dthy, -dthz)
+        # Bending strain −y θz' + z θy' peaks along ±(−θz', θy'): evaluate there and at
+        # N_ANGLES equally spaced points (the shear terms shift the maximum only slightly).
+        bend = np.sqrt(dthy * dthy + dthz * dthz)
+        if bend > 0.0:
+            cos_peak, sin_peak = -dthz / bend, dthy / bend
+        else:
+            cos_peak, sin_peak = 1.0, 0.0
         section_max = 0.0
         for radius in radii:
+            axial = stretch + 0.5 * radius * radius * kappa * kappa
             for k in range(N_ANGLES + 2):
                 if k < N_ANGLES:
-                    phi = 2.0 * np.pi * k / N_ANGLES
+                    c, s = cosines[k], sines[k]
+                elif k == N_ANGLES:
+                    c, s = cos_peak, sin_peak
                 else:
-                    phi = peak + np.pi * (k - N_ANGLES)
-                y = radius * np.cos(phi)
-                z = radius * np.sin(phi)
-                strain = stretch + 0.5 * radius * radius * kappa * kappa - y * dthz + z * dthy
+                    c, s = -cos_peak, -sin_peak
+                y = radius * c
+                z = radius * s
+                strain = axial - y * dthz + z * dthy
                 gxy = gam_y - z * kappa
                 gxz = gam_z + y * kappa
-                s2 = (young_modulus * strain) ** 2 + 3.0 * shear_modulus ** 2 * (gxy * gxy + gxz * gxz)
+                s2 = e2 * strain * strain + g2 * (gxy * gxy + gxz * gxz)
                 if s2 > section_max:
                     section_max = s2
         section_max = np.sqrt(section_max)

@@ -17,7 +17,7 @@ import scipy.sparse.linalg as spla
 
 from .assembly import FiniteElementModel
 from .config import ReducedBasisSettings
-from .element import DOFS_PER_NODE, THETA_X, U
+from .element import DOFS_PER_NODE, THETA_X, THETA_Y, THETA_Z, U, V, W
 
 MODE_KINDS = ("axial", "torsional", "bending", "static-correction")
 
@@ -59,8 +59,48 @@ def mode_kind(model: FiniteElementModel, shape: np.ndarray) -> str:
     return ("axial", "torsional", "bending")[int(np.argmax([axial, torsion, bending]))]
 
 
+# The linear operators decouple into four field groups (the section is axisymmetric and
+# the linear strain energy has no coupling terms): solving each group apart gives modes
+# that are pure (a bending mode lies in one plane), which keeps Φ block-sparse.
+FIELD_GROUPS = {
+    "axial": (U,),
+    "torsional": (THETA_X,),
+    "bending": (V, THETA_Z),   # in the x–y plane
+    "bending-z": (W, THETA_Y),  # in the x–z plane
+}
+
+
+def _group_dofs(model: FiniteElementModel, fields) -> np.ndarray:
+    dofs = np.concatenate([np.arange(k, model.n_dofs, DOFS_PER_NODE) for k in fields])
+    return np.intersect1d(np.sort(dofs), model.free_dofs)
+
+
+def _group_modes(model: FiniteElementModel, dofs: np.ndarray, count: int,
+                 cutoff_w2: float | None):
+    k = model.stiffness[dofs][:, dofs].tocsc()
+    m = model.mass[dofs][:, dofs].tocsc()
+    limit = dofs.size - 2
+    request = min(count, limit)
+    while True:
+        values, vectors = spla.eigsh(k, k=request, M=m, sigma=0.0, which="LM")
+        order = np.argsort(values)
+        values, vectors = values[order], vectors[:, order]
+        if cutoff_w2 is None or values[-1] > cutoff_w2 or request >= limit:
+            break
+        request = min(2 * request, limit)
+    if cutoff_w2 is not None:
+        keep = values < cutoff_w2
+        values, vectors = values[keep], vectors[:, keep]
+    return values, vectors
+
+
 def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None = None):
     """Lowest natural modes of the constrained model (sparse shift-invert Lanczos).
+
+    Each field group (axial, torsion, bending in x–y, bending in x–z) is solved on its
+    own, so every mode is pure; their union, sorted by frequency, is the spectrum of the
+    whole constrained model. Equal frequencies (the two bending planes) keep the order
+    x–y before x–z.
 
     Parameters
     ----------
@@ -77,28 +117,26 @@ def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None
     shapes : ndarray, shape (n_dofs, n)
         M-normalised mode shapes, zero on the constrained DOFs.
     """
-    free = model.free_dofs
-    k_ff = model.stiffness[free][:, free].tocsc()
-    m_ff = model.mass[free][:, free].tocsc()
-    n_free = free.size
-    request = min(count, n_free - 2)
-    while True:
-        values, vectors = spla.eigsh(k_ff, k=request, M=m_ff, sigma=0.0, which="LM")
-        order = np.argsort(values)
-        values, vectors = values[order], vectors[:, order]
-        if cutoff_hz is None:
-            break
-        cutoff_w2 = (2.0 * np.pi * cutoff_hz) ** 2
-        if values[-1] > cutoff_w2 or request >= n_free - 2:
-            keep = values < cutoff_w2
-            values, vectors = values[keep], vectors[:, keep]
-            break
-        request = min(2 * request, n_free - 2)
-    shapes = np.zeros((model.n_dofs, values.size))
-    shapes[free] = vectors
+    cutoff_w2 = None if cutoff_hz is None else (2.0 * np.pi * cutoff_hz) ** 2
+    values, columns = [], []
+    for rank, fields in enumerate(FIELD_GROUPS.values()):
+        dofs = _group_dofs(model, fields)
+        group_values, group_vectors = _group_modes(model, dofs, count, cutoff_w2)
+        for j in range(group_values.size):
+            shape = np.zeros(model.n_dofs)
+            shape[dofs] = group_vectors[:, j]
+            # A deterministic sign: the largest entry positive.
+            shape *= np.sign(shape[np.argmax(np.abs(shape))])
+            values.append((group_values[j], rank))
+            columns.append(shape)
+    order = sorted(range(len(values)), key=lambda i: (round(values[i][0], 9), values[i][1]))
+    if cutoff_hz is None:
+        order = order[:count]
+    omega2 = np.array([values[i][0] for i in order])
+    shapes = np.column_stack([columns[i] for i in order])
     # Normalise exactly (eigsh's M-normalisation is to solver tolerance).
     shapes /= np.sqrt(np.einsum("ij,ij->j", shapes, model.mass @ shapes))
-    return values, shapes
+    return omega2, shapes
 
 
 def static_correction(model: FiniteElementModel, name: str) -> np.ndarray:
