@@ -87,12 +87,14 @@ class ReducedBasisSettings:
     static_corrections : tuple of str
         Static correction vectors appended to the modes and M-orthonormalised against
         them: any of ``"bit_force"`` (static response to a unit axial force at the bit)
-        and ``"bit_torque"`` (to a unit torque at the bit).
+        and ``"bit_torque"`` (to a unit torque at the bit). Default: both, because the
+        reduced-basis convergence study (docs/model.md) shows that modes alone converge
+        slowly for the point loads at the bit; ``[]`` gives the paper's pure 49-mode basis.
     """
 
     n_modes: int = 49
     cutoff_hz: float | None = None
-    static_corrections: tuple[str, ...] = ()
+    static_corrections: tuple[str, ...] = ("bit_force", "bit_torque")
 
 
 @dataclass(frozen=True)
@@ -232,7 +234,7 @@ class SimulationSettings:
     """
 
     t_final: float = 10.0
-    time_step: float = 5.0e-5
+    time_step: float = 2.0e-4
     tolerance: float = 1.0e-6
     max_iterations: int = 30
     max_halvings: int = 4

@@ -256,6 +256,17 @@ class NewmarkSolver:
         solver._initial_acceleration()
         return solver
 
+    def set_reduced_state(self, q: np.ndarray, qd: np.ndarray) -> None:
+        """Start from reduced displacement q and velocity q̇ (shape (B, m) or (m,)) at t = 0.
+
+        The accelerations are recomputed from the equations of motion.
+        """
+        self.q[:] = q
+        self.qd[:] = qd
+        self.block_basis.expand(self.q, self.q_phys)
+        self.block_basis.expand(self.qd, self.qd_phys)
+        self._initial_acceleration()
+
     # ------------------------------------------------------------------------------
     def _allocate(self):
         n_batch, n = self.q_phys.shape

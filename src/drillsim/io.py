@@ -252,3 +252,90 @@ def static_state_dataset(model: DrillstringModel) -> xr.Dataset:
             "relative_residual": float(model.static.residual),
         },
     )
+
+
+# --------------------------------------------------------------------------------------
+# Simulation results.
+
+_SCALARS = {
+    # name: (result attribute, units, long_name)
+    "alpha_br": ("alpha", "s m-1", "bit-rock rate of change of force alpha_BR"),
+    "gamma_br": ("gamma", "N", "bit-rock limit force Gamma_BR"),
+    "mu_br": ("mu", "1", "bit-rock friction coefficient mu_BR"),
+    "rop": ("rop", "m s-1", "rate of penetration, time mean of the positive bit velocity (eq. 23)"),
+    "efficiency": ("efficiency", "1", "drilling efficiency, output over input work (eq. 12)"),
+    "max_von_mises": ("max_von_mises", "Pa", "maximum von Mises stress over x and t (eq. 24)"),
+    "max_von_mises_x": ("max_von_mises_position", "m", "position of the maximum von Mises stress"),
+    "max_von_mises_t": ("max_von_mises_time", "s", "time of the maximum von Mises stress"),
+    "mean_bit_velocity": ("mean_bit_velocity", "m s-1", "time mean of the bit velocity"),
+    "off_rock_fraction": ("off_rock_fraction", "1", "fraction of the window with the bit off the rock"),
+    "work_input": ("work_input", "J", "work of the drive force and torque"),
+    "work_bit": ("work_bit", "J", "work done on the rock by the bit"),
+    "energy_change": ("energy_change", "J", "change of kinetic, strain, gravity and contact energy"),
+    "damping_dissipation": ("damping_dissipation", "J", "energy dissipated by the viscous damping"),
+    "contact_dissipation": ("contact_dissipation", "J", "energy dissipated by wall impact damping and friction"),
+    "energy_residual": ("energy_residual", "J", "energy audit residual: input minus change, dissipation and bit work"),
+}
+_SERIES = {
+    "bit_velocity": ("m s-1", "bit axial velocity"),
+    "bit_speed": ("rad s-1", "bit rotation speed"),
+    "bit_force": ("N", "bit-rock axial force F_BR"),
+    "bit_torque": ("N m", "bit-rock torque T_BR"),
+    "drive_force": ("N", "axial force applied by the drive at x = 0"),
+    "drive_torque": ("N m", "torque applied by the drive at x = 0"),
+    "n_contacts": ("1", "number of nodes touching the borehole wall"),
+}
+_STATION_SERIES = {
+    "lateral_displacement": ("m", "lateral displacement sqrt(v^2 + w^2) at the stations"),
+    "contact_force": ("N", "wall normal force at the stations (negative: pushes inwards)"),
+}
+
+
+def simulation_dataset(result, attrs: Mapping[str, Any] | None = None,
+                       realizations=None) -> xr.Dataset:
+    """CF-style Dataset of a :class:`drillsim.simulate.SimulationResult`.
+
+    Dims ``realization``, ``time`` and ``station``; scalar coordinates ``V0`` (m/s) and
+    ``Omega`` (rad/s) so that cells combine with :func:`xarray.combine_by_coords`.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    attrs : mapping, optional
+        Extra global attributes (provenance).
+    realizations : array_like of int, optional
+        Realisation indices (default 0 … B−1).
+    """
+    n_batch = result.rop.size
+    index = np.arange(n_batch) if realizations is None else np.asarray(realizations, dtype=np.int64)
+    data = {}
+    for name, (attribute, units, long_name) in _SCALARS.items():
+        data[name] = ("realization", np.asarray(getattr(result, attribute), dtype=float),
+                      {"units": units, "long_name": long_name})
+    data["status"] = ("realization", np.asarray(result.status, dtype=np.int8),
+                      {"units": "1", "long_name": "run status (0 ok, 1 failed)",
+                       "flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "ok failed"})
+    data["failure_reason"] = ("realization", np.array([str(r) for r in result.failure_reason], dtype=object),
+                              {"long_name": "why a failed run failed (empty when ok)"})
+    for name, (units, long_name) in _SERIES.items():
+        data[name] = (("realization", "time"), result.series[name], {"units": units, "long_name": long_name})
+    for name, (units, long_name) in _STATION_SERIES.items():
+        data[name] = (("realization", "time", "station"), result.station_series[name],
+                      {"units": units, "long_name": long_name})
+    coords = {
+        "realization": ("realization", index, {"long_name": "realisation index of the bit-rock parameters"}),
+        "time": ("time", result.times, {"units": "s", "long_name": "time"}),
+        "station_x": ("station", result.station_positions, {"units": "m", "long_name": "station position x"}),
+        "V0": ((), result.drive_velocity, {"units": "m s-1", "long_name": "imposed axial velocity V0"}),
+        "Omega": ((), result.drive_speed, {"units": "rad s-1", "long_name": "imposed rotation speed Omega"}),
+    }
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update({
+        "title": "drillsim simulation of one operating point",
+        "t_final_s": result.t_final, "time_step_s": result.time_step,
+        "n_steps": result.n_steps, "n_iterations": result.n_iterations,
+        "n_halvings": result.n_halvings,
+        "drillsim_version": __version__,
+    })
+    ds.attrs.update(dict(attrs or {}))
+    return ds

@@ -75,11 +75,19 @@ class SimulationResult:
         """Energy audit residual over ∫P_in dt (dimensionless)."""
         return self.energy_residual / np.abs(self.work_input)
 
-    def to_dataset(self, attrs: dict | None = None):
-        """CF-style xarray Dataset (dims ``realization``, ``time``, ``station``)."""
+    def to_dataset(self, attrs: dict | None = None, realizations=None):
+        """CF-style xarray Dataset (dims ``realization``, ``time``, ``station``).
+
+        Parameters
+        ----------
+        attrs : dict, optional
+            Extra global attributes (provenance: model version, config fingerprint).
+        realizations : array_like of int, optional
+            Realisation indices of the batch (default 0 … B−1).
+        """
         from .io import simulation_dataset
 
-        return simulation_dataset(self, attrs or {})
+        return simulation_dataset(self, attrs, realizations)
 
 
 class _Accumulator:

@@ -1,0 +1,240 @@
+"""Verification of the nonlinear dynamics (issue 3): energy, time step, basis, physics.
+
+The paper-fidelity runs (500 elements, 49 modes + 2 static corrections, default Δt) are
+shared through module-scoped fixtures; they take about a minute in all.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from drillsim.bitrock import bit_force, bit_torque, xi, xi_derivative
+from drillsim.config import ModelParameters, SimulationSettings
+from drillsim.integrator import NewmarkSolver
+from drillsim.model import build_model
+from drillsim.simulate import STATUS_FAILED, STATUS_OK, simulate
+from drillsim.units import M_PER_H, RPM
+
+V0 = 20 * M_PER_H      # the paper's nominal 1/180 m/s
+OMEGA = 60 * RPM       # 2π rad/s
+
+
+@pytest.fixture(scope="module")
+def paper_model():
+    return build_model(ModelParameters())
+
+
+@pytest.fixture(scope="module")
+def default_settings():
+    return SimulationSettings(t_final=1.0, output_stride=50)
+
+
+@pytest.fixture(scope="module")
+def run_1s(paper_model, default_settings):
+    return simulate(paper_model, V0, OMEGA, default_settings)
+
+
+def _energy(record):
+    return record.kinetic_energy + record.strain_energy + record.gravity_energy + record.contact_energy
+
+
+# --------------------------------------------------------------------------------------
+# Conservation: contact, damping and bit off.
+
+@pytest.fixture(scope="module")
+def conservative_model():
+    parameters = ModelParameters.from_dict({
+        "n_elements": 40, "damping": 0.0, "gravity": 0.0, "initial_state": "straight",
+        "wall": {"stiffness_linear": 0.0, "stiffness_cubic": 0.0, "damping": 0.0},
+        "reduced_basis": {"n_modes": 40, "static_corrections": []},
+    })
+    return build_model(parameters)
+
+
+def _energy_drift(model, dt, duration=0.1):
+    settings = SimulationSettings(t_final=duration, time_step=dt, tolerance=1e-13,
+                                  max_iterations=200, tangent_refresh=0)
+    solver = NewmarkSolver.from_model(model, 0.0, 0.0, [400.0], [0.0], [0.4], settings)
+    # Large initial velocities in every mode family, so that the geometric stiffness
+    # and the gyroscopic coupling carry energy between them.
+    amplitude = {"axial": 2.0, "torsional": 60.0, "bending": 30.0}
+    velocity = np.array([amplitude[k] for k in model.basis.kinds])
+    solver.set_reduced_state(np.zeros(model.basis.size), velocity)
+    start = _energy(solver.record(0))[0]
+    worst = 0.0
+    for _ in range(int(round(duration / dt))):
+        solver.advance(dt, lambda *args: None)
+        worst = max(worst, abs(_energy(solver.record(0))[0] - start))
+    return worst / start
+
+
+def test_conservative_model_has_every_mode_family(conservative_model):
+    assert {"axial", "torsional", "bending"} <= set(conservative_model.basis.kinds)
+
+
+def test_newmark_energy_error_is_second_order(conservative_model):
+    steps = np.array([4e-4, 2e-4, 1e-4])
+    drifts = np.array([_energy_drift(conservative_model, dt) for dt in steps])
+    rate = np.polyfit(np.log(steps), np.log(drifts), 1)[0]
+    assert drifts[-1] < 1e-5
+    assert rate == pytest.approx(2.0, abs=0.2)
+
+
+# --------------------------------------------------------------------------------------
+# Energy audit, everything on.
+
+def test_energy_audit_closes_within_one_percent(run_1s):
+    assert run_1s.status[0] == STATUS_OK
+    assert run_1s.work_input[0] > 0
+    assert abs(run_1s.relative_energy_residual[0]) < 0.01
+    # Every term is really there: the audit is not closing on zeros.
+    assert run_1s.work_bit[0] > 0.1 * run_1s.work_input[0]
+    assert run_1s.contact_dissipation[0] > 0.1 * run_1s.work_input[0]
+    assert run_1s.damping_dissipation[0] > 0
+
+
+def test_drive_reaction_balances_bit_and_friction_in_steady_sliding(run_1s):
+    # Late in the run the string slides at V0: the drive force balances the bit force
+    # plus the axial wall friction μ_FS × (wall share of the weight).
+    late = run_1s.times > 0.8
+    drive = run_1s.series["drive_force"][0, late].mean()
+    bit = -run_1s.series["bit_force"][0, late].mean()
+    assert 0.4 * 26e3 < drive - bit < 1.1 * 0.3 * 95e3
+
+
+# --------------------------------------------------------------------------------------
+# Time step and reduced basis.
+
+def test_observables_converged_in_time_step(paper_model, default_settings, run_1s):
+    halved = simulate(paper_model, V0, OMEGA,
+                      dataclasses.replace(default_settings, time_step=default_settings.time_step / 2))
+    for name in ("rop", "efficiency", "max_von_mises"):
+        coarse, fine = getattr(run_1s, name)[0], getattr(halved, name)[0]
+        assert abs(coarse - fine) < 0.01 * abs(fine), name
+
+
+def test_reduced_basis_49_against_70_modes(paper_model, default_settings, run_1s):
+    rich = build_model(dataclasses.replace(
+        paper_model.parameters,
+        reduced_basis=dataclasses.replace(paper_model.parameters.reduced_basis, n_modes=70)))
+    result = simulate(rich, V0, OMEGA, default_settings)
+    # Measured (docs/model.md): 0.03 % on rop, 1.2 % on efficiency, 2.6 % on stress.
+    bounds = {"rop": 0.01, "efficiency": 0.03, "max_von_mises": 0.05}
+    for name, bound in bounds.items():
+        ours, reference = getattr(run_1s, name)[0], getattr(result, name)[0]
+        assert abs(ours - reference) < bound * abs(reference), name
+
+
+# --------------------------------------------------------------------------------------
+# Drilling physics over 2 s.
+
+@pytest.fixture(scope="module")
+def run_2s(paper_model):
+    return simulate(paper_model, V0, OMEGA, SimulationSettings(t_final=2.0, output_stride=5))
+
+
+def test_bit_follows_the_drive_after_the_start_transient(run_2s):
+    late = run_2s.times >= 1.0
+    mean_late = run_2s.series["bit_velocity"][0, late].mean()
+    assert mean_late == pytest.approx(V0, rel=0.03)
+
+
+def test_whole_window_lag_is_the_elastic_shortening(run_2s, paper_model):
+    # The string shortens under the drive load before the bit advances at V0: the lag of
+    # the mean bit velocity times the window is that shortening, ∫N/(EA) dx, with N going
+    # linearly from the drive force to the bit force (uniform wall friction).
+    p = paper_model.parameters
+    late = run_2s.times >= 1.0
+    drive = run_2s.series["drive_force"][0, late].mean()
+    bit = -run_2s.series["bit_force"][0, late].mean()
+    shortening = 0.5 * (drive + bit) * p.length / (p.young_modulus * p.area)
+    lag = (V0 - run_2s.mean_bit_velocity[0]) * run_2s.t_final
+    assert lag == pytest.approx(shortening, rel=0.25)
+
+
+def test_bit_leaves_the_rock_and_force_vanishes_off_it(run_2s):
+    assert run_2s.off_rock_fraction[0] > 0
+    off = run_2s.series["bit_velocity"][0] <= 0
+    assert off.any()
+    assert np.all(run_2s.series["bit_force"][0, off] == 0.0)
+    assert np.all(run_2s.series["bit_force"][0, ~off] < 0.0)
+
+
+def test_torsional_oscillation_grows_from_velocity_weakening(run_2s):
+    # ξ decreases beyond ω ≈ 1.4 rad/s: at Ω = 2π the bit adds negative damping and
+    # the bit speed oscillation grows out of the start (stick-slip onset).
+    speed = run_2s.series["bit_speed"][0]
+    early = np.ptp(speed[(run_2s.times > 0.1) & (run_2s.times < 0.4)])
+    late = np.ptp(speed[run_2s.times > 1.5])
+    assert late > 1.5 * early
+
+
+# --------------------------------------------------------------------------------------
+# Bit-rock law (eqs. 5–6).
+
+def test_bit_rock_law_values():
+    # Nominal law at the paper's V0 = 1/180 m/s: |F_BR| = 26.7 kN (model.md §6).
+    assert bit_force(1 / 180, 400.0, 30e3) == pytest.approx(-26.74e3, rel=1e-3)
+    assert bit_force(0.0, 400.0, 30e3) == 0.0
+    assert bit_force(-1e-3, 400.0, 30e3) == 0.0
+    force = bit_force(1 / 180, 400.0, 30e3)
+    assert bit_torque(force, 0.0, 0.4, 0.095) == 0.0
+    assert bit_torque(force, 2 * np.pi, 0.4, 0.095) < 0.0
+    # ξ peaks near 1.40 rad/s (model.md §6) and its derivative matches finite differences.
+    grid = np.linspace(0.5, 3.0, 2501)
+    assert grid[np.argmax([xi(w) for w in grid])] == pytest.approx(1.40, abs=0.02)
+    for w in (0.3, 1.0, 2.0, 6.0):
+        numeric = (xi(w + 1e-6) - xi(w - 1e-6)) / 2e-6
+        assert xi_derivative(w) == pytest.approx(numeric, rel=1e-6)
+
+
+# --------------------------------------------------------------------------------------
+# Reproducibility, batching, errors.
+
+@pytest.fixture(scope="module")
+def small_model():
+    return build_model(ModelParameters.from_dict({"n_elements": 60,
+                                                  "reduced_basis": {"n_modes": 16}}))
+
+
+def test_same_inputs_identical_outputs(small_model):
+    settings = SimulationSettings(t_final=0.05, output_stride=10)
+    first = simulate(small_model, V0, OMEGA, settings)
+    second = simulate(small_model, V0, OMEGA, settings)
+    for name in ("rop", "efficiency", "max_von_mises", "energy_residual"):
+        np.testing.assert_array_equal(getattr(first, name), getattr(second, name))
+    np.testing.assert_array_equal(first.series["drive_torque"], second.series["drive_torque"])
+
+
+def test_batch_matches_single_runs(small_model):
+    settings = SimulationSettings(t_final=0.05, output_stride=10)
+    alpha, gamma, mu = [380.0, 420.0], [29e3, 31e3], [0.38, 0.42]
+    batch = simulate(small_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu)
+    for b in range(2):
+        single = simulate(small_model, V0, OMEGA, settings, alpha=[alpha[b]], gamma=[gamma[b]],
+                          mu=[mu[b]])
+        for name in ("rop", "efficiency", "max_von_mises"):
+            assert getattr(batch, name)[b] == pytest.approx(getattr(single, name)[0], rel=1e-6)
+
+
+def test_failed_realisation_gets_status_and_reason(small_model):
+    # Two iterations and no halving cannot converge a step: the run ends with a failure
+    # status and a reason, not an exception.
+    settings = SimulationSettings(t_final=0.01, max_iterations=1, max_halvings=0,
+                                  tolerance=1e-14, output_stride=10)
+    result = simulate(small_model, V0, OMEGA, settings)
+    assert result.status[0] == STATUS_FAILED
+    assert "did not converge" in result.failure_reason[0]
+    assert np.isnan(result.rop[0])
+
+
+@pytest.mark.parametrize("v0, omega, t_final, key", [
+    (0.0, OMEGA, 0.1, "V0"), (-1e-3, OMEGA, 0.1, "V0"), (V0, 0.0, 0.1, "Omega"),
+    (np.nan, OMEGA, 0.1, "V0"), (V0, np.inf, 0.1, "Omega"),
+])
+def test_bad_operating_point_is_a_clear_error(small_model, v0, omega, t_final, key):
+    with pytest.raises(ValueError, match=f"^{key}: "):
+        simulate(small_model, v0, omega, SimulationSettings(t_final=t_final))
