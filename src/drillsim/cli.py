@@ -5,6 +5,8 @@ Commands (each one function, registered in :data:`COMMANDS`)::
     drillsim modes CONFIG [--count N] [--json]   lowest natural frequencies (Hz) and kinds
     drillsim static CONFIG --out FILE.nc         static state under gravity with wall contact
     drillsim model CONFIG --out FILE.nc          FE model, reduced basis and static state
+    drillsim cell CONFIG --model MODEL.nc --V0 25m/h --Omega 50rpm [--block K | --realizations A:B] --out FILE.nc
+                                                 one grid cell, nominal or realisations
 
 CONFIG is a YAML file; its ``model:`` section is read by
 :meth:`drillsim.config.ModelParameters.from_dict` (missing keys take the defaults). A bad
@@ -154,6 +156,37 @@ def _run_model(args: argparse.Namespace) -> int:
     return 0
 
 
+# ------------------------------------------------------------------------------ cell
+
+def _configure_cell(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("config", metavar="CONFIG",
+                        help="YAML configuration file (its simulation:, uncertainty: and "
+                             "monte_carlo: sections are used); /dev/stdin to pipe it in")
+    parser.add_argument("--model", required=True, metavar="MODEL.nc",
+                        help="model file written by 'drillsim model'")
+    parser.add_argument("--V0", required=True, metavar="SPEED",
+                        help="imposed axial velocity, e.g. 25m/h (a bare number is m/s)")
+    parser.add_argument("--Omega", required=True, metavar="SPEED",
+                        help="imposed rotation speed, e.g. 50rpm (a bare number is rad/s)")
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--block", type=int, metavar="K",
+                       help="run block K of realisations (monte_carlo.block_size of CONFIG)")
+    which.add_argument("--realizations", metavar="START:STOP",
+                       help="run realisations START .. STOP-1; default (and without --block): "
+                            "the nominal bit-rock parameters")
+    _add_out_argument(parser)
+    parser.add_argument("--progress", action="store_true", help="progress bar on stderr")
+
+
+def _run_cell(args: argparse.Namespace) -> int:
+    from .study import cell_command
+
+    print(cell_command(args.config, args.model, args.V0, args.Omega, out=args.out,
+                       block=args.block, realizations=args.realizations,
+                       progress=args.progress))
+    return 0
+
+
 # ------------------------------------------------------------------------------ entry point
 
 #: Registered subcommands, by name, in the order ``drillsim --help`` lists them.
@@ -164,6 +197,8 @@ COMMANDS: dict[str, Command] = {
                       _configure_static, _run_static),
     "model": Command("build and save the FE model, reduced basis and static state (NetCDF)",
                      _configure_model, _run_model),
+    "cell": Command("simulate one grid cell (V0, Omega), nominal or a block of realisations "
+                    "(NetCDF)", _configure_cell, _run_cell),
 }
 
 

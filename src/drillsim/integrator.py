@@ -110,13 +110,16 @@ class BlockBasis:
 @numba.njit(cache=True)
 def _expand_block(q, rows, cols, block, out):
     n_batch = q.shape[0]
-    for i in range(rows.size):
-        row = rows[i]
-        for b in range(n_batch):
+    n_cols = cols.size
+    gathered = np.empty(n_cols)
+    for b in range(n_batch):
+        for j in range(n_cols):
+            gathered[j] = q[b, cols[j]]
+        for i in range(rows.size):
             total = 0.0
-            for j in range(cols.size):
-                total += block[i, j] * q[b, cols[j]]
-            out[b, row] += total
+            for j in range(n_cols):
+                total += block[i, j] * gathered[j]
+            out[b, rows[i]] += total
 
 
 @numba.njit(cache=True)

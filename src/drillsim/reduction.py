@@ -82,7 +82,10 @@ def _group_modes(model: FiniteElementModel, dofs: np.ndarray, count: int,
     limit = dofs.size - 2
     request = min(count, limit)
     while True:
-        values, vectors = spla.eigsh(k, k=request, M=m, sigma=0.0, which="LM")
+        # A fixed start vector: ARPACK's default is random, which makes the modes (and the
+        # order of equal y/z frequencies) change from run to run at round-off level.
+        start = np.random.default_rng(0).standard_normal(dofs.size)
+        values, vectors = spla.eigsh(k, k=request, M=m, sigma=0.0, which="LM", v0=start)
         order = np.argsort(values)
         values, vectors = values[order], vectors[:, order]
         if cutoff_w2 is None or values[-1] > cutoff_w2 or request >= limit:
@@ -92,6 +95,26 @@ def _group_modes(model: FiniteElementModel, dofs: np.ndarray, count: int,
         keep = values < cutoff_w2
         values, vectors = values[keep], vectors[:, keep]
     return values, vectors
+
+
+def _spectral_order(values, rtol: float = 1e-8) -> list[int]:
+    """Indices of ``values`` = [(ω², group rank), ...] by ascending ω², ties by group rank.
+
+    ω² equal to ``rtol`` (the two bending planes: they differ at round-off, ~1e-12) form a
+    tie. Ties are found from the gaps between sorted values, not by rounding, which would
+    split a pair straddling a rounding boundary and let round-off decide the order.
+    """
+    by_value = sorted(range(len(values)), key=lambda i: values[i][0])
+    order: list[int] = []
+    start = 0
+    while start < len(by_value):
+        first = values[by_value[start]][0]
+        stop = start + 1
+        while stop < len(by_value) and values[by_value[stop]][0] - first <= rtol * abs(first):
+            stop += 1
+        order.extend(sorted(by_value[start:stop], key=lambda i: values[i][1]))
+        start = stop
+    return order
 
 
 def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None = None):
@@ -129,7 +152,7 @@ def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None
             shape *= np.sign(shape[np.argmax(np.abs(shape))])
             values.append((group_values[j], rank))
             columns.append(shape)
-    order = sorted(range(len(values)), key=lambda i: (round(values[i][0], 9), values[i][1]))
+    order = _spectral_order(values)
     if cutoff_hz is None:
         order = order[:count]
     omega2 = np.array([values[i][0] for i in order])

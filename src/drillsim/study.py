@@ -1,0 +1,1067 @@
+"""The study behind the Snakemake pipeline: grids, cells, blocks, aggregation, optima.
+
+This module is the library side of ``Snakefile`` / ``workflow/rules/*.smk``: the rules stay
+thin and call the functions here (through ``drillsim cell`` and ``workflow/scripts/*.py``).
+
+Grid cells and their paths
+    An operating point (V0, Ω) is a :class:`Cell`, identified by V0 in m/h and Ω in rpm
+    rounded to :data:`CELL_DECIMALS` decimals and written with exactly that many
+    (``V0~25.000/Omega~57.500``). The label is the cell: its SI values are computed from
+    the label, so the same point reached from two windows (or from an edited window) is the
+    same file, and adding a grid point adds only that cell's jobs.
+
+Blocks of realisations
+    Realisation ``i`` of the bit-rock parameters is drawn on its own
+    (:func:`drillsim.uncertainty.sample_realisations`), so it is identical in every cell
+    (common random numbers) and whatever the number of realisations or the block size.
+    Block ``k`` holds realisations ``k * block_size`` … ``(k + 1) * block_size − 1`` (the
+    last block may be shorter, see :func:`block_realizations`).
+
+Fingerprints
+    :func:`source_fingerprint` hashes the physics source files of the installed package so
+    that the pipeline can rerun the model and every cell when the physics changes
+    (Snakemake's ``code`` trigger sees only a rule's own text).
+
+Everything is SI inside (m, s, rad, Pa); m/h and rpm appear only in cell labels, config
+windows and the reported fields whose names say so (``*_m_per_h``, ``*_rpm``).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .config import ConfigError, ModelParameters, SimulationSettings
+from .units import M_PER_H, RPM
+
+#: Decimals of V0 (m/h) and Ω (rpm) in cell labels: the resolution of every grid.
+CELL_DECIMALS = 3
+
+#: Where the per-cell simulation files live, relative to the working directory.
+CELLS_DIR = "results/cells"
+
+#: ``status`` of a cell of the union map that no window asked to simulate.
+STATUS_NOT_SIMULATED = -1
+
+#: Modules of the package whose source does not change simulation results (command line,
+#: post-processing and figures); every other ``*.py`` of the package is "physics".
+NON_PHYSICS_MODULES: tuple[str, ...] = ("__main__.py", "cli.py", "plots.py", "study.py",
+                                        "analysis.py", "statistics.py")
+
+#: Modules whose source changes the aggregated maps, optima and convergence tables.
+ANALYSIS_MODULES: tuple[str, ...] = ("study.py", "analysis.py", "statistics.py")
+
+#: Environment variable naming another source directory to fingerprint (tests use it).
+SOURCE_DIR_ENV = "DRILLSIM_SOURCE_DIR"
+
+#: Per-realisation scalar variables of a cell file that the aggregated maps keep.
+SCALAR_VARIABLES: tuple[str, ...] = (
+    "rop", "efficiency", "max_von_mises", "max_von_mises_x", "max_von_mises_t",
+    "mean_bit_velocity", "off_rock_fraction", "status", "failure_reason",
+    "alpha_br", "gamma_br", "mu_br", "energy_residual", "work_input",
+)
+
+
+# ------------------------------------------------------------------------ fingerprints
+
+
+def canonical_json(data: Any) -> str:
+    """JSON text with sorted keys and no whitespace: equal data give equal text."""
+    return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def fingerprint(data: Any) -> str:
+    """sha256 (hex) of the canonical JSON of ``data``."""
+    return hashlib.sha256(canonical_json(data).encode()).hexdigest()
+
+
+def package_source_dir() -> Path:
+    """Directory of the drillsim sources to fingerprint.
+
+    ``$DRILLSIM_SOURCE_DIR`` if set (tests point it at a copy they can edit), otherwise the
+    directory of the imported package (``drillsim.__file__``).
+    """
+    override = os.environ.get(SOURCE_DIR_ENV)
+    if override:
+        return Path(override)
+    from . import __file__ as package_init
+
+    return Path(package_init).resolve().parent
+
+
+def source_fingerprint(directory: str | os.PathLike | None = None,
+                       include: Sequence[str] | None = None,
+                       exclude: Sequence[str] = NON_PHYSICS_MODULES) -> str:
+    """sha256 (hex) over the names and contents of the package's source files.
+
+    Parameters
+    ----------
+    directory : path-like, optional
+        Source directory (default :func:`package_source_dir`).
+    include : sequence of str, optional
+        File names to hash; default every ``*.py`` of the directory not in ``exclude``.
+    exclude : sequence of str
+        File names left out when ``include`` is None (default
+        :data:`NON_PHYSICS_MODULES`, so that the result is the physics fingerprint).
+
+    Returns
+    -------
+    str
+        64 hex digits; changes whenever a hashed file is edited, added or removed.
+    """
+    directory = Path(directory) if directory is not None else package_source_dir()
+    if include is None:
+        names = sorted(p.name for p in directory.glob("*.py") if p.name not in set(exclude))
+    else:
+        names = sorted(include)
+    digest = hashlib.sha256()
+    for name in names:
+        path = directory / name
+        digest.update(name.encode() + b"\0")
+        digest.update(path.read_bytes() if path.exists() else b"<missing>")
+        digest.update(b"\0")
+    return digest.hexdigest()
+
+
+# ------------------------------------------------------------------------ cells, grids
+
+
+def format_grid_value(value: float) -> str:
+    """The stable label of a V0 (m/h) or Ω (rpm) value: :data:`CELL_DECIMALS` decimals.
+
+    >>> format_grid_value(25), format_grid_value(80 / 7)
+    ('25.000', '11.429')
+    """
+    text = f"{round(float(value), CELL_DECIMALS):.{CELL_DECIMALS}f}"
+    return "0.000" if text == "-0.000" else text
+
+
+def grid_values(lo: float, hi: float, n: int, key: str) -> tuple[float, ...]:
+    """``n`` equally spaced values from ``lo`` to ``hi`` at the label resolution.
+
+    Parameters
+    ----------
+    lo, hi : float
+        Edges of the window (m/h or rpm), both included.
+    n : int
+        Number of values: ≥ 2 when ``lo < hi``, exactly 1 when ``lo == hi``.
+    key : str
+        Config key named in error messages, e.g. ``study.rop_window.V0_m_per_h``.
+
+    Returns
+    -------
+    tuple of float
+        The values, each equal to ``float(format_grid_value(v))``.
+
+    Raises
+    ------
+    ConfigError
+        Inverted window (``lo > hi``), wrong ``n``, or points closer than the label
+        resolution.
+    """
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ConfigError(f"{key}: edges must be finite numbers, got [{lo}, {hi}]")
+    if lo > hi:
+        raise ConfigError(f"{key}: inverted window, lower edge {lo} > upper edge {hi}")
+    if lo <= 0:
+        raise ConfigError(f"{key}: edges must be > 0, got [{lo}, {hi}]")
+    count_key = key.rsplit(".", 1)[0] + (".n_V0" if key.endswith("V0_m_per_h") else ".n_Omega")
+    if lo == hi:
+        if n != 1:
+            raise ConfigError(f"{count_key}: must be 1 when the window is a single value "
+                              f"({lo}), got {n}")
+        return (float(format_grid_value(lo)),)
+    if n < 2:
+        raise ConfigError(f"{count_key}: must be >= 2 for the window [{lo}, {hi}], got {n}")
+    values = tuple(float(format_grid_value(lo + i * (hi - lo) / (n - 1))) for i in range(n))
+    if len(set(values)) != n:
+        raise ConfigError(f"{count_key}: {n} points on [{lo}, {hi}] are closer than the "
+                          f"{10.0 ** -CELL_DECIMALS:g} resolution of the cell labels")
+    return values
+
+
+@dataclass(frozen=True, order=True)
+class Cell:
+    """One operating point of the grid, identified by its labels.
+
+    Attributes
+    ----------
+    V0_m_per_h : float
+        Imposed axial velocity in m/h, rounded to :data:`CELL_DECIMALS` decimals.
+    Omega_rpm : float
+        Imposed rotation speed in rpm, rounded likewise.
+    """
+
+    V0_m_per_h: float
+    Omega_rpm: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "V0_m_per_h", float(format_grid_value(self.V0_m_per_h)))
+        object.__setattr__(self, "Omega_rpm", float(format_grid_value(self.Omega_rpm)))
+
+    @classmethod
+    def from_labels(cls, V0: str, Omega: str) -> "Cell":
+        """The cell of the wildcard values ``V0`` (m/h) and ``Omega`` (rpm)."""
+        return cls(float(V0), float(Omega))
+
+    @property
+    def V0_label(self) -> str:
+        return format_grid_value(self.V0_m_per_h)
+
+    @property
+    def Omega_label(self) -> str:
+        return format_grid_value(self.Omega_rpm)
+
+    @property
+    def V0(self) -> float:
+        """Imposed axial velocity, m/s."""
+        return self.V0_m_per_h * M_PER_H
+
+    @property
+    def Omega(self) -> float:
+        """Imposed rotation speed, rad/s."""
+        return self.Omega_rpm * RPM
+
+    @property
+    def wildcards(self) -> dict[str, str]:
+        """``{"V0": "25.000", "Omega": "57.500"}``, the rule wildcards of the cell."""
+        return {"V0": self.V0_label, "Omega": self.Omega_label}
+
+    @property
+    def directory(self) -> str:
+        """``V0~25.000/Omega~57.500``: the cell's directory below :data:`CELLS_DIR`."""
+        return f"V0~{self.V0_label}/Omega~{self.Omega_label}"
+
+    def __str__(self) -> str:
+        return f"({self.V0_label} m/h, {self.Omega_label} rpm)"
+
+
+def nominal_path(cell: Cell, root: str = CELLS_DIR) -> str:
+    """Path of the nominal simulation of ``cell``."""
+    return f"{root}/{cell.directory}/nominal.nc"
+
+
+def block_path(cell: Cell, block: int, root: str = CELLS_DIR) -> str:
+    """Path of block ``block`` of realisations of ``cell``."""
+    return f"{root}/{cell.directory}/block~{block}.nc"
+
+
+def n_blocks(n_realizations: int, block_size: int) -> int:
+    """Number of blocks ⌈n_realizations / block_size⌉."""
+    if n_realizations < 1 or block_size < 1:
+        raise ValueError(f"n_realizations and block_size: must be >= 1, got "
+                         f"{n_realizations}, {block_size}")
+    return -(-n_realizations // block_size)
+
+
+def block_realizations(block: int, block_size: int, n_realizations: int) -> range:
+    """Realisation indices of block ``block``: ``block·size`` … up to ``n_realizations``.
+
+    Every block but the last is full; the last one holds the remainder. Raising
+    ``n_realizations`` to a multiple of ``block_size`` therefore leaves every existing full
+    block unchanged (a shorter last block grows, and is rerun).
+
+    >>> list(block_realizations(1, 4, 10)), list(block_realizations(2, 4, 10))
+    ([4, 5, 6, 7], [8, 9])
+    """
+    if not 0 <= block < n_blocks(n_realizations, block_size):
+        raise ValueError(f"block: must be in [0, {n_blocks(n_realizations, block_size)}), "
+                         f"got {block}")
+    start = block * block_size
+    return range(start, min(start + block_size, n_realizations))
+
+
+def parse_realizations(text: str) -> range:
+    """Read ``START:STOP`` (STOP excluded) as a range of realisation indices."""
+    try:
+        start, stop = (int(part) for part in text.split(":"))
+    except ValueError:
+        raise ValueError(f"--realizations: expected START:STOP (integers), got {text!r}") from None
+    if not 0 <= start < stop:
+        raise ValueError(f"--realizations: need 0 <= START < STOP, got {text!r}")
+    return range(start, stop)
+
+
+@dataclass(frozen=True)
+class Window:
+    """A rectangular operating window and its structured grid (config ``study.*_window``).
+
+    Attributes
+    ----------
+    key : str
+        Config key, e.g. ``study.rop_window``.
+    V0_m_per_h, Omega_rpm : tuple of float
+        Grid values in m/h and rpm (labels' values, ascending).
+    """
+
+    key: str
+    V0_m_per_h: tuple[float, ...]
+    Omega_rpm: tuple[float, ...]
+
+    @classmethod
+    def from_config(cls, section: Mapping[str, Any], key: str) -> "Window":
+        """Build from ``{V0_m_per_h: [lo, hi], Omega_rpm: [lo, hi], n_V0, n_Omega}``."""
+        if not isinstance(section, Mapping):
+            raise ConfigError(f"{key}: must be a mapping, got {type(section).__name__}")
+        values = {}
+        for axis, count in (("V0_m_per_h", "n_V0"), ("Omega_rpm", "n_Omega")):
+            edges = section.get(axis)
+            if not isinstance(edges, Sequence) or len(edges) != 2 or isinstance(edges, str):
+                raise ConfigError(f"{key}.{axis}: must be a list [lo, hi], got {edges!r}")
+            n = section.get(count)
+            if isinstance(n, bool) or not isinstance(n, int):
+                raise ConfigError(f"{key}.{count}: must be an integer, got {n!r}")
+            values[axis] = grid_values(float(edges[0]), float(edges[1]), n, f"{key}.{axis}")
+        return cls(key=key, **values)
+
+    @property
+    def cells(self) -> tuple[Cell, ...]:
+        """Every (V0, Ω) cell of the grid, V0-major."""
+        return tuple(Cell(v, w) for v in self.V0_m_per_h for w in self.Omega_rpm)
+
+    @property
+    def V0(self) -> np.ndarray:
+        """Grid V0 values, m/s."""
+        return np.array([Cell(v, self.Omega_rpm[0]).V0 for v in self.V0_m_per_h])
+
+    @property
+    def Omega(self) -> np.ndarray:
+        """Grid Ω values, rad/s."""
+        return np.array([Cell(self.V0_m_per_h[0], w).Omega for w in self.Omega_rpm])
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """What the pipeline computes, from the ``study`` and ``monte_carlo`` config sections.
+
+    Attributes
+    ----------
+    efficiency_window, rop_window : Window
+        The efficiency grid (nominal runs only) and the rate-of-penetration grid
+        (nominal runs and Monte Carlo).
+    n_realizations, block_size : int
+        Monte Carlo size and realisations per job.
+    uts : float
+        Ultimate tensile strength used by the constraint, Pa (``study.uts_pa`` or the
+        model's).
+    p_risk : float
+        Accepted risk of the robust problem.
+    confidence : float
+        Level of the Monte Carlo intervals.
+    efficiency_stress_limit : bool
+        Whether the efficiency optimum is searched among cells meeting the stress limit.
+    convergence_cells : tuple of Cell
+        Cells of the rop grid whose Monte Carlo convergence is reported (plus the robust
+        optimum, always).
+    convergence_rel_tol : float
+        Tolerance of the convergence verdict.
+    """
+
+    efficiency_window: Window
+    rop_window: Window
+    n_realizations: int
+    block_size: int
+    uts: float
+    p_risk: float
+    confidence: float
+    efficiency_stress_limit: bool
+    convergence_cells: tuple[Cell, ...]
+    convergence_rel_tol: float
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> "StudyPlan":
+        """Build and check the plan; errors are :class:`ConfigError` naming the key."""
+        study = dict(config.get("study") or {})
+        monte_carlo = dict(config.get("monte_carlo") or {})
+        efficiency = Window.from_config(study.get("efficiency_window"), "study.efficiency_window")
+        rop = Window.from_config(study.get("rop_window"), "study.rop_window")
+        uts = study.get("uts_pa")
+        if uts is None:
+            uts = ModelParameters.from_dict(config.get("model")).ultimate_tensile_strength
+        if not (isinstance(uts, (int, float)) and math.isfinite(uts) and uts > 0):
+            raise ConfigError(f"study.uts_pa: must be a stress > 0 Pa, got {uts!r}")
+        p_risk = study.get("p_risk", 0.10)
+        if not 0.0 < p_risk < 1.0:
+            raise ConfigError(f"study.p_risk: must be in (0, 1), got {p_risk}")
+        confidence = study.get("confidence", 0.95)
+        if not 0.0 < confidence < 1.0:
+            raise ConfigError(f"study.confidence: must be in (0, 1), got {confidence}")
+        n_realizations = monte_carlo.get("n_realizations", 128)
+        block_size = monte_carlo.get("block_size", 16)
+        for name, value in (("n_realizations", n_realizations), ("block_size", block_size)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(f"monte_carlo.{name}: must be an integer >= 1, got {value!r}")
+        convergence_cells = []
+        on_rop_grid = set(rop.cells)
+        for entry in study.get("convergence_cells") or []:
+            if not (isinstance(entry, Sequence) and len(entry) == 2):
+                raise ConfigError(f"study.convergence_cells: each entry must be [V0 m/h, "
+                                  f"Omega rpm], got {entry!r}")
+            cell = Cell(float(entry[0]), float(entry[1]))
+            if cell not in on_rop_grid:
+                raise ConfigError(
+                    f"study.convergence_cells: {cell} is not a cell of study.rop_window "
+                    f"(V0 in {list(rop.V0_m_per_h)} m/h, Omega in {list(rop.Omega_rpm)} rpm)")
+            if cell not in convergence_cells:
+                convergence_cells.append(cell)
+        rel_tol = study.get("convergence_rel_tol", 0.01)
+        if not rel_tol > 0:
+            raise ConfigError(f"study.convergence_rel_tol: must be > 0, got {rel_tol}")
+        return cls(efficiency_window=efficiency, rop_window=rop,
+                   n_realizations=int(n_realizations), block_size=int(block_size),
+                   uts=float(uts), p_risk=float(p_risk), confidence=float(confidence),
+                   efficiency_stress_limit=bool(study.get("efficiency_stress_limit", False)),
+                   convergence_cells=tuple(convergence_cells),
+                   convergence_rel_tol=float(rel_tol))
+
+    @property
+    def nominal_cells(self) -> tuple[Cell, ...]:
+        """Union of the two grids' cells (each simulated once), sorted."""
+        return tuple(sorted(set(self.efficiency_window.cells) | set(self.rop_window.cells)))
+
+    @property
+    def stochastic_cells(self) -> tuple[Cell, ...]:
+        """Cells of the Monte Carlo study: the rop grid."""
+        return self.rop_window.cells
+
+    @property
+    def n_blocks(self) -> int:
+        return n_blocks(self.n_realizations, self.block_size)
+
+    def block_realizations(self, block: int) -> range:
+        return block_realizations(block, self.block_size, self.n_realizations)
+
+
+def check_config(config: Mapping[str, Any]) -> StudyPlan:
+    """Check every section of a (schema-validated) config beyond what the schema can say.
+
+    Builds :class:`~drillsim.config.ModelParameters`,
+    :class:`~drillsim.config.SimulationSettings`,
+    :class:`~drillsim.uncertainty.UncertaintyStudy` and the :class:`StudyPlan`, so that
+    cross-field rules (e.g. R_bh > R_ext, an inverted window, a Beta law without a
+    density) fail before any job starts.
+
+    Returns
+    -------
+    StudyPlan
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key.
+    """
+    from .uncertainty import UncertaintyStudy
+
+    ModelParameters.from_dict(config.get("model"))
+    SimulationSettings.from_dict(config.get("simulation"))
+    try:
+        UncertaintyStudy.from_config(config.get("uncertainty") or {})
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    return StudyPlan.from_config(config)
+
+
+def describe_validation_error(error) -> str:
+    """One line naming the config key of a :class:`jsonschema.ValidationError`.
+
+    ``study.p_risk: 1.5 is greater than the maximum of 1``; for an unknown key
+    ``study.colour: unknown key (additional properties are not allowed)``.
+    """
+    path = ".".join(str(part) for part in error.absolute_path)
+    if error.validator == "additionalProperties" and isinstance(error.instance, Mapping):
+        allowed = set((error.schema or {}).get("properties", {}))
+        unknown = sorted(set(error.instance) - allowed)
+        if unknown:
+            key = f"{path}.{unknown[0]}" if path else str(unknown[0])
+            expected = ", ".join(sorted(allowed))
+            return f"{key}: unknown key (expected one of: {expected})"
+    return f"{path or 'config'}: {error.message}"
+
+
+# ------------------------------------------------------------------------ configs of jobs
+
+
+def model_section(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The complete, normalised ``model`` section (every key, defaults filled in)."""
+    return ModelParameters.from_dict(config.get("model")).to_dict()
+
+
+def simulation_section(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The complete, normalised ``simulation`` section."""
+    return SimulationSettings.from_dict(config.get("simulation")).to_dict()
+
+
+def uncertainty_section(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``uncertainty`` section with exactly the keys UncertaintyStudy.from_config takes."""
+    section = config.get("uncertainty") or {}
+    keys = ("alpha", "gamma", "mu", "seed", "design")
+    return {key: section[key] for key in keys if key in section}
+
+
+def nominal_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
+    """What a nominal cell run depends on besides the model file: the simulation settings."""
+    return {"simulation": simulation_section(config)}
+
+
+def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
+    """What a block of realisations depends on besides the model file and its indices.
+
+    The simulation settings, the laws, seed and design, and whether time series are kept;
+    *not* the number of realisations or the block size (so that raising
+    ``monte_carlo.n_realizations`` leaves existing blocks untouched), except for the
+    ``lhs`` design, whose point ``i`` depends on the design size.
+    """
+    uncertainty = uncertainty_section(config)
+    monte_carlo = config.get("monte_carlo") or {}
+    job = {"simulation": simulation_section(config), "uncertainty": uncertainty,
+           "monte_carlo": {"time_series": bool(monte_carlo.get("time_series", False))}}
+    if uncertainty.get("design") == "lhs":
+        job["monte_carlo"]["n_realizations"] = int(monte_carlo.get("n_realizations", 128))
+    return job
+
+
+# ------------------------------------------------------------------------ running cells
+
+
+def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
+             realizations: Iterable[int] | None = None, progress: bool = False):
+    """Simulate one cell, nominal or a block of realisations, as a Dataset.
+
+    Parameters
+    ----------
+    model : DrillstringModel
+    config : mapping
+        Needs ``simulation``; for realisations also ``uncertainty`` (laws, seed, design)
+        and optionally ``monte_carlo.time_series`` (default False: time series are dropped
+        from block files) and, for the ``lhs`` design, ``monte_carlo.n_realizations``.
+    V0, Omega : float
+        Operating point, m/s and rad/s.
+    realizations : iterable of int, optional
+        Realisation indices; None runs the nominal bit-rock parameters
+        (``model.bit_rock``) as realisation 0.
+    progress : bool
+        Progress bar on stderr.
+
+    Returns
+    -------
+    xarray.Dataset
+        :func:`drillsim.io.simulation_dataset` with provenance attributes:
+        ``config_fingerprint`` (model), ``simulation_settings`` and ``source_fingerprint``,
+        and for blocks ``uncertainty`` and ``realization_range``.
+    """
+    from .io import provenance_attrs
+    from .simulate import simulate
+
+    settings = SimulationSettings.from_dict(config.get("simulation"))
+    attrs = {**provenance_attrs(model.parameters),
+             "simulation_settings": canonical_json(settings.to_dict()),
+             "source_fingerprint": source_fingerprint()}
+    if realizations is None:
+        result = simulate(model, V0, Omega, settings, progress=progress)
+        attrs["bit_rock"] = "nominal (model.bit_rock)"
+        return result.to_dataset(attrs=attrs, realizations=np.array([0]))
+    from .uncertainty import UncertaintyStudy, sample_realisations
+
+    indices = np.asarray(list(realizations), dtype=np.int64)
+    study = UncertaintyStudy.from_config(uncertainty_section(config))
+    monte_carlo = config.get("monte_carlo") or {}
+    design_size = monte_carlo.get("n_realizations") if study.design == "lhs" else None
+    draws = sample_realisations(study.laws, indices, study.seed, study.design, design_size)
+    result = simulate(model, V0, Omega, settings, alpha=draws["alpha"], gamma=draws["gamma"],
+                      mu=draws["mu"], progress=progress)
+    attrs.update({"bit_rock": "random realisations",
+                  "uncertainty": canonical_json(uncertainty_section(config)),
+                  "realization_range": f"{int(indices.min())}:{int(indices.max()) + 1}"})
+    dataset = result.to_dataset(attrs=attrs, realizations=indices)
+    if not monte_carlo.get("time_series", False):
+        dataset = dataset.drop_dims(["time", "station"], errors="ignore")
+    return dataset
+
+
+# ------------------------------------------------------------------------ aggregation
+
+
+def _open(path) -> "xr.Dataset":
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="netcdf4") as opened:
+        return opened.load()
+
+
+def cell_scalars(dataset) -> "xr.Dataset":
+    """The per-realisation scalars of a cell file, with V0 and Omega as length-1 dims."""
+    names = [name for name in SCALAR_VARIABLES if name in dataset.data_vars]
+    scalars = dataset[names].drop_vars([c for c in dataset.coords
+                                        if c not in ("V0", "Omega", "realization")])
+    scalars.attrs = {}
+    return scalars.expand_dims(["V0", "Omega"])
+
+
+def _grid_coords_display(ds):
+    """Add m/h and rpm convenience coordinates next to the SI V0 and Omega."""
+    ds = ds.assign_coords(
+        V0_m_per_h=("V0", np.round(ds["V0"].values / M_PER_H, CELL_DECIMALS),
+                    {"units": "m h-1", "long_name": "imposed axial velocity V0 (display unit)"}),
+        Omega_rpm=("Omega", np.round(ds["Omega"].values / RPM, CELL_DECIMALS),
+                   {"units": "rpm", "long_name": "imposed rotation speed Omega (display unit)"}),
+    )
+    ds["V0"].attrs.update({"units": "m s-1", "long_name": "imposed axial velocity V0"})
+    ds["Omega"].attrs.update({"units": "rad s-1", "long_name": "imposed rotation speed Omega"})
+    return ds
+
+
+def _combine(datasets):
+    import xarray as xr
+
+    return xr.combine_by_coords(datasets, combine_attrs="drop_conflicts",
+                                data_vars="all", coords="different", compat="no_conflicts",
+                                join="outer")
+
+
+def _cell_mask(ds, cells: Sequence[Cell]):
+    import xarray as xr
+
+    mask = np.zeros((ds.sizes["V0"], ds.sizes["Omega"]), dtype=bool)
+    v0, omega = ds["V0"].values, ds["Omega"].values
+    for cell in cells:
+        i = np.flatnonzero(np.isclose(v0, cell.V0, rtol=1e-12, atol=0))
+        j = np.flatnonzero(np.isclose(omega, cell.Omega, rtol=1e-12, atol=0))
+        if i.size and j.size:
+            mask[i[0], j[0]] = True
+    return xr.DataArray(mask, dims=("V0", "Omega"))
+
+
+def deterministic_map(nominal_files: Mapping[Cell, str | os.PathLike],
+                      efficiency_cells: Sequence[Cell], rop_cells: Sequence[Cell],
+                      uts: float):
+    """The nominal runs of both windows on one (V0, Omega) grid.
+
+    Parameters
+    ----------
+    nominal_files : mapping Cell -> path
+        Nominal cell files (every cell of both windows).
+    efficiency_cells, rop_cells : sequence of Cell
+        Cells of each window.
+    uts : float
+        Ultimate tensile strength, Pa, for the stress margin.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims (V0, Omega) over the union of the grids: ``rop`` (m s-1), ``efficiency`` (1),
+        ``max_von_mises`` (Pa), ``stress_margin`` (Pa, NaN where failed), ``status``
+        (0 ok, 1 failed, −1 not simulated: the cell belongs to neither grid), the other
+        per-run scalars, and the masks ``in_efficiency_window`` and ``in_rop_window``.
+    """
+    import xarray as xr
+
+    from .analysis import stress_margin
+
+    def window(cells):
+        return _combine([cell_scalars(_open(nominal_files[c])) for c in cells])
+
+    parts = [window(efficiency_cells), window(rop_cells)]
+    merged = xr.merge(parts, join="outer", compat="no_conflicts", combine_attrs="drop",
+                      fill_value={"status": STATUS_NOT_SIMULATED})
+    merged = merged.isel(realization=0, drop=True)
+    merged["status"] = merged["status"].astype(np.int8)
+    merged["status"].attrs.update({"units": "1", "long_name": "run status (0 ok, 1 failed, "
+                                   "-1 not simulated)",
+                                   "flag_values": np.array([-1, 0, 1], dtype=np.int8),
+                                   "flag_meanings": "not_simulated ok failed"})
+    merged["stress_margin"] = stress_margin(merged.where(merged["status"] >= 0), uts)
+    merged["stress_margin"].attrs.update({"units": "Pa"})
+    for name, cells in (("in_efficiency_window", efficiency_cells), ("in_rop_window", rop_cells)):
+        merged[name] = _cell_mask(merged, cells).astype(np.int8)
+        merged[name].attrs = {"units": "1", "long_name": f"cell belongs to the {name[3:]} grid "
+                              "(1) or not (0)"}
+    merged = _grid_coords_display(merged)
+    merged.attrs = {"title": "drillsim deterministic (nominal) maps", "uts_pa": float(uts),
+                    **_provenance(_open_attrs(nominal_files.values()))}
+    return merged
+
+
+def _open_attrs(paths) -> dict:
+    import xarray as xr
+
+    for path in paths:
+        with xr.open_dataset(path, engine="netcdf4") as opened:
+            return dict(opened.attrs)
+    return {}
+
+
+def _provenance(attrs: Mapping[str, Any]) -> dict:
+    keys = ("Conventions", "drillsim_version", "config_fingerprint", "simulation_settings",
+            "source_fingerprint", "uncertainty")
+    return {key: attrs[key] for key in keys if key in attrs}
+
+
+def window_map(ds, cells: Sequence[Cell]):
+    """The part of a union map on the grid of ``cells`` (a window's cells)."""
+    mask = _cell_mask(ds, cells)
+    rows = np.flatnonzero(mask.values.any(axis=1))
+    columns = np.flatnonzero(mask.values.any(axis=0))
+    return ds.isel(V0=rows, Omega=columns)
+
+
+def stochastic_map(block_files: Iterable[str | os.PathLike]):
+    """Per-realisation scalars of every block file on dims (V0, Omega, realization).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``rop``, ``efficiency``, ``max_von_mises``, ``status``, ``alpha_br``, ... with
+        the ``realization`` index as coordinate.
+    """
+    paths = list(block_files)
+    parts = [cell_scalars(_open(path)) for path in paths]
+    combined = _combine(parts).transpose("V0", "Omega", "realization")
+    combined["status"] = combined["status"].fillna(1).astype(np.int8)
+    combined = _grid_coords_display(combined)
+    combined.attrs = {"title": "drillsim stochastic study: per-realisation observables",
+                      **_provenance(_open_attrs(paths))}
+    return combined
+
+
+def statistics_map(stochastic, uts: float, confidence: float = 0.95):
+    """Monte Carlo statistics per cell (:func:`drillsim.analysis.cell_statistics`)."""
+    from .analysis import cell_statistics
+
+    stats = cell_statistics(stochastic, uts, confidence=confidence)
+    stats = _grid_coords_display(stats)
+    stats.attrs.update({"title": "drillsim Monte Carlo statistics per grid cell",
+                        **_provenance(stochastic.attrs)})
+    return stats
+
+
+# ------------------------------------------------------------------------ optima
+
+
+def find_optima(deterministic, statistics, plan: StudyPlan) -> dict[str, Any]:
+    """The efficiency, deterministic rop and robust optima (paper §4) as plain dicts.
+
+    Returns
+    -------
+    dict
+        ``efficiency_optimum``, ``deterministic_rop_optimum`` (from
+        :class:`~drillsim.analysis.DeterministicOptimum`), ``robust_rop_optimum`` (from
+        :class:`~drillsim.analysis.RobustOptimum`): each either the optimum's fields with
+        ``"feasible": true`` or ``{"feasible": false, "reason": ...}`` when no cell is
+        feasible; and ``settings`` (UTS in Pa, P_risk, confidence, realisations).
+    """
+    from .analysis import deterministic_optimum, robust_optimum
+
+    def attempt(function, *args, **kwargs):
+        try:
+            return {"feasible": True, **function(*args, **kwargs).to_dict()}
+        except ValueError as exc:
+            return {"feasible": False, "reason": str(exc)}
+
+    efficiency = window_map(deterministic, plan.efficiency_window.cells)
+    rop = window_map(deterministic, plan.rop_window.cells)
+    return {
+        "efficiency_optimum": attempt(deterministic_optimum, efficiency, plan.uts,
+                                      objective="efficiency",
+                                      enforce_stress_limit=plan.efficiency_stress_limit),
+        "deterministic_rop_optimum": attempt(deterministic_optimum, rop, plan.uts,
+                                             objective="rop", enforce_stress_limit=True),
+        "robust_rop_optimum": attempt(robust_optimum, statistics, p_risk=plan.p_risk),
+        "settings": {"uts_pa": plan.uts, "p_risk": plan.p_risk, "confidence": plan.confidence,
+                     "n_realizations": plan.n_realizations,
+                     "efficiency_stress_limit": plan.efficiency_stress_limit},
+    }
+
+
+#: Columns of the optima table (optima.csv / optima.md).
+OPTIMA_FIELDS: tuple[str, ...] = (
+    "optimum", "V0_m_per_s", "Omega_rad_per_s", "V0_m_per_h", "Omega_rpm", "objective",
+    "value_si", "si_unit", "value_display", "display_unit", "interval_display",
+    "constraint", "verdict",
+)
+
+
+def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """One row per optimum for the optima table (:data:`OPTIMA_FIELDS`)."""
+    rows = []
+    for name in ("efficiency_optimum", "deterministic_rop_optimum"):
+        entry = optima[name]
+        if not entry["feasible"]:
+            rows.append({"optimum": name, "verdict": f"no feasible cell: {entry['reason']}"})
+            continue
+        si_unit = "1" if entry["objective"] == "efficiency" else "m/s"
+        rows.append({
+            "optimum": name, "V0_m_per_s": entry["V0"], "Omega_rad_per_s": entry["Omega"],
+            "V0_m_per_h": entry["V0_m_per_h"], "Omega_rpm": entry["Omega_rpm"],
+            "objective": entry["objective"], "value_si": entry["value"], "si_unit": si_unit,
+            "value_display": entry["value_display"], "display_unit": entry["display_unit"],
+            "interval_display": "",
+            "constraint": f"UTS - max von Mises = {entry['stress_margin'] / 1e6:.1f} MPa"
+                          + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
+            "verdict": f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
+        })
+    entry = optima["robust_rop_optimum"]
+    if not entry["feasible"]:
+        rows.append({"optimum": "robust_rop_optimum",
+                     "verdict": f"no feasible cell: {entry['reason']}"})
+    else:
+        best = entry["optimum"]
+        rows.append({
+            "optimum": "robust_rop_optimum", "V0_m_per_s": best["V0"],
+            "Omega_rad_per_s": best["Omega"], "V0_m_per_h": best["V0_m_per_h"],
+            "Omega_rpm": best["Omega_rpm"], "objective": "mean_rop",
+            "value_si": best["mean_rop"], "si_unit": "m/s",
+            "value_display": best["mean_rop_m_per_h"], "display_unit": "m/h",
+            "interval_display": f"[{best['mean_rop_low'] / M_PER_H:.3f}, "
+                                f"{best['mean_rop_high'] / M_PER_H:.3f}]",
+            "constraint": f"P(UTS - max von Mises >= 0) = {best['p_constraint']:.3f} "
+                          f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}]"
+                          f" >= {1 - entry['p_risk']:g}",
+            "verdict": f"{entry['verdict']}; {entry['n_feasible']} of {entry['n_cells']} "
+                       "cells feasible",
+        })
+    return rows
+
+
+def comparison_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Our optima against the paper's (:func:`drillsim.analysis.compare_with_paper`).
+
+    When an optimum has no feasible cell its rows have ``ours`` = NaN.
+    """
+    from .analysis import (PAPER_RESULTS, DeterministicOptimum, RobustOptimum,
+                           compare_with_paper)
+
+    entries = {name: optima[name] for name in ("efficiency_optimum", "deterministic_rop_optimum",
+                                                "robust_rop_optimum")}
+    if all(entry["feasible"] for entry in entries.values()):
+        def deterministic(entry):
+            return DeterministicOptimum(**{k: v for k, v in entry.items() if k != "feasible"})
+
+        robust_entry = dict(entries["robust_rop_optimum"])
+        robust_entry.pop("feasible")
+        from .analysis import CellEstimate
+
+        robust = RobustOptimum(**{
+            **robust_entry,
+            "optimum": CellEstimate(**robust_entry["optimum"]),
+            "runner_up": (CellEstimate(**robust_entry["runner_up"])
+                          if robust_entry["runner_up"] else None),
+            "feasible_cells": tuple(tuple(c) for c in robust_entry["feasible_cells"]),
+        })
+        return compare_with_paper(deterministic(entries["deterministic_rop_optimum"]), robust,
+                                  deterministic(entries["efficiency_optimum"]))
+    # Degenerate study (an optimum without a feasible cell): the paper's numbers alone.
+    rows = []
+    quantities = {"efficiency_optimum": ("efficiency", "%", 100.0),
+                  "deterministic_rop_optimum": ("rop", "m/h", 1.0 / M_PER_H),
+                  "robust_rop_optimum": ("E[ROP]", "m/h", 1.0 / M_PER_H)}
+    for name, paper in PAPER_RESULTS.items():
+        quantity, unit, factor = quantities[name]
+        for q, u, value in (("V0", "m/h", paper["V0"] / M_PER_H),
+                            ("Omega", "rpm", paper["Omega"] / RPM),
+                            (quantity, unit, paper["value"] * factor)):
+            rows.append({"result": name, "quantity": q, "unit": u, "paper": value,
+                         "ours": math.nan, "difference": math.nan})
+    return rows
+
+
+def write_table(rows: Sequence[Mapping[str, Any]], fields: Sequence[str],
+                csv_path: str | os.PathLike, markdown_path: str | os.PathLike | None = None,
+                title: str | None = None) -> None:
+    """Write rows as CSV and, optionally, as a Markdown table (atomically)."""
+    def cell_text(value):
+        if isinstance(value, float):
+            return "" if math.isnan(value) else f"{value:.6g}"
+        return "" if value is None else str(value)
+
+    lines = []
+    from io import StringIO
+
+    buffer = StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(fields), extrasaction="ignore",
+                            lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({key: row.get(key, "") for key in fields})
+    write_text_atomic(buffer.getvalue(), csv_path)
+    if markdown_path is not None:
+        if title:
+            lines += [f"# {title}", ""]
+        lines.append("| " + " | ".join(fields) + " |")
+        lines.append("|" + "---|" * len(fields))
+        for row in rows:
+            lines.append("| " + " | ".join(cell_text(row.get(key, "")) for key in fields) + " |")
+        write_text_atomic("\n".join(lines) + "\n", markdown_path)
+
+
+def write_text_atomic(text: str, path: str | os.PathLike) -> Path:
+    """Write text to ``path`` through a temporary file and a rename."""
+    import uuid
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
+    try:
+        temporary.write_text(text)
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def write_json_atomic(data: Any, path: str | os.PathLike) -> Path:
+    """Write indented JSON (NaN written as null) atomically."""
+    def clean(value):
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, Mapping):
+            return {k: clean(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [clean(v) for v in value]
+        if isinstance(value, np.generic):
+            return clean(value.item())
+        return value
+
+    return write_text_atomic(json.dumps(clean(data), indent=2) + "\n", path)
+
+
+# ------------------------------------------------------------------------ convergence
+
+
+def convergence_cells(plan: StudyPlan, optima: Mapping[str, Any]) -> list[tuple[Cell, str]]:
+    """Cells whose convergence is reported, with their role.
+
+    The robust optimum first (role ``robust_optimum``, when one exists), then the
+    configured ``study.convergence_cells`` (role ``configured``), without repeats.
+    """
+    cells: list[tuple[Cell, str]] = []
+    robust = optima.get("robust_rop_optimum", {})
+    if robust.get("feasible"):
+        best = robust["optimum"]
+        cells.append((Cell(best["V0_m_per_h"], best["Omega_rpm"]), "robust_optimum"))
+    for cell in plan.convergence_cells:
+        if cell not in [c for c, _ in cells]:
+            cells.append((cell, "configured"))
+    return cells
+
+
+def convergence_study(stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: float = 0.01,
+                      confidence: float = 0.95):
+    """Monte Carlo convergence conv(N) of the ROP at the given cells.
+
+    Parameters
+    ----------
+    stochastic : xarray.Dataset
+        :func:`stochastic_map` output.
+    cells : sequence of (Cell, str)
+        Cells and their roles (:func:`convergence_cells`).
+    rel_tol, confidence : float
+        As in :func:`drillsim.statistics.convergence_verdict` and
+        :func:`~drillsim.statistics.convergence_curve`.
+
+    Returns
+    -------
+    dataset : xarray.Dataset
+        Dims ``cell`` and ``n`` (number of successful realisations N = 1 … n): ``conv``,
+        ``running_mean``, ``running_mean_low``, ``running_mean_high`` (m s-1, NaN past a
+        cell's own n), with cell coordinates ``cell_V0`` (m s-1), ``cell_Omega``
+        (rad s-1), ``cell_V0_m_per_h``, ``cell_Omega_rpm``, ``cell_label``, ``role``.
+    verdicts : list of dict
+        Per cell: labels, role, ``n_realizations``, ``n_excluded``, ``relative_change``,
+        ``rel_tol``, ``converged``, final ``conv`` and E[ROP] in m/h.
+    """
+    import xarray as xr
+
+    from .statistics import convergence_curve, convergence_verdict
+
+    curves, verdicts = [], []
+    for cell, role in cells:
+        selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
+        rop = np.where(selected["status"].values == 0, selected["rop"].values, np.nan)
+        order = np.argsort(selected["realization"].values)
+        curve = convergence_curve(rop[order], confidence=confidence)
+        verdict = (convergence_verdict(curve, rel_tol) if curve.conv.size >= 2 else None)
+        curves.append(curve)
+        verdicts.append({
+            "cell": str(cell), "V0_m_per_h": cell.V0_m_per_h, "Omega_rpm": cell.Omega_rpm,
+            "role": role, "n_realizations": int(curve.conv.size),
+            "n_excluded": curve.n_excluded,
+            "relative_change": verdict.relative_change if verdict else math.nan,
+            "rel_tol": float(rel_tol),
+            "converged": bool(verdict.converged) if verdict else False,
+            "conv_m_per_h": float(curve.conv[-1] / M_PER_H),
+            "mean_rop_m_per_h": float(curve.running_mean[-1] / M_PER_H),
+        })
+    n_max = max((c.conv.size for c in curves), default=0)
+
+    def padded(name):
+        out = np.full((len(curves), n_max), np.nan)
+        for row, curve in enumerate(curves):
+            values = getattr(curve, name)
+            out[row, :values.size] = values
+        return out
+
+    long_names = {"conv": "convergence function sqrt((1/N) sum_n ROP_n^2)",
+                  "running_mean": "running mean of ROP over the first N realisations",
+                  "running_mean_low": f"lower {100 * confidence:g} % bound of the running mean",
+                  "running_mean_high": f"upper {100 * confidence:g} % bound of the running mean"}
+    dataset = xr.Dataset(
+        {name: (("cell", "n"), padded(name), {"units": "m s-1", "long_name": long})
+         for name, long in long_names.items()},
+        coords={
+            "n": ("n", np.arange(1, n_max + 1),
+                  {"units": "1", "long_name": "number of successful realisations N"}),
+            "cell_V0": ("cell", [c.V0 for c, _ in cells], {"units": "m s-1",
+                                                           "long_name": "V0 of the cell"}),
+            "cell_Omega": ("cell", [c.Omega for c, _ in cells],
+                           {"units": "rad s-1", "long_name": "Omega of the cell"}),
+            "cell_V0_m_per_h": ("cell", [c.V0_m_per_h for c, _ in cells], {"units": "m h-1"}),
+            "cell_Omega_rpm": ("cell", [c.Omega_rpm for c, _ in cells], {"units": "rpm"}),
+            "cell_label": ("cell", np.array([c.directory for c, _ in cells], dtype=object)),
+            "role": ("cell", np.array([r for _, r in cells], dtype=object)),
+        },
+        attrs={"title": "drillsim Monte Carlo convergence of the ROP",
+               "rel_tol": float(rel_tol), "confidence": float(confidence),
+               **_provenance(stochastic.attrs)},
+    )
+    return dataset, verdicts
+
+
+#: Columns of the convergence verdict table (convergence/verdict.csv).
+CONVERGENCE_FIELDS: tuple[str, ...] = (
+    "cell", "V0_m_per_h", "Omega_rpm", "role", "n_realizations", "n_excluded",
+    "relative_change", "rel_tol", "converged", "conv_m_per_h", "mean_rop_m_per_h",
+)
+
+
+def convergence_table(dataset) -> list[dict[str, Any]]:
+    """Long table of a convergence dataset: one row per (cell, N), SI and m/h."""
+    rows = []
+    for k in range(dataset.sizes["cell"]):
+        for index, n in enumerate(dataset["n"].values):
+            conv = float(dataset["conv"].values[k, index])
+            if math.isnan(conv):
+                continue
+            rows.append({
+                "cell": str(dataset["cell_label"].values[k]), "role": str(dataset["role"].values[k]),
+                "N": int(n), "conv_m_per_s": conv,
+                "running_mean_m_per_s": float(dataset["running_mean"].values[k, index]),
+                "running_mean_low_m_per_s": float(dataset["running_mean_low"].values[k, index]),
+                "running_mean_high_m_per_s": float(dataset["running_mean_high"].values[k, index]),
+            })
+    return rows
+
+
+#: Columns of :func:`convergence_table`.
+CONVERGENCE_CURVE_FIELDS: tuple[str, ...] = (
+    "cell", "role", "N", "conv_m_per_s", "running_mean_m_per_s", "running_mean_low_m_per_s",
+    "running_mean_high_m_per_s",
+)
