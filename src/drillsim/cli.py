@@ -5,6 +5,8 @@ Commands (each one function, registered in :data:`COMMANDS`)::
     drillsim modes CONFIG [--count N] [--json]   lowest natural frequencies (Hz) and kinds
     drillsim static CONFIG --out FILE.nc         static state under gravity with wall contact
     drillsim model CONFIG --out FILE.nc          FE model, reduced basis and static state
+    drillsim simulate CONFIG --V0 V --Omega W [--tf S] [--model MODEL.nc] [--out FILE.nc] [--json]
+                                                 one run at (V0, Ω), nominal bit-rock law
     drillsim cell CONFIG --model MODEL.nc --V0 25m/h --Omega 50rpm [--block K | --realizations A:B] --out FILE.nc
                                                  one grid cell, nominal or realisations
 
@@ -32,7 +34,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from . import __version__
-from .config import ConfigError, ModelParameters, load_config
+from .config import ConfigError, ModelParameters, SimulationSettings, load_config
 
 
 @dataclass(frozen=True)
@@ -156,6 +158,86 @@ def _run_model(args: argparse.Namespace) -> int:
     return 0
 
 
+# ------------------------------------------------------------------------------ simulate
+
+def _configure_simulate(parser: argparse.ArgumentParser) -> None:
+    _add_config_argument(parser)
+    parser.add_argument("--V0", required=True, metavar="V",
+                        help="imposed axial speed: m/s, or with a unit (35m/h, 0.0097m/s)")
+    parser.add_argument("--Omega", required=True, metavar="W",
+                        help="imposed rotation speed: rad/s, or with a unit (60rpm, 6.28rad/s)")
+    parser.add_argument("--tf", metavar="S",
+                        help="end of the analysis window, s (default: simulation.t_final)")
+    parser.add_argument("--model", metavar="MODEL.nc",
+                        help="saved model (drillsim model) to reuse instead of building one")
+    parser.add_argument("--out", metavar="FILE.nc",
+                        help="write the results (scalars and decimated time series) here, atomically")
+    parser.add_argument("--json", action="store_true", help="print the scalar observables as JSON")
+
+
+def read_simulation_settings(path: str, t_final: str | None = None) -> SimulationSettings:
+    """The ``simulation:`` section of a config, with an optional ``--tf`` override."""
+    section = dict(load_config(path).get("simulation") or {})
+    if t_final is not None:
+        try:
+            value = float(t_final)
+        except ValueError:
+            raise ValueError(f"--tf: must be a number of seconds, got {t_final!r}") from None
+        if not np.isfinite(value) or value <= 0:
+            raise ValueError(f"--tf: must be a finite number > 0, got {t_final!r}")
+        section["t_final"] = value
+    return SimulationSettings.from_dict(section, prefix="simulation")
+
+
+def _run_simulate(args: argparse.Namespace) -> int:
+    from .io import load_model, provenance_attrs, write_dataset_atomic
+    from .model import build_model
+    from .simulate import simulate
+    from .units import M_PER_H, parse_speed
+
+    drive_velocity = parse_speed(args.V0, "V0")
+    drive_speed = parse_speed(args.Omega, "Omega")
+    settings = read_simulation_settings(args.config, args.tf)
+    parameters = read_model_parameters(args.config)
+    if args.model:
+        model = load_model(args.model)
+        if model.parameters != parameters:
+            raise ValueError(f"--model: {args.model} was built from other model parameters "
+                             f"than the model: section of {args.config}")
+    else:
+        model = build_model(parameters)
+    result = simulate(model, drive_velocity, drive_speed, settings)
+    scalars = {
+        "V0_m_per_s": drive_velocity, "Omega_rad_per_s": drive_speed,
+        "status": int(result.status[0]), "failure_reason": result.failure_reason[0],
+        "rop_m_per_s": float(result.rop[0]), "rop_m_per_h": float(result.rop[0] / M_PER_H),
+        "efficiency": float(result.efficiency[0]),
+        "max_von_mises_pa": float(result.max_von_mises[0]),
+        "max_von_mises_x_m": float(result.max_von_mises_position[0]),
+        "max_von_mises_t_s": float(result.max_von_mises_time[0]),
+        "off_rock_fraction": float(result.off_rock_fraction[0]),
+        "energy_residual_relative": float(result.relative_energy_residual[0]),
+        "wall_time_s": result.wall_time,
+    }
+    if args.out:
+        write_dataset_atomic(result.to_dataset(provenance_attrs(model.parameters)), args.out)
+    if args.json:
+        print(json.dumps(scalars, indent=1))
+    else:
+        print(f"V0 = {drive_velocity / M_PER_H:.4g} m/h, Omega = {drive_speed * 30 / np.pi:.4g} rpm, "
+              f"t_f = {result.t_final:g} s, dt = {result.time_step:g} s, "
+              f"{'ok' if scalars['status'] == 0 else 'FAILED: ' + scalars['failure_reason']}")
+        print(f"  rate of penetration  {scalars['rop_m_per_h']:.4f} m/h ({scalars['rop_m_per_s']:.6g} m/s)")
+        print(f"  efficiency           {scalars['efficiency']:.4f}")
+        print(f"  max von Mises stress {scalars['max_von_mises_pa'] / 1e6:.3f} MPa at "
+              f"x = {scalars['max_von_mises_x_m']:.2f} m, t = {scalars['max_von_mises_t_s']:.4f} s")
+        print(f"  bit off the rock     {100 * scalars['off_rock_fraction']:.2f} % of the window")
+        print(f"  energy audit         residual {scalars['energy_residual_relative']:.2e} of the input work")
+        print(f"  wall time            {result.wall_time:.1f} s"
+              + (f"; wrote {args.out}" if args.out else ""))
+    return 0 if scalars["status"] == 0 else 1
+
+
 # ------------------------------------------------------------------------------ cell
 
 def _configure_cell(parser: argparse.ArgumentParser) -> None:
@@ -199,6 +281,8 @@ COMMANDS: dict[str, Command] = {
                      _configure_model, _run_model),
     "cell": Command("simulate one grid cell (V0, Omega), nominal or a block of realisations "
                     "(NetCDF)", _configure_cell, _run_cell),
+    "simulate": Command("simulate one operating point (V0, Omega) and print rop, efficiency, "
+                        "max von Mises stress", _configure_simulate, _run_simulate),
 }
 
 

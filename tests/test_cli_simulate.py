@@ -1,0 +1,84 @@
+"""``drillsim simulate``: one operating point from the command line (issue 3, item 5)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+import xarray as xr
+
+CONFIG = """\
+model:
+  n_elements: 60
+  reduced_basis: {n_modes: 16}
+simulation:
+  t_final: 0.04
+  output_stride: 10
+"""
+
+
+def run_cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "drillsim", "simulate", *map(str, args)],
+                          cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+@pytest.fixture
+def config(tmp_path):
+    path = tmp_path / "small.yaml"
+    path.write_text(CONFIG)
+    return path
+
+
+def test_simulate_writes_cf_dataset_and_prints_scalars(config, tmp_path):
+    out = tmp_path / "run.nc"
+    result = run_cli(config, "--V0", "35m/h", "--Omega", "60rpm", "--out", out, "--json",
+                     cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    scalars = json.loads(result.stdout)
+    assert scalars["status"] == 0
+    assert scalars["V0_m_per_s"] == pytest.approx(35 / 3600)
+    assert scalars["rop_m_per_h"] == pytest.approx(3600 * scalars["rop_m_per_s"])
+    with xr.open_dataset(out) as ds:
+        assert float(ds["V0"]) == pytest.approx(35 / 3600)
+        assert float(ds["Omega"]) == pytest.approx(2 * 3.141592653589793)
+        assert float(ds["rop"][0]) == pytest.approx(scalars["rop_m_per_s"])
+        for name, variable in ds.variables.items():
+            if name not in ("realization", "failure_reason", "station_x") and variable.dtype.kind == "f":
+                assert "units" in variable.attrs and "long_name" in variable.attrs, name
+        assert ds["bit_velocity"].attrs["units"] == "m s-1"
+        assert ds.attrs["config_fingerprint"]
+        assert ds.sizes["time"] == 0.04 / 2e-4 / 10 + 1
+
+
+def test_tf_overrides_the_config_window(config, tmp_path):
+    result = run_cli(config, "--V0", "0.005", "--Omega", "6.0", "--tf", "0.01", "--json",
+                     cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["status"] == 0
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--V0", "0", "--Omega", "60rpm"], "--V0: must be > 0"),
+    (["--V0=-1m/h", "--Omega", "60rpm"], "--V0: must be > 0"),
+    (["--V0", "20m/h", "--Omega", "0rpm"], "--Omega: must be > 0"),
+    (["--V0", "nan", "--Omega", "60rpm"], "--V0: must be a number"),
+    (["--V0", "20mph", "--Omega", "60rpm"], "--V0: unknown unit"),
+    (["--V0", "20m/h", "--Omega", "60 rev"], "--Omega: unknown unit"),
+    (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "0"], "--tf: must be a finite number > 0"),
+    (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "nan"], "--tf: must be a finite number > 0"),
+])
+def test_bad_input_is_one_line_error_and_no_file(config, tmp_path, arguments, message):
+    out = tmp_path / "never.nc"
+    result = run_cli(config, *arguments, "--out", out, cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and message in result.stderr
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == [config]
+
+
+def test_bad_simulation_section_names_the_key(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("simulation:\n  time_step: -1.0\n")
+    result = run_cli(path, "--V0", "20m/h", "--Omega", "60rpm", cwd=tmp_path)
+    assert result.returncode == 2
+    assert "simulation.time_step" in result.stderr
