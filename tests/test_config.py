@@ -98,3 +98,11 @@ def test_config_file_errors_name_the_file(tmp_path):
     listed.write_text("- 1\n- 2\n")
     with pytest.raises(ConfigError, match="top level must be a mapping"):
         load_config(listed)
+
+
+def test_numpy_scalars_are_accepted_as_numbers():
+    import numpy as np
+
+    params = ModelParameters.from_dict({"n_elements": np.int64(40), "length": np.float32(50.0)})
+    assert params.n_elements == 40 and isinstance(params.n_elements, int)
+    assert params.length == 50.0

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import types
 import typing
 from dataclasses import dataclass, field
@@ -317,18 +318,18 @@ def _coerce(value: Any, hint: Any, key: str):
             raise ConfigError(f"{key}: must be a list, got {type(value).__name__}")
         return tuple(_coerce(v, item, key) for v in value)
     if hint is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             value = _number_from_string(value, key)
         value = float(value)
         if not math.isfinite(value):
             raise ConfigError(f"{key}: must be a finite number, got {value}")
         return value
     if hint is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            if isinstance(value, float) and value.is_integer():
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            if isinstance(value, numbers.Real) and float(value).is_integer():
                 return int(value)
             raise ConfigError(f"{key}: must be an integer, got {value!r}")
-        return value
+        return int(value)
     if hint is str:
         if not isinstance(value, str):
             raise ConfigError(f"{key}: must be a string, got {value!r}")
