@@ -38,7 +38,6 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
-import scipy.linalg as la
 
 from .element import DOFS_PER_NODE, THETA_X, U
 from .forces import N_SCALARS, tangent_coefficients, total_force
@@ -340,20 +339,24 @@ class NewmarkSolver:
         self.steps_since_tangent = 0
 
     def _solver_for(self, dt):
-        """Iteration matrix S for the step dt: a diagonal or LU factors per realisation."""
+        """S⁻¹ for the step dt: the inverse diagonal (m,) or dense inverses (B, m, m).
+
+        S is small (m ≈ 50) and reused for ``tangent_refresh`` steps and several
+        iterations each, so an explicit inverse is cheaper than LU solves.
+        """
         diagonal = 4.0 / dt**2 + 2.0 * self.damping / dt + self.omega_squared
         if self._tangent is None:
-            return diagonal
+            return 1.0 / diagonal
         if dt not in self._factors:
             stiff, damp = self._tangent
-            self._factors[dt] = [la.lu_factor(np.diag(diagonal) + stiff[b] + (2.0 / dt) * damp[b])
-                                 for b in range(stiff.shape[0])]
+            self._factors[dt] = np.linalg.inv(np.diag(diagonal) + stiff + (2.0 / dt) * damp)
         return self._factors[dt]
 
-    def _apply(self, solver, residual):
-        if isinstance(solver, np.ndarray):
-            return residual / solver
-        return np.stack([la.lu_solve(f, residual[b]) for b, f in enumerate(solver)])
+    @staticmethod
+    def _apply(inverse, residual):
+        if inverse.ndim == 1:
+            return residual * inverse
+        return np.einsum("bij,bj->bi", inverse, residual)
 
     # ------------------------------------------------------------------------------
     def _try_step(self, dt):
