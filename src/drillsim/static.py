@@ -7,7 +7,7 @@ Solves, on the free DOFs of the full finite element model,
 with the nonlinear elastic force of :func:`drillsim.element.internal_force` and the penalty
 wall force of :mod:`drillsim.contact` (no velocity, so no damping or friction), by Newton's
 method with the tangent [K] + K_wall(Q) and a backtracking line search. The start is the
-pipe lying on the wall, w = −gap at the interior nodes.
+Euler–Bernoulli shape of a pipe lying on a rigid floor (:func:`_lying_pipe_guess`).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import scipy.sparse.linalg as spla
 
 from .assembly import FiniteElementModel
 from .contact import wall_constants, wall_forces, wall_stiffness_blocks
-from .element import DOFS_PER_NODE, V, W, internal_force
+from .element import DOFS_PER_NODE, THETA_Y, V, W, internal_force
 
 
 class StaticSolveError(RuntimeError):
@@ -68,6 +68,37 @@ def _wall_tangent(model: FiniteElementModel, q: np.ndarray) -> sp.csr_matrix:
     return sp.csr_matrix((blocks.ravel(), (rows, cols)), shape=(model.n_dofs, model.n_dofs))
 
 
+def _lying_pipe_guess(model: FiniteElementModel, q: np.ndarray) -> None:
+    """Start of the Newton iteration: the Euler–Bernoulli shape of a pipe on a rigid floor.
+
+    Between the lift-off points the pipe lies on the wall, w = −gap. Near the clamped
+    drive end it is the clamped span that touches the floor tangentially with zero moment,
+    w = −(q/EI)(x⁴/24 − ℓx³/9 + ℓ²x²/12), ℓ = (72 EI gap/q)^¼; near the pinned bit the
+    pinned span w = −(q/EI)(s⁴/24 − ℓs³/12 + ℓ³s/12), ℓ = (24 EI gap/q)^¼ (s = L − x).
+    θy = −w' (no shear). Newton then only refines: few contact changes remain.
+    """
+    p = model.parameters
+    load = p.density * p.area * p.gravity / model.section.ei  # q/EI, 1/m³
+    x = model.x
+    w = np.full(x.size, -p.gap)
+    slope = np.zeros(x.size)
+    clamped = (72.0 * p.gap / load) ** 0.25
+    pinned = (24.0 * p.gap / load) ** 0.25
+    if clamped + pinned < p.length:
+        near = x < clamped
+        s = x[near]
+        w[near] = -load * (s**4 / 24 - clamped * s**3 / 9 + clamped**2 * s**2 / 12)
+        slope[near] = -load * (s**3 / 6 - clamped * s**2 / 3 + clamped**2 * s / 6)
+        near = x > p.length - pinned
+        s = p.length - x[near]
+        w[near] = -load * (s**4 / 24 - pinned * s**3 / 12 + pinned**3 * s / 12)
+        slope[near] = load * (s**3 / 6 - pinned * s**2 / 4 + pinned**3 / 12)  # dw/dx = −dw/ds
+    w[[0, -1]] = 0.0
+    q[W::DOFS_PER_NODE] = w
+    q[THETA_Y::DOFS_PER_NODE] = -slope
+    q[THETA_Y] = 0.0  # clamped at the drive
+
+
 def static_equilibrium(model: FiniteElementModel, tolerance: float = 1e-8,
                        max_iterations: int = 100) -> StaticState:
     """Static state Q0 of the pipe resting on the borehole wall under its weight.
@@ -95,7 +126,7 @@ def static_equilibrium(model: FiniteElementModel, tolerance: float = 1e-8,
     q = np.zeros(model.n_dofs)
     if p.gravity == 0.0:
         return StaticState(q, np.zeros(model.n_nodes), 0, 0.0)
-    q[W::DOFS_PER_NODE][1:-1] = -p.gap
+    _lying_pipe_guess(model, q)
     scale = np.linalg.norm(model.gravity_load)
     residual, normal = _residual(model, q, constants)
     norm = np.linalg.norm(residual[free])
@@ -103,12 +134,17 @@ def static_equilibrium(model: FiniteElementModel, tolerance: float = 1e-8,
         tangent = (model.stiffness + _wall_tangent(model, q))[free][:, free].tocsc()
         step = np.zeros_like(q)
         step[free] = -spla.spsolve(tangent, residual[free])
+        # Semi-smooth Newton: a full step whenever it changes the set of nodes on the wall
+        # (the residual norm is no guide across the kink of the penalty law: a damped step
+        # would peel the end zones off a few nodes at a time); a backtracking line search
+        # otherwise.
         length = 1.0
         while True:
             trial = q + length * step
             trial_residual, trial_normal = _residual(model, trial, constants)
             trial_norm = np.linalg.norm(trial_residual[free])
-            if trial_norm < norm or length < 1e-6:
+            changed_contacts = np.any((trial_normal < 0.0) != (normal < 0.0))
+            if trial_norm < norm or length < 1e-6 or (changed_contacts and length == 1.0):
                 break
             length *= 0.5
         q, residual, normal, norm = trial, trial_residual, trial_normal, trial_norm
