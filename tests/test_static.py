@@ -75,3 +75,19 @@ def test_converged_and_zero_gravity_is_the_straight_pipe(equilibrium):
     straight = static_equilibrium(fe)
     np.testing.assert_array_equal(straight.displacement, 0.0)
     np.testing.assert_array_equal(straight.contact_force, 0.0)
+
+
+@pytest.mark.parametrize("n_elements", [40, 125, 250, 1000])
+def test_static_solve_converges_quickly_on_every_mesh(n_elements):
+    # Started from the lying-pipe shape, Newton only refines: the lift-off points are those
+    # of the Euler–Bernoulli pipe on a rigid floor, (72 EI gap/q)^¼ from the clamped drive
+    # and (24 EI gap/q)^¼ from the pinned bit, to within two elements.
+    fe = build_finite_element_model(ModelParameters.from_dict({"n_elements": n_elements}))
+    state = static_equilibrium(fe)
+    assert state.iterations <= 15
+    p = fe.parameters
+    load = p.density * p.area * p.gravity / fe.section.ei
+    on_wall = fe.x[state.contact_force < 0]
+    h = p.element_length
+    assert on_wall[0] == pytest.approx((72 * p.gap / load) ** 0.25, abs=2 * h)
+    assert p.length - on_wall[-1] == pytest.approx((24 * p.gap / load) ** 0.25, abs=2 * h)
