@@ -63,11 +63,11 @@ def _energy_drift(model, dt, duration=0.1):
     amplitude = {"axial": 2.0, "torsional": 60.0, "bending": 30.0}
     velocity = np.array([amplitude[k] for k in model.basis.kinds])
     solver.set_reduced_state(np.zeros(model.basis.size), velocity)
-    start = _energy(solver.record(0))[0]
+    start = _energy(solver.record())[0]
     worst = 0.0
     for _ in range(int(round(duration / dt))):
         solver.advance(dt, lambda *args: None)
-        worst = max(worst, abs(_energy(solver.record(0))[0] - start))
+        worst = max(worst, abs(_energy(solver.record())[0] - start))
     return worst / start
 
 
@@ -209,15 +209,25 @@ def test_same_inputs_identical_outputs(small_model):
     np.testing.assert_array_equal(first.series["drive_torque"], second.series["drive_torque"])
 
 
-def test_batch_matches_single_runs(small_model):
-    settings = SimulationSettings(t_final=0.05, output_stride=10)
-    alpha, gamma, mu = [380.0, 420.0], [29e3, 31e3], [0.38, 0.42]
+def test_realisation_is_bit_identical_in_any_batch(small_model):
+    # Realisation i gives the same numbers whatever the block it is run in: iterations,
+    # halvings and tangent rebuilds are decided per realisation. A tight iteration cap
+    # forces halvings for some realisations and not others.
+    settings = SimulationSettings(t_final=0.05, output_stride=10, max_iterations=3)
+    alpha = np.array([380.0, 420.0, 400.0, 150.0])
+    gamma = np.array([29e3, 31e3, 30e3, 60e3])
+    mu = np.array([0.38, 0.42, 0.40, 0.9])
     batch = simulate(small_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu)
-    for b in range(2):
-        single = simulate(small_model, V0, OMEGA, settings, alpha=[alpha[b]], gamma=[gamma[b]],
-                          mu=[mu[b]])
-        for name in ("rop", "efficiency", "max_von_mises"):
-            assert getattr(batch, name)[b] == pytest.approx(getattr(single, name)[0], rel=1e-6)
+    pair = simulate(small_model, V0, OMEGA, settings, alpha=alpha[2:], gamma=gamma[2:], mu=mu[2:])
+    assert batch.n_halvings > 0
+    for b in range(4):
+        single = simulate(small_model, V0, OMEGA, settings, alpha=alpha[b:b + 1],
+                          gamma=gamma[b:b + 1], mu=mu[b:b + 1])
+        for name in ("rop", "efficiency", "max_von_mises", "energy_residual"):
+            assert getattr(batch, name)[b] == getattr(single, name)[0], (b, name)
+            if b >= 2:
+                assert getattr(pair, name)[b - 2] == getattr(single, name)[0], (b, name)
+        np.testing.assert_array_equal(batch.series["bit_speed"][b], single.series["bit_speed"][0])
 
 
 def test_failed_realisation_gets_status_and_reason(small_model):

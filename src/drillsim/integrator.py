@@ -44,10 +44,14 @@ from .forces import N_SCALARS, tangent_coefficients, total_force
 
 
 @numba.njit(cache=True)
-def _forces_batch(qp, qp_n, qdp_n, qddp_n, dt, base, rigid_velocity, h, section, wall,
+def _forces_batch(qp, qp_n, qdp_n, qddp_n, dt, base0, time, rigid_velocity, h, section, wall,
                   gravity_load, rho_j_nodal, alpha, gamma, mu, borehole_radius, active,
                   q_total, qd_total, qdd_total, force, node_normal, scalars):
-    """Physical state from the reduced iterate and F for every active realisation."""
+    """Physical state from the reduced iterate and F for every active realisation.
+
+    Realisation b is at time ``time[b]`` (the end of its step); rows not ``active`` are
+    left untouched, so each row's result depends on that row's data only.
+    """
     n_batch, n_dofs = qp.shape
     a1 = 2.0 / dt
     a2 = 4.0 / (dt * dt)
@@ -57,7 +61,7 @@ def _forces_batch(qp, qp_n, qdp_n, qddp_n, dt, base, rigid_velocity, h, section,
             continue
         for k in range(n_dofs):
             dq = qp[b, k] - qp_n[b, k]
-            q_total[b, k] = base[k] + qp[b, k]
+            q_total[b, k] = base0[k] + time[b] * rigid_velocity[k] + qp[b, k]
             qd_total[b, k] = rigid_velocity[k] + a1 * dq - qdp_n[b, k]
             qdd_total[b, k] = a2 * dq - a3 * qdp_n[b, k] - qddp_n[b, k]
         total_force(q_total[b], qd_total[b], qdd_total[b], h, section, wall, gravity_load,
@@ -140,7 +144,7 @@ def _project_block(force, rows, cols, block, reduced):
 class StepRecord:
     """Quantities at the end of an accepted step, per realisation (arrays of shape (B,))."""
 
-    time: float
+    time: np.ndarray
     bit_velocity: np.ndarray
     bit_speed: np.ndarray
     bit_force: np.ndarray
@@ -154,7 +158,6 @@ class StepRecord:
     damping_power: np.ndarray
     contact_dissipation: np.ndarray
     n_contacts: np.ndarray
-    iterations: int
 
 
 @dataclass
@@ -185,7 +188,7 @@ class NewmarkSolver:
     max_iterations: int
     max_halvings: int
     tangent_refresh: int
-    time: float = 0.0
+    time: np.ndarray = None
     q: np.ndarray = None
     qd: np.ndarray = None
     qdd: np.ndarray = None
@@ -253,6 +256,7 @@ class NewmarkSolver:
         solver.qd_phys = np.zeros((n_batch, n))
         solver.qdd_phys = np.zeros((n_batch, n))
         solver.active = np.ones(n_batch, dtype=bool)
+        solver.time = np.zeros(n_batch)
         solver.failure = [""] * n_batch
         solver._allocate()
         solver._initial_acceleration()
@@ -282,12 +286,11 @@ class NewmarkSolver:
         self._tangent = None
         self.block_basis = BlockBasis(self.basis)
 
-    def _evaluate(self, time, dt, q_phys_trial):
-        """F at the trial state; returns the reduced force Φᵀ F, shape (B, m)."""
-        base = self.base0 + time * self.rigid_velocity
-        _forces_batch(q_phys_trial, self.q_phys, self.qd_phys, self.qdd_phys, dt, base,
-                      self.rigid_velocity, *self.kernel_args, self.alpha, self.gamma,
-                      self.mu, self.borehole_radius, self.active, self._q_total,
+    def _evaluate(self, time, dt, q_phys_trial, rows):
+        """F at the trial state of ``rows``; returns the reduced force Φᵀ F, shape (B, m)."""
+        _forces_batch(q_phys_trial, self.q_phys, self.qd_phys, self.qdd_phys, dt, self.base0,
+                      time, self.rigid_velocity, *self.kernel_args, self.alpha, self.gamma,
+                      self.mu, self.borehole_radius, rows, self._q_total,
                       self._qd_total, self._qdd_total, self._force, self._normal,
                       self._scalars)
         return self.block_basis.project(self._force)
@@ -308,20 +311,26 @@ class NewmarkSolver:
                         - self.rigid_damping_load)
             self.qdd_phys = self.block_basis.expand(self.qdd, np.empty_like(self.qdd_phys))
 
-    def _build_tangent(self):
-        """Frozen slopes G of the wall, friction and bit forces in reduced coordinates."""
+    def _build_tangent(self, rows=None):
+        """Frozen slopes G of the wall, friction and bit forces in reduced coordinates.
+
+        Rebuilt for ``rows`` (default: every active realisation) at their current state.
+        """
         n_batch, m = self.q.shape
         n_nodes = self.q_phys.shape[1] // DOFS_PER_NODE
-        stiff = np.zeros((n_batch, m, m))
-        damp = np.zeros((n_batch, m, m))
+        if self._tangent is None:
+            self._tangent = (np.zeros((n_batch, m, m)), np.zeros((n_batch, m, m)))
+        stiff, damp = self._tangent
+        rows = self.active if rows is None else rows
         arrays = [np.zeros(n_nodes) for _ in range(6)]
         phi = self.basis
         phi_u, phi_v, phi_w = phi[U::6], phi[1::6], phi[2::6]
         phi_t = phi[THETA_X::6]
-        q_total = self.base0 + self.time * self.rigid_velocity + self.q_phys
-        qd_total = self.rigid_velocity + self.qd_phys
+        q_total, qd_total = self.total_state()
         _, _, wall, _, _ = self.kernel_args
-        for b in range(n_batch):
+        for b in np.flatnonzero(rows):
+            stiff[b] = 0.0
+            damp[b] = 0.0
             kn, cn, ca, ct, ny, nz = arrays
             bit_u, bit_t = tangent_coefficients(q_total[b], qd_total[b], wall, self.alpha[b],
                                                 self.gamma[b], self.mu[b],
@@ -334,9 +343,7 @@ class NewmarkSolver:
                            + phi_u[contact].T @ (ca[contact, None] * phi_u[contact])
                            + phi_t[contact].T @ (ct[contact, None] * phi_t[contact]))
             damp[b] += bit_u * np.outer(phi_u[-1], phi_u[-1]) + bit_t * np.outer(phi_t[-1], phi_t[-1])
-        self._tangent = (stiff, damp)
         self._factors = {}
-        self.steps_since_tangent = 0
 
     def _solver_for(self, dt):
         """S⁻¹ for the step dt: the inverse diagonal (m,) or dense inverses (B, m, m).
@@ -359,28 +366,35 @@ class NewmarkSolver:
         return np.einsum("bij,bj->bi", inverse, residual)
 
     # ------------------------------------------------------------------------------
-    def _try_step(self, dt):
-        """One Newmark step of size dt; returns (converged mask, iterations, new state)."""
+    def _try_step(self, dt, rows):
+        """One Newmark step of size dt for ``rows``; returns (converged, iterations, state).
+
+        A realisation stops iterating as soon as it has converged, so its result does not
+        depend on the other realisations of the batch.
+        """
         t_new = self.time + dt
         q_n, qd_n, qdd_n = self.q, self.qd, self.qdd
         q = q_n + dt * qd_n + 0.25 * dt * dt * qdd_n
-        solver = self._solver_for(dt)
+        inverse = self._solver_for(dt)
+        iterating = rows.copy()
+        converged = np.zeros_like(rows)
         for iteration in range(1, self.max_iterations + 1):
             q_phys = self.block_basis.expand(q, self._q_trial)
-            reduced_force = self._evaluate(t_new, dt, q_phys)
+            reduced_force = self._evaluate(t_new, dt, q_phys, iterating)
             qd = (2.0 / dt) * (q - q_n) - qd_n
             qdd = (4.0 / (dt * dt)) * (q - q_n) - (4.0 / dt) * qd_n - qdd_n
             residual = qdd + self.damping * qd + self.rigid_damping_load - reduced_force
-            correction = self._apply(solver, residual)
-            correction[~self.active] = 0.0
+            correction = self._apply(inverse, residual)
+            correction[~iterating] = 0.0
             q = q - correction
             size = np.sqrt(np.einsum("ij,ij->i", correction, correction))
             scale = np.sqrt(np.einsum("ij,ij->i", q - q_n, q - q_n))
-            converged = ~self.active | (size <= self.tolerance * scale) | (size < 1e-15)
-            if converged.all():
+            done = iterating & ((size <= self.tolerance * scale) | (size < 1e-15))
+            converged |= done
+            iterating &= ~done
+            if not iterating.any():
                 break
-        finite = np.isfinite(q).all(axis=1)
-        converged &= finite
+        converged &= np.isfinite(q).all(axis=1)
         # The forces (and the recorded scalars) stay those of the last evaluation, within
         # the tolerance of the accepted iterate: a further evaluation would cost a third
         # of a step.
@@ -388,47 +402,59 @@ class NewmarkSolver:
         qdd = (4.0 / (dt * dt)) * (q - q_n) - (4.0 / dt) * qd_n - qdd_n
         return converged, iteration, (q, qd, qdd, self.block_basis.expand(q, np.empty_like(self.q_phys)))
 
-    def _accept(self, dt, state, mask):
+    def _accept(self, dt, state, rows):
         q, qd, qdd, q_phys = state
-        keep = mask & self.active
         a1, a2, a3 = 2.0 / dt, 4.0 / (dt * dt), 4.0 / dt
         dq_phys = q_phys - self.q_phys
         qd_phys = a1 * dq_phys - self.qd_phys
         qdd_phys = a2 * dq_phys - a3 * self.qd_phys - self.qdd_phys
         for name, new in (("q", q), ("qd", qd), ("qdd", qdd), ("q_phys", q_phys),
                           ("qd_phys", qd_phys), ("qdd_phys", qdd_phys)):
-            getattr(self, name)[keep] = new[keep]
-        self.time += dt
-        self.steps_since_tangent += 1
+            getattr(self, name)[rows] = new[rows]
+        self.time[rows] += dt
 
-    def advance(self, dt, on_substep, depth=0):
-        """Advance by dt, halving on non-convergence; calls ``on_substep(self, dt, iters)``.
+    def advance(self, dt, on_substep, rows=None, depth=0):
+        """Advance the active realisations by dt, halving where a step does not converge.
 
-        Realisations that still fail at the deepest halving are deactivated with a reason.
+        Calls ``on_substep(self, dt, rows)`` after every accepted (sub-)step with the mask of
+        the realisations it moved. Realisations that converge take the whole step; only
+        the others are split in two halves, recursively up to ``max_halvings`` times, and
+        still failing are deactivated with a reason. Every decision is per realisation,
+        so realisation i gives the same numbers whatever batch it is in.
         """
-        if self.tangent_refresh and (self._tangent is None
-                                     or self.steps_since_tangent >= self.tangent_refresh):
-            self._build_tangent()
-        converged, iterations, state = self._try_step(dt)
+        top = rows is None
+        if top:
+            rows = self.active.copy()
+            if self.tangent_refresh and (self._tangent is None
+                                         or self.steps_since_tangent >= self.tangent_refresh):
+                self._build_tangent()
+                self.steps_since_tangent = 0
+        converged, iterations, state = self._try_step(dt, rows)
         self.total_iterations += iterations
-        if converged.all() or depth >= self.max_halvings:
-            for b in np.flatnonzero(~converged & self.active):
-                reason = ("non-finite state" if not np.isfinite(state[0][b]).all() else
-                          f"fixed-point iteration did not converge at t = {self.time + dt:.6g} s "
-                          f"with dt = {dt:.3g} s after {self.max_halvings} halvings")
-                self.failure[b] = reason
+        retry = rows & ~converged
+        accepted = rows & converged
+        if retry.any() and depth >= self.max_halvings:
+            for b in np.flatnonzero(retry):
+                self.failure[b] = (
+                    "non-finite state" if not np.isfinite(state[0][b]).all() else
+                    f"fixed-point iteration did not converge at t = {self.time[b] + dt:.6g} s "
+                    f"with dt = {dt:.3g} s after {self.max_halvings} halvings")
                 self.active[b] = False
-            self._accept(dt, state, converged)
-            on_substep(self, dt, iterations)
-            return
-        self.halvings += 1
-        if self.tangent_refresh:
-            self._build_tangent()
-        self.advance(0.5 * dt, on_substep, depth + 1)
-        self.advance(0.5 * dt, on_substep, depth + 1)
+            retry[:] = False
+        self._accept(dt, state, accepted)
+        if accepted.any():
+            on_substep(self, dt, accepted)
+        if retry.any():
+            self.halvings += 1
+            if self.tangent_refresh:
+                self._build_tangent(retry)
+            self.advance(0.5 * dt, on_substep, retry, depth + 1)
+            self.advance(0.5 * dt, on_substep, retry & self.active, depth + 1)
+        if top:
+            self.steps_since_tangent += 1
 
     # ------------------------------------------------------------------------------
-    def record(self, iterations) -> StepRecord:
+    def record(self) -> StepRecord:
         """Observables of the current (accepted) state."""
         scalars = self._scalars
         n_nodes = self.q_phys.shape[1] // DOFS_PER_NODE
@@ -440,18 +466,21 @@ class NewmarkSolver:
         v0 = self.rigid_velocity[U]
         omega = self.rigid_velocity[THETA_X]
         c = self.damping
-        drive_force = (self.qdd @ self.lift_u + c * (self.mass_u * v0 + self.qd @ self.lift_u)
-                       - force_u)
-        drive_torque = (self.qdd @ self.lift_theta
-                        + c * (self.mass_theta * omega + self.qd @ self.lift_theta) - force_t)
+        # Row-wise products (einsum), so that each realisation's numbers do not depend on
+        # the batch size through BLAS blocking.
+        qd_u = np.einsum("ij,j->i", self.qd, self.lift_u)
+        qd_t = np.einsum("ij,j->i", self.qd, self.lift_theta)
+        drive_force = (np.einsum("ij,j->i", self.qdd, self.lift_u)
+                       + c * (self.mass_u * v0 + qd_u) - force_u)
+        drive_torque = (np.einsum("ij,j->i", self.qdd, self.lift_theta)
+                        + c * (self.mass_theta * omega + qd_t) - force_t)
         # Q̇ᵀMQ̇ with Q̇ = V_rb + Φq̇ and ΦᵀMΦ = I.
-        twice_kinetic = (2.0 * self.rigid_kinetic + 2.0 * (v0 * (self.qd @ self.lift_u)
-                         + omega * (self.qd @ self.lift_theta))
+        twice_kinetic = (2.0 * self.rigid_kinetic + 2.0 * (v0 * qd_u + omega * qd_t)
                          + np.einsum("ij,ij->i", self.qd, self.qd))
-        q_total = self.base0 + self.time * self.rigid_velocity + self.q_phys
+        q_total, _ = self.total_state()
         gravity_load = self.kernel_args[3]
         return StepRecord(
-            time=self.time,
+            time=self.time.copy(),
             bit_velocity=qd_total[:, bit].copy(),
             bit_speed=qd_total[:, bit + THETA_X].copy(),
             bit_force=scalars[:, 4].copy(),
@@ -460,15 +489,14 @@ class NewmarkSolver:
             drive_torque=drive_torque,
             kinetic_energy=0.5 * twice_kinetic + scalars[:, 6],
             strain_energy=scalars[:, 0].copy(),
-            gravity_energy=-(q_total @ gravity_load),
+            gravity_energy=-np.einsum("ij,j->i", q_total, gravity_load),
             contact_energy=scalars[:, 1].copy(),
             damping_power=c * twice_kinetic,
             contact_dissipation=scalars[:, 2].copy(),
             n_contacts=scalars[:, 3].copy(),
-            iterations=iterations,
         )
 
     def total_state(self):
         """Total Q and Q̇ of every realisation, shape (B, n_dofs)."""
-        q_total = self.base0 + self.time * self.rigid_velocity + self.q_phys
+        q_total = self.base0 + self.time[:, None] * self.rigid_velocity + self.q_phys
         return q_total, self.rigid_velocity + self.qd_phys

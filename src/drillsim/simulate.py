@@ -108,7 +108,7 @@ class _Accumulator:
         self._stress_args = (model.fe.element_length, p.young_modulus, p.shear_modulus,
                              np.array([p.inner_radius, p.outer_radius]))
         self._element_stress = np.zeros(p.n_elements)
-        self.update_stress(solver)
+        self.update_stress(solver, solver.active)
 
     @staticmethod
     def _energy(r: StepRecord) -> np.ndarray:
@@ -127,21 +127,24 @@ class _Accumulator:
             "off_rock": (r.bit_velocity <= 0.0).astype(float),
         }
 
-    def add(self, record: StepRecord, dt: float, v0: float, omega: float, active: np.ndarray):
+    def add(self, record: StepRecord, dt: float, v0: float, omega: float, rows: np.ndarray):
+        """Integrate over a (sub-)step of ``rows``; the others keep their last record."""
         before = self._rates(self.previous, v0, omega)
         after = self._rates(record, v0, omega)
         for name, total in self.integrals.items():
-            total[active] += 0.5 * dt * (before[name][active] + after[name][active])
-        self.previous = record
+            total[rows] += 0.5 * dt * (before[name][rows] + after[name][rows])
+        previous = self.previous
+        for name in previous.__dataclass_fields__:
+            getattr(previous, name)[rows] = getattr(record, name)[rows]
 
-    def update_stress(self, solver: NewmarkSolver):
+    def update_stress(self, solver: NewmarkSolver, rows: np.ndarray):
         q_total, _ = solver.total_state()
-        for b in np.flatnonzero(solver.active):
+        for b in np.flatnonzero(rows):
             value, element = max_von_mises(q_total[b], *self._stress_args, self._element_stress)
             if value > self.stress[b]:
                 self.stress[b] = value
                 self.stress_node[b] = element
-                self.stress_time[b] = solver.time
+                self.stress_time[b] = solver.time[b]
 
 
 def _validate_operating_point(drive_velocity, drive_speed, settings):
@@ -212,15 +215,14 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
         stations["lateral_displacement"][:, k] = np.hypot(v, w)
         stations["contact_force"][:, k] = solver._normal[:, station_nodes]
 
-    first = solver.record(0)
+    first = solver.record()
     # At t = 0 the evaluated force is that of the initial state.
     accumulator = _Accumulator(solver, first, model)
     store(0, first)
 
-    def on_substep(s: NewmarkSolver, sub_dt: float, iterations: int):
-        active = s.active.copy()
-        accumulator.add(s.record(iterations), sub_dt, drive_velocity, drive_speed, active)
-        accumulator.update_stress(s)
+    def on_substep(s: NewmarkSolver, sub_dt: float, rows: np.ndarray):
+        accumulator.add(s.record(), sub_dt, drive_velocity, drive_speed, rows)
+        accumulator.update_stress(s, rows)
 
     bar = _ProgressBar(n_steps) if progress else None
     for step in range(1, n_steps + 1):
