@@ -144,6 +144,13 @@ def test_load_rejects_a_tampered_file(tmp_path, small_model):
     write_dataset_atomic(ds, tmp_path / "tampered.nc")
     with pytest.raises(ValueError, match="config_fingerprint does not match"):
         load_model(tmp_path / "tampered.nc")
+    # A basis that is no longer M-orthonormal for the rebuilt [M] (a file from a drillsim
+    # with other element matrices) is refused.
+    stale = xr.open_dataset(tmp_path / "model.nc").load()
+    stale["basis_vectors"] = stale["basis_vectors"] * 1.01
+    write_dataset_atomic(stale, tmp_path / "stale.nc")
+    with pytest.raises(ValueError, match="not M-orthonormal"):
+        load_model(tmp_path / "stale.nc")
     write_dataset_atomic(xr.Dataset({"a": ("t", [1.0])}), tmp_path / "other.nc")
     with pytest.raises(ValueError, match="not a drillsim model file"):
         load_model(tmp_path / "other.nc")

@@ -248,3 +248,30 @@ def test_failed_realisation_gets_status_and_reason(small_model):
 def test_bad_operating_point_is_a_clear_error(small_model, v0, omega, t_final, key):
     with pytest.raises(ValueError, match=f"^{key}: "):
         simulate(small_model, v0, omega, SimulationSettings(t_final=t_final))
+
+
+def test_failed_row_in_a_batch_has_nan_series_like_alone(small_model):
+    # An absurd bit law (α = 4000 s/m, Γ = 290 kN) makes one realisation fail within the
+    # halving budget; its series must end in NaN in the batch as they do alone, and the
+    # other realisation is untouched.
+    settings = SimulationSettings(t_final=0.1, output_stride=5)
+    batch = simulate(small_model, V0, OMEGA, settings, alpha=[400.0, 4000.0],
+                     gamma=[30e3, 290e3], mu=[0.4, 0.4])
+    alone = simulate(small_model, V0, OMEGA, settings, alpha=[4000.0], gamma=[290e3], mu=[0.4])
+    good = simulate(small_model, V0, OMEGA, settings, alpha=[400.0], gamma=[30e3], mu=[0.4])
+    assert list(batch.status) == [STATUS_OK, STATUS_FAILED] and alone.status[0] == STATUS_FAILED
+    for name in ("bit_speed", "drive_force", "n_contacts"):
+        np.testing.assert_array_equal(batch.series[name][1], alone.series[name][0])
+        np.testing.assert_array_equal(batch.series[name][0], good.series[name][0])
+    assert np.isnan(batch.series["bit_speed"][1, -1])
+    assert np.isnan(batch.station_series["contact_force"][1, -1]).all()
+
+
+@pytest.mark.parametrize("alpha, gamma, mu, key", [
+    ([400.0], [-3e4], [0.4], r"gamma\[0\]"), ([-400.0], [3e4], [0.4], r"alpha\[0\]"),
+    ([400.0, 400.0], [3e4, 3e4], [0.4, 1.5], r"mu\[1\]"), ([np.nan], [3e4], [0.4], r"alpha\[0\]"),
+])
+def test_bad_bit_rock_parameters_are_clear_errors(small_model, alpha, gamma, mu, key):
+    with pytest.raises(ValueError, match=f"^{key}: bit-rock parameter"):
+        simulate(small_model, V0, OMEGA, SimulationSettings(t_final=0.01), alpha=alpha,
+                 gamma=gamma, mu=mu)

@@ -197,6 +197,12 @@ def load_model(path: str | os.PathLike) -> DrillstringModel:
     if vectors.shape[0] != fe.n_dofs or dataset.sizes["x"] != fe.n_nodes:
         raise ValueError(f"{path}: basis has {vectors.shape[0]} DOFs and {dataset.sizes['x']} "
                          f"nodes, the parameters give {fe.n_dofs} and {fe.n_nodes}")
+    # The matrices are rebuilt by this drillsim: a file from a version with other element
+    # matrices would silently give a basis that is no longer M-orthonormal.
+    gram = vectors.T @ (fe.mass @ vectors)
+    if not np.allclose(gram, np.eye(gram.shape[0]), rtol=0.0, atol=1e-8):
+        raise ValueError(f"{path}: the stored basis is not M-orthonormal for the mass matrix of "
+                         f"this drillsim ({__version__}); rebuild the model file")
     basis = ReducedBasis(
         vectors=vectors,
         omega_squared=np.asarray(dataset["omega_squared"].values, dtype=float),

@@ -186,6 +186,14 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     mu = np.atleast_1d(nominal.mu if mu is None else np.asarray(mu, float))
     if not alpha.shape == gamma.shape == mu.shape:
         raise ValueError("alpha, gamma, mu: must have the same length")
+    admissible = {"alpha": (alpha > 0.0, "> 0"), "gamma": (gamma >= 0.0, ">= 0"),
+                  "mu": ((mu >= 0.0) & (mu <= 1.0), "in [0, 1]")}
+    for name, values in (("alpha", alpha), ("gamma", gamma), ("mu", mu)):
+        ok, bounds = admissible[name]
+        bad = np.flatnonzero(~(np.isfinite(values) & ok))
+        if bad.size:
+            raise ValueError(f"{name}[{bad[0]}]: bit-rock parameter must be finite and {bounds}, "
+                             f"got {values[bad[0]]}")
     if progress is None:
         progress = sys.stderr.isatty()
     started = wallclock.perf_counter()
@@ -207,13 +215,15 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     times = np.arange(n_out) * stride * dt
 
     def store(k: int, record: StepRecord):
+        # A failed realisation's series stay NaN from its failure on, as when run alone.
+        rows = solver.active
         for name in series_names:
-            series[name][:, k] = getattr(record, name)
+            series[name][rows, k] = getattr(record, name)[rows]
         q_total, _ = solver.total_state()
         v = q_total[:, DOFS_PER_NODE * station_nodes + V]
         w = q_total[:, DOFS_PER_NODE * station_nodes + W]
-        stations["lateral_displacement"][:, k] = np.hypot(v, w)
-        stations["contact_force"][:, k] = solver._normal[:, station_nodes]
+        stations["lateral_displacement"][rows, k] = np.hypot(v, w)[rows]
+        stations["contact_force"][rows, k] = solver._normal[:, station_nodes][rows]
 
     first = solver.record()
     # At t = 0 the evaluated force is that of the initial state.
