@@ -3,7 +3,7 @@
 Times, for the default 500-element model (3006 DOF):
 
 - ``assemble``: mesh and sparse [M], [K], [C], gravity load (build_finite_element_model);
-- ``modes``: the default reduced basis, 49 modes + 2 static corrections (reduced_basis);
+- ``modes``: the default reduced basis, 49 modes + 4 static corrections (reduced_basis);
 - ``static``: the static state under gravity with wall contact (static_equilibrium);
 - ``all``: the three together (build_model).
 

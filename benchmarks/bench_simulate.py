@@ -2,7 +2,7 @@
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_simulate.py [--tf 0.5] [--profile]
 
-Reports, at the paper's fidelity (500 elements, 49 modes + 2 static corrections, default
+Reports, at the paper's fidelity (500 elements, 49 modes + 4 static corrections, default
 Δt) and the nominal operating point (20 m/h, 60 rpm):
 - wall time per simulated second for one realisation, and per realisation in batches;
 - peak memory (resident set);
@@ -63,7 +63,7 @@ def main() -> None:
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"  peak resident memory of this process: {peak:.0f} MiB")
 
-    print("scaling with elements (49 modes + 2 corrections):")
+    print("scaling with elements (49 modes + 4 corrections):")
     for n_elements in (125, 250, 500, 1000):
         m = build_model(dataclasses.replace(base, n_elements=n_elements))
         print(f"  {n_elements:5d} elements: {seconds_per_simulated_second(m, settings):.2f} s/s")

@@ -1,6 +1,6 @@
 """Verification of the nonlinear dynamics (issue 3): energy, time step, basis, physics.
 
-The paper-fidelity runs (500 elements, 49 modes + 2 static corrections, default Δt) are
+The paper-fidelity runs (500 elements, 49 modes + 4 static corrections, default Δt) are
 shared through module-scoped fixtures; they take about a minute in all.
 """
 
@@ -121,7 +121,7 @@ def test_reduced_basis_49_against_70_modes(paper_model, default_settings, run_1s
         paper_model.parameters,
         reduced_basis=dataclasses.replace(paper_model.parameters.reduced_basis, n_modes=70)))
     result = simulate(rich, V0, OMEGA, default_settings)
-    # Measured (docs/model.md): 0.03 % on rop, 1.2 % on efficiency, 2.6 % on stress.
+    # Measured (docs/model.md): 0.06 % on rop, 1.6 % on efficiency, 0.8 % on stress.
     bounds = {"rop": 0.01, "efficiency": 0.03, "max_von_mises": 0.05}
     for name, bound in bounds.items():
         ours, reference = getattr(run_1s, name)[0], getattr(result, name)[0]
@@ -213,20 +213,25 @@ def test_realisation_is_bit_identical_in_any_batch(small_model):
     # Realisation i gives the same numbers whatever the block it is run in: iterations,
     # halvings and tangent rebuilds are decided per realisation. A tight iteration cap
     # forces halvings for some realisations and not others.
-    settings = SimulationSettings(t_final=0.05, output_stride=10, max_iterations=3)
+    settings = SimulationSettings(t_final=0.05, output_stride=10, max_iterations=4)
     alpha = np.array([380.0, 420.0, 400.0, 150.0])
     gamma = np.array([29e3, 31e3, 30e3, 60e3])
     mu = np.array([0.38, 0.42, 0.40, 0.9])
     batch = simulate(small_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu)
     pair = simulate(small_model, V0, OMEGA, settings, alpha=alpha[2:], gamma=gamma[2:], mu=mu[2:])
     assert batch.n_halvings > 0
+    assert (batch.status == STATUS_OK).sum() >= 2
     for b in range(4):
         single = simulate(small_model, V0, OMEGA, settings, alpha=alpha[b:b + 1],
                           gamma=gamma[b:b + 1], mu=mu[b:b + 1])
+        assert batch.status[b] == single.status[0]
         for name in ("rop", "efficiency", "max_von_mises", "energy_residual"):
-            assert getattr(batch, name)[b] == getattr(single, name)[0], (b, name)
+            # NaN (a failed realisation) compares equal to NaN here.
+            np.testing.assert_array_equal(getattr(batch, name)[b], getattr(single, name)[0],
+                                          err_msg=f"{b} {name}")
             if b >= 2:
-                assert getattr(pair, name)[b - 2] == getattr(single, name)[0], (b, name)
+                np.testing.assert_array_equal(getattr(pair, name)[b - 2],
+                                              getattr(single, name)[0], err_msg=f"{b} {name}")
         np.testing.assert_array_equal(batch.series["bit_speed"][b], single.series["bit_speed"][0])
 
 

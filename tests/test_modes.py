@@ -136,34 +136,45 @@ def test_paper_basis_has_49_orthonormal_modes(paper_model):
     assert 22.0 < basis.frequencies_hz[-1] < 23.5
 
 
-def test_default_basis_is_49_modes_and_2_static_corrections(paper_model):
+def test_default_basis_is_49_modes_and_4_static_corrections(paper_model):
     default = ModelParameters().reduced_basis
-    assert default.n_modes == 49 and default.static_corrections == ("bit_force", "bit_torque")
+    assert default.n_modes == 49
+    assert default.static_corrections == ("bit_force", "bit_torque", "uniform_axial",
+                                          "uniform_torque")
     basis = reduced_basis(paper_model, default)
-    assert basis.size == 51
+    assert basis.size == 53
     np.testing.assert_array_equal(basis.vectors[:, :49], reduced_basis(paper_model, PAPER_BASIS).vectors)
-    assert basis.kinds[49:] == ("static-correction", "static-correction")
+    assert basis.kinds[49:] == ("static-correction",) * 4
 
 
-def test_static_corrections_are_orthonormal_and_span_the_bit_loads(paper_model):
-    settings = ReducedBasisSettings(static_corrections=("bit_force", "bit_torque"))
-    basis = reduced_basis(paper_model, settings)
-    assert basis.size == 51
-    assert basis.kinds[-2:] == ("static-correction", "static-correction")
+def test_static_corrections_are_orthonormal_and_span_their_loads(paper_model):
+    names = ("bit_force", "bit_torque", "uniform_axial", "uniform_torque")
+    basis = reduced_basis(paper_model, ReducedBasisSettings(static_corrections=names))
+    assert basis.size == 53
     assert_orthonormal(paper_model, basis)
     assert np.all(basis.vectors[paper_model.fixed_dofs] == 0.0)
     modes_only = reduced_basis(paper_model, PAPER_BASIS)
     mass = paper_model.mass
-    for name in ("bit_force", "bit_torque"):
+    for name in names:
         response = static_correction(paper_model, name)
 
         def residual(phi):
             rest = response - phi @ (phi.T @ (mass @ response))
             return np.sqrt(rest @ (mass @ rest) / (response @ (mass @ response)))
 
-        # The modes alone miss ~12 % of the static bit response; the augmented basis holds it.
-        assert residual(modes_only.vectors) > 0.05
-        assert residual(basis.vectors) < 1e-10
+        # The modes alone miss part of each static response (12 % for the bit loads); the
+        # augmented basis holds it.
+        assert residual(modes_only.vectors) > 0.01, name
+        assert residual(basis.vectors) < 1e-10, name
+
+
+def test_uniform_axial_correction_is_the_bar_under_uniform_load(paper_model):
+    # u(x) = (x L − x²/2)/EA for a fixed–free bar under a unit load per length.
+    p = paper_model.parameters
+    response = static_correction(paper_model, "uniform_axial")
+    x = paper_model.x
+    expected = (x * p.length - 0.5 * x**2) / (p.young_modulus * p.area)
+    np.testing.assert_allclose(response[0::6], expected, rtol=1e-9, atol=1e-20)
 
 
 def test_cutoff_selects_every_mode_below_it(paper_model):

@@ -25,6 +25,10 @@ from typing import Any, Mapping
 import yaml
 
 
+#: Static correction vectors the reduced basis can hold (see drillsim.reduction).
+STATIC_CORRECTION_NAMES = ("bit_force", "bit_torque", "uniform_axial", "uniform_torque")
+
+
 class ConfigError(ValueError):
     """A configuration value is missing, of the wrong type or out of range."""
 
@@ -87,15 +91,20 @@ class ReducedBasisSettings:
         If set, keep every mode with natural frequency below this value, Hz.
     static_corrections : tuple of str
         Static correction vectors appended to the modes and M-orthonormalised against
-        them: any of ``"bit_force"`` (static response to a unit axial force at the bit)
-        and ``"bit_torque"`` (to a unit torque at the bit). Default: both, because the
-        reduced-basis convergence study (docs/model.md) shows that modes alone converge
-        slowly for the point loads at the bit; ``[]`` gives the paper's pure 49-mode basis.
+        them: any of ``"bit_force"`` (static response to a unit axial force at the bit),
+        ``"bit_torque"`` (to a unit torque at the bit), ``"uniform_axial"`` and
+        ``"uniform_torque"`` (to a unit axial load or torque per length along the string,
+        the shape of the wall friction). Default: all four, because the reduced-basis
+        convergence study (docs/model.md) shows that modes alone converge slowly for the
+        point loads at the bit and for the distributed wall friction (which sets the axial
+        force and torque at the drive, where the stress peaks); ``[]`` gives the paper's
+        pure 49-mode basis.
     """
 
     n_modes: int = 49
     cutoff_hz: float | None = None
-    static_corrections: tuple[str, ...] = ("bit_force", "bit_torque")
+    static_corrections: tuple[str, ...] = ("bit_force", "bit_torque", "uniform_axial",
+                                           "uniform_torque")
 
 
 @dataclass(frozen=True)
@@ -398,6 +407,6 @@ def _check_model(p: ModelParameters, prefix: str) -> None:
     if rb.cutoff_hz is not None and rb.cutoff_hz <= 0:
         raise ConfigError(f"{prefix}.reduced_basis.cutoff_hz: must be > 0, got {rb.cutoff_hz}")
     for name in rb.static_corrections:
-        if name not in ("bit_force", "bit_torque"):
+        if name not in STATIC_CORRECTION_NAMES:
             raise ConfigError(f"{prefix}.reduced_basis.static_corrections: unknown correction {name!r} "
-                              "(expected 'bit_force' or 'bit_torque')")
+                              f"(expected one of: {', '.join(STATIC_CORRECTION_NAMES)})")

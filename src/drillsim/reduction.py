@@ -162,14 +162,30 @@ def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None
     return omega2, shapes
 
 
-def static_correction(model: FiniteElementModel, name: str) -> np.ndarray:
-    """Static response of the constrained linear model to a unit load at the bit.
+#: Static correction vectors: name → (field, where the unit load acts).
+STATIC_CORRECTIONS = {
+    "bit_force": (U, "bit"),            # unit axial force at x = L, N
+    "bit_torque": (THETA_X, "bit"),     # unit torque at x = L, N m
+    "uniform_axial": (U, "uniform"),    # unit axial load per length (wall friction), N/m
+    "uniform_torque": (THETA_X, "uniform"),  # unit torque per length (wall friction), N m/m
+}
 
-    ``"bit_force"``: unit axial force (N) at x = L; ``"bit_torque"``: unit torque (N m).
+
+def static_correction(model: FiniteElementModel, name: str) -> np.ndarray:
+    """Static response of the constrained linear model to a unit load (see STATIC_CORRECTIONS).
+
+    ``"bit_force"`` / ``"bit_torque"``: a unit force (N) / torque (N m) at the bit;
+    ``"uniform_axial"`` / ``"uniform_torque"``: a unit load per length along the string
+    (N/m, N m/m, consistent nodal loads), the shape of the distributed wall friction.
     """
-    field_index = {"bit_force": U, "bit_torque": THETA_X}[name]
+    field_index, where = STATIC_CORRECTIONS[name]
     load = np.zeros(model.n_dofs)
-    load[model.dof(-1, field_index)] = 1.0
+    if where == "bit":
+        load[model.dof(-1, field_index)] = 1.0
+    else:
+        nodal = np.full(model.n_nodes, model.element_length)
+        nodal[[0, -1]] *= 0.5
+        load[field_index::DOFS_PER_NODE] = nodal
     free = model.free_dofs
     k_ff = model.stiffness[free][:, free].tocsc()
     response = np.zeros(model.n_dofs)
