@@ -13,9 +13,9 @@ export OPENBLAS_NUM_THREADS ?= 1
 
 .PHONY: all install test bench clean-venv
 
+# The whole study with the default config (a few minutes on 2 cores): README "Pipeline".
 all: install
-	$(BIN)/drillsim modes config/config.yaml
-	$(BIN)/drillsim model config/config.yaml --out results/model/model.nc
+	$(BIN)/snakemake --cores 2 all
 
 # Re-install only when the venv is missing or pyproject.toml changed.
 install: $(STAMP)

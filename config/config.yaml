@@ -36,6 +36,62 @@ model:
   reduced_basis:
     n_modes: 49                  # lowest normal modes kept [paper]
     cutoff_hz: null              # Hz; if set, keep every mode below it instead of n_modes
-    # [choice] static responses to a unit bit force / torque appended to the modes
-    # (modes alone converge slowly for the point loads at the bit); [] = the paper's basis
-    static_corrections: [bit_force, bit_torque]
+    # [choice] static responses to a unit bit force / torque and to a unit axial load /
+    # torque per length (the wall friction) appended to the modes (modes alone converge
+    # slowly for these loads, docs/model.md); [] = the paper's basis
+    static_corrections: [bit_force, bit_torque, uniform_axial, uniform_torque]
+
+# ---------------------------------------------------------------------------------------
+# Pipeline sections (Snakefile; schema with descriptions and defaults:
+# workflow/schemas/config.schema.yaml). This default config runs the whole pipeline in a
+# few minutes on 2 cores (README.md, "Pipeline"); config/paper.yaml is the paper's study.
+
+simulation:
+  t_final: 2.0                   # t_f, s (the paper: 10 s; see config/paper.yaml)
+  time_step: 2.0e-4              # Newmark step, s
+  tolerance: 1.0e-6              # fixed-point iteration, relative
+  max_iterations: 30
+  max_halvings: 4
+  tangent_refresh: 20
+  output_stride: 50              # time series every 50 steps (10 ms)
+  stations: [0.25, 0.5, 0.75]    # x/L of the recorded lateral displacement and contact force
+
+study:
+  # Operating windows at the edges in m/h and rpm; n equally spaced values, edges included.
+  # Cell labels have 3 decimals (V0~25.000/Omega~57.500): a point shared by both grids is
+  # simulated once. Paper windows (section 4), coarse grids.
+  efficiency_window:
+    V0_m_per_h: [10.0, 30.0]
+    Omega_rpm: [45.0, 60.0]
+    n_V0: 3
+    n_Omega: 3
+  rop_window:
+    V0_m_per_h: [10.0, 40.0]
+    Omega_rpm: [45.0, 70.0]
+    n_V0: 3
+    n_Omega: 3
+  uts_pa: null                   # null: model.ultimate_tensile_strength (650 MPa)
+  p_risk: 0.10                   # robust problem: P(UTS - max von Mises >= 0) >= 1 - p_risk
+  confidence: 0.95               # Monte Carlo intervals
+  efficiency_stress_limit: false # the paper's efficiency optimum ignores the stress limit
+  convergence_cells: [[25.0, 57.5]]  # [V0 m/h, Omega rpm] on the rop grid (+ the robust optimum)
+  convergence_rel_tol: 0.01
+
+uncertainty:
+  # Paper section 3: Gamma (alpha, gamma) and Beta (mu) laws by mean and dispersion.
+  alpha: {mean: 400.0, dispersion: 0.005}    # s/m
+  gamma: {mean: 30.0e+3, dispersion: 0.01}   # N
+  mu: {mean: 0.4, dispersion: 0.005}         # 1
+  seed: 2015
+  design: random                 # random | sobol | lhs (lhs: raising n_realizations reruns all)
+
+monte_carlo:
+  n_realizations: 8              # per cell of the rop grid (the paper: 128)
+  block_size: 4                  # realisations per job; changing it re-lays every block
+  time_series: false             # keep every realisation's time series in the block files
+
+plots:
+  dpi: 150
+  colormap: viridis
+  levels: 12                     # filled contour levels
+  time_history_cell: deterministic_optimum   # or [V0 m/h, Omega rpm] of a simulated cell

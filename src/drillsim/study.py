@@ -466,7 +466,34 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
         UncertaintyStudy.from_config(config.get("uncertainty") or {})
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
-    return StudyPlan.from_config(config)
+    plan = StudyPlan.from_config(config)
+    choice = (config.get("plots") or {}).get("time_history_cell", "deterministic_optimum")
+    if choice != "deterministic_optimum":
+        if not (isinstance(choice, Sequence) and len(choice) == 2):
+            raise ConfigError(f"plots.time_history_cell: must be deterministic_optimum or "
+                              f"[V0 m/h, Omega rpm], got {choice!r}")
+        cell = Cell(float(choice[0]), float(choice[1]))
+        if cell not in plan.nominal_cells:
+            raise ConfigError(f"plots.time_history_cell: {cell} is not a cell of "
+                              "study.efficiency_window or study.rop_window")
+    return plan
+
+
+def nominal_mismatch(config: Mapping[str, Any]) -> str | None:
+    """A warning when the nominal bit-rock law is not the mean of the random one.
+
+    The paper's deterministic study uses the means of the random parameters; the nominal
+    runs here use ``model.bit_rock``. Returns None when they agree.
+    """
+    nominal = ModelParameters.from_dict(config.get("model")).bit_rock
+    uncertainty = config.get("uncertainty") or {}
+    differ = [name for name in ("alpha", "gamma", "mu")
+              if name in uncertainty and not math.isclose(
+                  float(uncertainty[name]["mean"]), getattr(nominal, name), rel_tol=1e-12)]
+    if not differ:
+        return None
+    return ("model.bit_rock differs from the means in uncertainty for "
+            + ", ".join(differ) + ": the nominal runs use model.bit_rock")
 
 
 def describe_validation_error(error) -> str:
@@ -484,6 +511,36 @@ def describe_validation_error(error) -> str:
             expected = ", ".join(sorted(allowed))
             return f"{key}: unknown key (expected one of: {expected})"
     return f"{path or 'config'}: {error.message}"
+
+
+class job_log:
+    """Context manager sending stdout and stderr of a script job to its log file.
+
+    An exception is written to the log with its traceback, then re-raised so that the job
+    fails (Snakemake names the log in its error message).
+    """
+
+    def __init__(self, path: str | os.PathLike):
+        self.path = Path(path)
+
+    def __enter__(self):
+        import sys
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._handle = open(self.path, "w", buffering=1)
+        self._saved = sys.stdout, sys.stderr
+        sys.stdout = sys.stderr = self._handle
+        return self
+
+    def __exit__(self, kind, value, tb):
+        import sys
+        import traceback
+
+        if kind is not None:
+            traceback.print_exception(kind, value, tb, file=self._handle)
+        sys.stdout, sys.stderr = self._saved
+        self._handle.close()
+        return False
 
 
 # ------------------------------------------------------------------------ configs of jobs
@@ -586,6 +643,91 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
     return dataset
 
 
+def job_config_text(data: Mapping[str, Any]) -> str:
+    """One-line YAML of a job's config (sorted keys): piped to ``drillsim cell /dev/stdin``.
+
+    YAML rather than JSON because PyYAML reads JSON's ``1e-06`` as a string; its own
+    dump (``1.0e-06``) reads back as the same float.
+    """
+    import yaml
+
+    return yaml.safe_dump(_plain(data), sort_keys=True, default_flow_style=True,
+                          width=math.inf).strip()
+
+
+def _plain(value):
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def cell_command(config_path: str, model_path: str, V0: str, Omega: str, out: str,
+                 block: int | None = None, realizations: str | None = None,
+                 progress: bool = False) -> str:
+    """``drillsim cell``: run one cell from a config file and write it atomically.
+
+    Parameters
+    ----------
+    config_path : str
+        YAML config (``/dev/stdin`` when piped by the pipeline).
+    model_path : str
+        Model file of ``drillsim model``.
+    V0, Omega : str
+        Speeds with units (``25m/h``, ``50rpm``; bare numbers are SI).
+    out : str
+        Output NetCDF path.
+    block : int, optional
+        Block index; its realisations follow ``monte_carlo.block_size`` and
+        ``monte_carlo.n_realizations`` of the config.
+    realizations : str, optional
+        ``START:STOP`` realisation range (exclusive of ``block``); neither: nominal.
+    progress : bool
+        Progress bar on stderr.
+
+    Returns
+    -------
+    str
+        A one-line summary for the job log.
+    """
+    import time
+
+    from .config import load_config
+    from .io import load_model, write_dataset_atomic
+    from .units import parse_speed
+
+    started = time.perf_counter()
+    config = load_config(config_path)
+    drive_velocity = parse_speed(V0, "V0")
+    drive_speed = parse_speed(Omega, "Omega")
+    if block is not None:
+        monte_carlo = config.get("monte_carlo") or {}
+        for key in ("block_size", "n_realizations"):
+            if key not in monte_carlo:
+                raise ConfigError(f"monte_carlo.{key}: needed by --block, missing")
+        indices = block_realizations(block, monte_carlo["block_size"],
+                                     monte_carlo["n_realizations"])
+    elif realizations is not None:
+        indices = parse_realizations(realizations)
+    else:
+        indices = None
+    model = load_model(model_path)
+    simulation_started = time.perf_counter()
+    dataset = run_cell(model, config, drive_velocity, drive_speed, indices, progress=progress)
+    simulation_time = time.perf_counter() - simulation_started
+    write_dataset_atomic(dataset, out)
+    status = dataset["status"].values
+    rop = dataset["rop"].values[np.isfinite(dataset["rop"].values)]
+    mean_rop = f"{rop.mean() / M_PER_H:.3f} m/h" if rop.size else "n/a"
+    what = "nominal" if indices is None else f"realisations {indices.start}:{indices.stop}"
+    return (f"wrote {out}: V0 = {drive_velocity / M_PER_H:.3f} m/h, Omega = "
+            f"{drive_speed / RPM:.3f} rpm, {what}, {int((status != 0).sum())} of {status.size} "
+            f"failed, mean rop {mean_rop}, "
+            f"simulation {simulation_time:.2f} s, "
+            f"job {time.perf_counter() - started:.2f} s")
+
+
 # ------------------------------------------------------------------------ aggregation
 
 
@@ -599,8 +741,9 @@ def _open(path) -> "xr.Dataset":
 def cell_scalars(dataset) -> "xr.Dataset":
     """The per-realisation scalars of a cell file, with V0 and Omega as length-1 dims."""
     names = [name for name in SCALAR_VARIABLES if name in dataset.data_vars]
-    scalars = dataset[names].drop_vars([c for c in dataset.coords
-                                        if c not in ("V0", "Omega", "realization")])
+    scalars = dataset[names]
+    scalars = scalars.drop_vars([c for c in scalars.coords
+                                 if c not in ("V0", "Omega", "realization")])
     scalars.attrs = {}
     return scalars.expand_dims(["V0", "Omega"])
 
@@ -613,6 +756,9 @@ def _grid_coords_display(ds):
         Omega_rpm=("Omega", np.round(ds["Omega"].values / RPM, CELL_DECIMALS),
                    {"units": "rpm", "long_name": "imposed rotation speed Omega (display unit)"}),
     )
+    if "realization" in ds.coords:
+        ds["realization"].attrs.update({"units": "1",
+                                        "long_name": "realisation index of the bit-rock parameters"})
     ds["V0"].attrs.update({"units": "m s-1", "long_name": "imposed axial velocity V0"})
     ds["Omega"].attrs.update({"units": "rad s-1", "long_name": "imposed rotation speed Omega"})
     return ds
@@ -669,10 +815,12 @@ def deterministic_map(nominal_files: Mapping[Cell, str | os.PathLike],
         return _combine([cell_scalars(_open(nominal_files[c])) for c in cells])
 
     parts = [window(efficiency_cells), window(rop_cells)]
-    merged = xr.merge(parts, join="outer", compat="no_conflicts", combine_attrs="drop",
-                      fill_value={"status": STATUS_NOT_SIMULATED})
+    # Cells of neither grid come out NaN (status: float NaN) and are then flagged.
+    merged = xr.merge(parts, join="outer", compat="no_conflicts", combine_attrs="override")
     merged = merged.isel(realization=0, drop=True)
-    merged["status"] = merged["status"].astype(np.int8)
+    merged["status"] = merged["status"].fillna(STATUS_NOT_SIMULATED).astype(np.int8)
+    if "failure_reason" in merged:
+        merged["failure_reason"] = merged["failure_reason"].fillna("").astype(str).astype(object)
     merged["status"].attrs.update({"units": "1", "long_name": "run status (0 ok, 1 failed, "
                                    "-1 not simulated)",
                                    "flag_values": np.array([-1, 0, 1], dtype=np.int8),
@@ -881,9 +1029,9 @@ def write_table(rows: Sequence[Mapping[str, Any]], fields: Sequence[str],
             return "" if math.isnan(value) else f"{value:.6g}"
         return "" if value is None else str(value)
 
-    lines = []
     from io import StringIO
 
+    lines = []
     buffer = StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(fields), extrasaction="ignore",
                             lineterminator="\n")

@@ -1,0 +1,33 @@
+# drillsim pipeline: Cunha Jr, Soize & Sampaio (2015), horizontal drillstring ROP study.
+#
+#   snakemake --cores 2 all                                # default config, a few minutes
+#   snakemake --cores 2 all --configfile config/tiny.yaml  # CI-sized
+#   snakemake -n --configfile config/paper.yaml            # the paper's study (dry run)
+#
+# config -> model (once) -> one job per grid cell and block of realisations -> maps ->
+# optima, convergence, figures. Rules are thin: the work is in drillsim (study.py, cli.py,
+# plots.py). See README.md, section "Pipeline".
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/model.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/aggregate.smk"
+include: "workflow/rules/optimize.smk"
+include: "workflow/rules/convergence.smk"
+include: "workflow/rules/plots.smk"
+
+
+localrules: all, plots
+
+
+rule all:
+    default_target: True
+    input:
+        rules.model.output,
+        rules.aggregate.output,
+        rules.optimize.output,
+        rules.convergence.output,
+        rules.plots.input,

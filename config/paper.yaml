@@ -1,0 +1,33 @@
+# The paper's study (Cunha Jr, Soize & Sampaio 2015, section 4):
+#   snakemake --cores N all --configfile config/paper.yaml
+# Merged over config/config.yaml; only differences here. Cost: README.md, "Pipeline"
+# (about 1460 jobs; use a cluster, e.g. --profile profiles/slurm).
+
+model:
+  n_elements: 500                # the paper's mesh
+  reduced_basis:
+    n_modes: 49                  # the paper's 49 modes (+ the static corrections of config.yaml)
+
+simulation:
+  t_final: 10.0                  # the paper's analysis window, s
+  time_step: 2.0e-4              # as the default config (time-step study: docs/model.md)
+  output_stride: 100             # 20 ms
+
+study:
+  # Efficiency figure: 15 x 12 grid (V0 steps of 10/7 m/h, Omega steps of 15/11 rpm).
+  efficiency_window:
+    V0_m_per_h: [10.0, 30.0]
+    Omega_rpm: [45.0, 60.0]
+    n_V0: 15
+    n_Omega: 12
+  # Rate-of-penetration figures: the grid is not stated; 2.5 m/h x 2.5 rpm steps.
+  rop_window:
+    V0_m_per_h: [10.0, 40.0]
+    Omega_rpm: [45.0, 70.0]
+    n_V0: 13
+    n_Omega: 11
+  convergence_cells: [[35.0, 60.0], [40.0, 70.0]]   # the paper's deterministic and robust optima
+
+monte_carlo:
+  n_realizations: 128            # the paper's
+  block_size: 16                 # 8 blocks per cell

@@ -1,0 +1,18 @@
+# Per-cell files -> maps on (V0, Omega[, realization]) and Monte Carlo statistics per cell.
+
+
+rule aggregate:
+    input:
+        nominal=nominal_files(),
+        blocks=block_files(),
+    output:
+        deterministic="results/maps/deterministic.nc",
+        stochastic="results/maps/stochastic.nc",
+        statistics="results/maps/statistics.nc",
+    params:
+        analysis=analysis_params(),
+        source=ANALYSIS_SOURCE,
+    log:
+        "logs/aggregate.log",
+    script:
+        "../scripts/aggregate.py"

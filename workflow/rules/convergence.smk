@@ -1,0 +1,21 @@
+# Monte Carlo convergence of the ROP at the robust optimum and the configured cells.
+
+
+rule convergence:
+    input:
+        stochastic=rules.aggregate.output.stochastic,
+        optima=rules.optimize.output.json,
+    output:
+        dataset="results/convergence/convergence.nc",
+        curves="results/convergence/convergence.csv",
+        verdict="results/convergence/verdict.csv",
+        verdict_json="results/convergence/verdict.json",
+    params:
+        analysis=analysis_params(),
+        cells=study.canonical_json([[c.V0_m_per_h, c.Omega_rpm] for c in PLAN.convergence_cells]),
+        rel_tol=PLAN.convergence_rel_tol,
+        source=ANALYSIS_SOURCE,
+    log:
+        "logs/convergence.log",
+    script:
+        "../scripts/convergence.py"

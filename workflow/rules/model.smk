@@ -1,0 +1,15 @@
+# The finite element model, reduced basis and static state: built once, reused by every cell.
+
+
+rule model:
+    output:
+        "results/model/model.nc",
+    params:
+        # The whole model section (piped to the command) and the physics source: a change
+        # of either rebuilds the model, hence (newer input) reruns every cell.
+        config=MODEL_CONFIG,
+        source=PHYSICS_SOURCE,
+    log:
+        "logs/model.log",
+    shell:
+        "echo {params.config:q} | {DRILLSIM} model /dev/stdin --out {output} > {log} 2>&1"

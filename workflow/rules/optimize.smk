@@ -1,0 +1,21 @@
+# Efficiency, deterministic and robust optima (paper section 4) and the comparison with
+# the paper's reported numbers.
+
+
+rule optimize:
+    input:
+        deterministic=rules.aggregate.output.deterministic,
+        statistics=rules.aggregate.output.statistics,
+    output:
+        json="results/optima.json",
+        csv="results/optima.csv",
+        md="results/optima.md",
+        comparison="results/comparison.csv",
+        comparison_md="results/comparison.md",
+    params:
+        analysis=analysis_params(),
+        source=ANALYSIS_SOURCE,
+    log:
+        "logs/optimize.log",
+    script:
+        "../scripts/optimize.py"

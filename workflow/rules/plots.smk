@@ -1,0 +1,73 @@
+# Figures (Agg backend), declared for `snakemake --report report.html`. Their params are
+# the plots section and the source of drillsim/plots.py only: changing a plot option
+# reruns these rules and nothing else.
+
+PLOTS_PARAMS = study.canonical_json(config["plots"])
+
+
+def time_history_inputs(wildcards):
+    """The nominal file of the chosen cell; for the optimum (known only after `optimize`)
+    every nominal file of the rop grid."""
+    choice = config["plots"]["time_history_cell"]
+    if choice == "deterministic_optimum":
+        return nominal_files(STOCHASTIC_CELLS)
+    return nominal_files([study.Cell(*choice)])
+
+
+rule plot_maps:
+    input:
+        deterministic=rules.aggregate.output.deterministic,
+        statistics=rules.aggregate.output.statistics,
+        optima=rules.optimize.output.json,
+    output:
+        efficiency=report("results/figures/efficiency.png", caption="../report/efficiency.rst", category="Deterministic maps"),
+        stress_margin=report("results/figures/stress_margin.png", caption="../report/stress_margin.rst", category="Deterministic maps"),
+        rop=report("results/figures/rop.png", caption="../report/rop.rst", category="Deterministic maps"),
+        mean_rop=report("results/figures/mean_rop.png", caption="../report/mean_rop.rst", category="Stochastic maps"),
+        p_constraint=report("results/figures/p_constraint.png", caption="../report/p_constraint.rst", category="Stochastic maps"),
+        optima=report("results/figures/optima.png", caption="../report/optima.rst", category="Optima"),
+    params:
+        plots=PLOTS_PARAMS,
+        analysis=analysis_params(),
+        source=PLOTS_SOURCE,
+    log:
+        "logs/plots/maps.log",
+    script:
+        "../scripts/plot_maps.py"
+
+
+rule plot_time_histories:
+    input:
+        cells=time_history_inputs,
+        optima=rules.optimize.output.json,
+    output:
+        report("results/figures/time_histories.png", caption="../report/time_histories.rst", category="Dynamics"),
+    params:
+        plots=PLOTS_PARAMS,
+        source=PLOTS_SOURCE,
+    log:
+        "logs/plots/time_histories.log",
+    script:
+        "../scripts/plot_time_histories.py"
+
+
+rule plot_convergence:
+    input:
+        dataset=rules.convergence.output.dataset,
+        verdict=rules.convergence.output.verdict_json,
+    output:
+        report("results/figures/convergence.png", caption="../report/convergence.rst", category="Monte Carlo convergence"),
+    params:
+        plots=PLOTS_PARAMS,
+        source=PLOTS_SOURCE,
+    log:
+        "logs/plots/convergence.log",
+    script:
+        "../scripts/plot_convergence.py"
+
+
+rule plots:
+    input:
+        rules.plot_maps.output,
+        rules.plot_time_histories.output,
+        rules.plot_convergence.output,

@@ -1,0 +1,42 @@
+# One job per grid cell (nominal bit-rock parameters) and per cell x block of realisations.
+# Fan-out rules: `shell:` calling the CLI (a `run:` job costs ~1 s of overhead each).
+# Each job gets, as params, exactly what it depends on, so that the path is the cache key:
+# the simulation settings and physics source for every cell; the laws, seed, design and
+# the block's realisation range for a block -- never n_realizations (raising it only adds
+# blocks; the lhs design is the exception, see drillsim.study.block_job_config).
+
+
+rule simulate_nominal:
+    input:
+        model=rules.model.output[0],
+    output:
+        f"results/cells/{CELL}/nominal.nc",
+    params:
+        config=NOMINAL_CONFIG,
+        source=PHYSICS_SOURCE,
+    log:
+        f"logs/cells/{CELL}/nominal.log",
+    benchmark:
+        f"results/benchmarks/cells/{CELL}/nominal.tsv"
+    shell:
+        "echo {params.config:q} | {DRILLSIM} cell /dev/stdin --model {input.model}"
+        " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm --out {output} > {log} 2>&1"
+
+
+rule simulate_block:
+    input:
+        model=rules.model.output[0],
+    output:
+        f"results/cells/{CELL}/block~{{block}}.nc",
+    params:
+        config=BLOCK_CONFIG,
+        realizations=block_range,
+        source=PHYSICS_SOURCE,
+    log:
+        f"logs/cells/{CELL}/block~{{block}}.log",
+    benchmark:
+        f"results/benchmarks/cells/{CELL}/block~{{block}}.tsv"
+    shell:
+        "echo {params.config:q} | {DRILLSIM} cell /dev/stdin --model {input.model}"
+        " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
+        " --realizations {params.realizations} --out {output} > {log} 2>&1"

@@ -1,0 +1,15 @@
+"""Snakemake script of rule `plot_convergence`: conv(N) and the running mean of the ROP
+with its confidence band (drillsim.plots)."""
+
+import json
+
+import xarray as xr
+
+from drillsim import plots, study
+
+with study.job_log(snakemake.log[0]):
+    options = plots.PlotOptions.from_config(snakemake.config["plots"])
+    with open(snakemake.input.verdict) as handle:
+        verdicts = json.load(handle)["cells"]
+    with xr.open_dataset(snakemake.input.dataset) as dataset:
+        plots.convergence_figure(dataset.load(), verdicts, options, snakemake.output[0])

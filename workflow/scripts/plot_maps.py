@@ -1,0 +1,18 @@
+"""Snakemake script of rule `plot_maps`: contour maps in the style of the paper's
+Figs. 3-6 (drillsim.plots)."""
+
+import json
+
+import xarray as xr
+
+from drillsim import plots, study
+
+with study.job_log(snakemake.log[0]):
+    plan = study.StudyPlan.from_config(snakemake.config)
+    options = plots.PlotOptions.from_config(snakemake.config["plots"])
+    with open(snakemake.input.optima) as handle:
+        optima = json.load(handle)
+    with xr.open_dataset(snakemake.input.deterministic) as deterministic, \
+            xr.open_dataset(snakemake.input.statistics) as statistics:
+        plots.map_figures(deterministic.load(), statistics.load(), optima, plan, options,
+                          dict(snakemake.output.items()))
