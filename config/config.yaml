@@ -53,7 +53,7 @@ simulation:
   max_iterations: 30
   max_halvings: 4
   tangent_refresh: 20
-  output_stride: 50              # time series every 50 steps (10 ms)
+  output_stride: 25              # time series every 25 steps (5 ms, 200 Hz)
   stations: [0.25, 0.5, 0.75]    # x/L of the recorded lateral displacement and contact force
 
 study:

@@ -11,7 +11,7 @@ model:
 simulation:
   t_final: 10.0                  # the paper's analysis window, s
   time_step: 2.0e-4              # as the default config (time-step study: docs/model.md)
-  output_stride: 100             # 20 ms
+  output_stride: 25              # 5 ms (200 Hz: the stick-slip and its harmonics)
 
 study:
   # Efficiency figure: 15 x 12 grid (V0 steps of 10/7 m/h, Omega steps of 15/11 rpm).

@@ -185,7 +185,7 @@ def test_cell_statistics_layout_and_metadata():
     assert np.all(stats.mean_rop < stats.mean_rop_high)
     median = stats["rop_quantiles"].sel(quantile=0.5)
     assert np.all(stats["rop_quantiles"].sel(quantile=0.05) < median)
-    expected_units = {"mean_rop": "m/s", "p_constraint": "1", "max_von_mises_quantiles": "Pa"}
+    expected_units = {"mean_rop": "m s-1", "p_constraint": "1", "max_von_mises_quantiles": "Pa"}
     for name in list(stats.data_vars) + list(stats.coords):
         assert stats[name].attrs.get("units") and stats[name].attrs.get("long_name"), name
     for name, units in expected_units.items():

@@ -296,7 +296,7 @@ def test_stochastic_map_stacks_blocks_by_realisation(written_cells, tmp_path):
     assert "bit_velocity" not in stochastic
     stats = study.statistics_map(stochastic, plan.uts)
     assert stats["n_realizations"].values.tolist() == [[10, 10], [10, 10]]
-    assert stats["mean_rop"].attrs["units"] == "m/s"
+    assert stats["mean_rop"].attrs["units"] == "m s-1"
     path = tmp_path / "stats.nc"
     stats.to_netcdf(path)
     assert xr.open_dataset(path)["p_constraint"].shape == (2, 2)

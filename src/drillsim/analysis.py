@@ -282,7 +282,7 @@ def _with_attrs(values: np.ndarray, dims: tuple[str, ...], units: str, long_name
 
 
 def _grid_coords(ds: xr.Dataset) -> dict[str, xr.DataArray]:
-    default_units = {"V0": "m/s", "Omega": "rad/s"}
+    default_units = {"V0": "m s-1", "Omega": "rad s-1"}
     default_names = {"V0": "imposed axial velocity", "Omega": "imposed rotation speed"}
     coords = {}
     for dim in _GRID_DIMS:
@@ -353,20 +353,20 @@ def cell_statistics(
         return on_grid(np.asarray(values, dtype=np.int64), "1", long_name)
 
     data_vars = {
-        "mean_rop": on_grid(rop_estimate.mean, "m/s", "expected rate of penetration E[ROP]"),
-        "mean_rop_se": on_grid(rop_estimate.standard_error, "m/s", "standard error of E[ROP]"),
+        "mean_rop": on_grid(rop_estimate.mean, "m s-1", "expected rate of penetration E[ROP]"),
+        "mean_rop_se": on_grid(rop_estimate.standard_error, "m s-1", "standard error of E[ROP]"),
         "mean_rop_low": on_grid(
-            rop_estimate.low, "m/s", f"lower {level} Student-t bound of E[ROP]"
+            rop_estimate.low, "m s-1", f"lower {level} Student-t bound of E[ROP]"
         ),
         "mean_rop_high": on_grid(
-            rop_estimate.high, "m/s", f"upper {level} Student-t bound of E[ROP]"
+            rop_estimate.high, "m s-1", f"upper {level} Student-t bound of E[ROP]"
         ),
         "p_constraint": on_grid(
             p_constraint, "1", "probability that UTS - max von Mises >= 0"
         ),
         "p_constraint_low": on_grid(p_low, "1", f"lower {level} Wilson bound of p_constraint"),
         "p_constraint_high": on_grid(p_high, "1", f"upper {level} Wilson bound of p_constraint"),
-        "rop_quantiles": on_quantiles("rop", "m/s", "quantiles of rate of penetration"),
+        "rop_quantiles": on_quantiles("rop", "m s-1", "quantiles of rate of penetration"),
         "efficiency_quantiles": on_quantiles("efficiency", "1", "quantiles of efficiency"),
         "max_von_mises_quantiles": on_quantiles(
             "max_von_mises", "Pa", "quantiles of maximum von Mises stress"

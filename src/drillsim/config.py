@@ -249,7 +249,7 @@ class SimulationSettings:
     max_iterations: int = 30
     max_halvings: int = 4
     tangent_refresh: int = 20
-    output_stride: int = 100
+    output_stride: int = 25
     stations: tuple[float, ...] = (0.25, 0.5, 0.75)
 
     @classmethod

@@ -127,7 +127,7 @@ properties:
       max_iterations: {description: "iterations per step before the step is halved", type: integer, minimum: 1, default: 30}
       max_halvings: {description: "halvings of a step before the run fails", type: integer, minimum: 0, default: 4}
       tangent_refresh: {description: "steps between rebuilds of the contact tangent (0: none)", type: integer, minimum: 0, default: 20}
-      output_stride: {description: "keep every n-th step in the time series", type: integer, minimum: 1, default: 50}
+      output_stride: {description: "keep every n-th step in the time series", type: integer, minimum: 1, default: 25}
       stations:
         description: positions x/L in [0, 1] where lateral displacement and contact force are recorded
         type: array
