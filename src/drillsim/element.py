@@ -134,6 +134,30 @@ def element_mass(section: Section, h: float) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def element_strains(q, e, h):
+    """Strain measures of element ``e`` (constant in the element; shear at the midpoint).
+
+    Returns
+    -------
+    tuple of float
+        u', v', w', κ = θx', θy', θz', γy = v' − θz, γz = w' + θy, and the stretch
+        a = u' + (u'² + v'² + w'²)/2 (dimensionless, 1/m for the rotation gradients).
+    """
+    i = 6 * e
+    j = i + 6
+    du = (q[j] - q[i]) / h
+    dv = (q[j + 1] - q[i + 1]) / h
+    dw = (q[j + 2] - q[i + 2]) / h
+    kappa = (q[j + 3] - q[i + 3]) / h
+    dthy = (q[j + 4] - q[i + 4]) / h
+    dthz = (q[j + 5] - q[i + 5]) / h
+    gam_y = dv - 0.5 * (q[i + 5] + q[j + 5])
+    gam_z = dw + 0.5 * (q[i + 4] + q[j + 4])
+    stretch = du + 0.5 * (du * du + dv * dv + dw * dw)
+    return du, dv, dw, kappa, dthy, dthz, gam_y, gam_z, stretch
+
+
+@numba.njit(cache=True)
 def internal_force(q, h, constants, force):
     """Elastic internal force f_int(Q) = ∂U/∂Q of the whole mesh, and the strain energy U.
 
@@ -161,17 +185,7 @@ def internal_force(q, h, constants, force):
     for e in range(n_el):
         i = 6 * e
         j = i + 6
-        du = (q[j] - q[i]) / h
-        dv = (q[j + 1] - q[i + 1]) / h
-        dw = (q[j + 2] - q[i + 2]) / h
-        kappa = (q[j + 3] - q[i + 3]) / h
-        dthy = (q[j + 4] - q[i + 4]) / h
-        dthz = (q[j + 5] - q[i + 5]) / h
-        thy = 0.5 * (q[i + 4] + q[j + 4])
-        thz = 0.5 * (q[i + 5] + q[j + 5])
-        stretch = du + 0.5 * (du * du + dv * dv + dw * dw)
-        gam_y = dv - thz
-        gam_z = dw + thy
+        du, dv, dw, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h)
         axial = ea * stretch + 0.5 * ej * kappa * kappa          # ∂W/∂a
         torque = ej * stretch * kappa + 0.5 * e_ir4 * kappa ** 3 + gj * kappa  # ∂W/∂κ
         shear_y = kga * gam_y

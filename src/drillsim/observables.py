@@ -16,6 +16,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .element import element_strains
+
 N_ANGLES = 16
 #: Elements whose sampled maximum is within this fraction of the best are refined.
 REFINE_WITHIN = 0.98
@@ -24,18 +26,8 @@ GOLDEN = 0.6180339887498949
 
 @numba.njit(cache=True)
 def _element_strains(q, e, h):
-    """Strain measures of element e: stretch a, twist κ, θy', θz', γy, γz (midpoint)."""
-    i = 6 * e
-    j = i + 6
-    du = (q[j] - q[i]) / h
-    dv = (q[j + 1] - q[i + 1]) / h
-    dw = (q[j + 2] - q[i + 2]) / h
-    kappa = (q[j + 3] - q[i + 3]) / h
-    dthy = (q[j + 4] - q[i + 4]) / h
-    dthz = (q[j + 5] - q[i + 5]) / h
-    gam_y = dv - 0.5 * (q[i + 5] + q[j + 5])
-    gam_z = dw + 0.5 * (q[i + 4] + q[j + 4])
-    stretch = du + 0.5 * (du * du + dv * dv + dw * dw)
+    """Strain measures of element e for the stress: a, κ, θy', θz', γy, γz."""
+    _, _, _, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h)
     return stretch, kappa, dthy, dthz, gam_y, gam_z
 
 
