@@ -1,0 +1,11 @@
+# The paper's windows and 10 s analysis window on coarse grids (4 × 3 rop, 3 × 3 efficiency),
+# 2 realisations per cell: the whole pipeline in ≈ 10 min on 2 cores (measured 9 min 42 s).
+simulation:
+  t_final: 10.0
+study:
+  efficiency_window: {V0_m_per_h: [10.0, 30.0], Omega_rpm: [45.0, 60.0], n_V0: 3, n_Omega: 3}
+  rop_window: {V0_m_per_h: [10.0, 40.0], Omega_rpm: [45.0, 70.0], n_V0: 4, n_Omega: 3}
+  convergence_cells: [[20.0, 57.5]]
+monte_carlo:
+  n_realizations: 2
+  block_size: 2
