@@ -295,3 +295,25 @@ def test_comparison_checks_the_objectives():
     robust = robust_optimum(synthetic_stats(_plane_rop(), np.full((7, 6), 0.1), np.ones((7, 6))))
     with pytest.raises(ValueError, match="eff: must be an efficiency optimum"):
         compare_with_paper(det, robust, det)
+
+
+def test_paired_comparison_separates_cells_that_separate_intervals_cannot():
+    # Common random numbers: every cell sees the same realisation, whose own spread
+    # (± 1 m/h here) dwarfs the 0.005 m/h by which (40, 70) beats the runner-up (40, 65).
+    # The two separate intervals overlap; the paired difference does not.
+    rng = np.random.default_rng(3)
+    common = rng.normal(0.0, 1.0, 64)  # m/h, per realisation
+    base = 40.0 + 0.01 * (_plane_rop() - 47.0)  # (40, 70): 40.0, (40, 65): 39.995 m/h
+    own = rng.normal(0.0, 0.002, (7, 6, 64))
+    ds = stochastic_map(n_realizations=64)
+    ds["rop"].values[:] = (base[:, :, None] + common[None, None, :] + own) * M_PER_H
+    stats = cell_statistics(ds, UTS)
+    alone = robust_optimum(stats)
+    paired = robust_optimum(stats, samples=ds)
+    assert (paired.optimum.V0_m_per_h, paired.optimum.Omega_rpm) == pytest.approx((40.0, 70.0))
+    assert (paired.runner_up.V0_m_per_h, paired.runner_up.Omega_rpm) == pytest.approx((40.0, 65.0))
+    assert not alone.decisive and alone.paired_decisive is None
+    assert not paired.decisive and paired.paired_decisive
+    assert paired.paired_difference["n"] == 64
+    assert paired.paired_difference["mean"] == pytest.approx(0.005 * M_PER_H, rel=0.2)
+    assert paired.to_dict()["paired_difference"]["low"] > 0

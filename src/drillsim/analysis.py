@@ -466,6 +466,15 @@ class RobustOptimum:
         Number of feasible cells.
     n_cells : int
         Number of cells of the grid.
+    paired_difference : dict or None
+        With the per-realisation samples: the mean of ROP(optimum) − ROP(runner-up) over
+        the realisations that succeeded in both cells, with its Student-t interval (m/s):
+        keys ``mean``, ``low``, ``high``, ``n``.
+    paired_decisive : bool or None
+        Whether that paired interval lies above zero. Every cell sees the same
+        realisations (common random numbers), so the paired difference cancels the
+        realisation-to-realisation spread that the two separate intervals carry: a
+        sharper test than ``decisive``.
     """
 
     optimum: CellEstimate
@@ -477,6 +486,8 @@ class RobustOptimum:
     feasible_cells: tuple[tuple[float, float], ...]
     n_feasible: int
     n_cells: int
+    paired_difference: dict[str, float] | None = None
+    paired_decisive: bool | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python dict (for YAML/JSON output); tuples become lists."""
@@ -485,7 +496,40 @@ class RobustOptimum:
         return report
 
 
-def robust_optimum(stats: xr.Dataset, p_risk: float = 0.10) -> RobustOptimum:
+def paired_rop_difference(samples: xr.Dataset, first: tuple[float, float],
+                          second: tuple[float, float], confidence: float = 0.95) -> dict[str, float]:
+    """Mean and Student-t interval of ROP(first) − ROP(second), realisation by realisation.
+
+    Parameters
+    ----------
+    samples : xarray.Dataset
+        Per-realisation map (dims V0, Omega, realization) with ``rop`` and ``status``.
+    first, second : (float, float)
+        Cells as (V0 m/s, Omega rad/s).
+    confidence : float
+        Two-sided level of the interval.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``low``, ``high`` (m/s) and ``n``, the realisations that succeeded in
+        both cells.
+    """
+    _check_dataset(samples, ("rop", "status"), _GRID_DIMS + (_REALIZATION_DIM,))
+    failed = failed_realisations(samples)
+    rop = samples["rop"].where(~failed)
+
+    def at(cell):
+        return rop.sel(V0=cell[0], Omega=cell[1]).transpose(_REALIZATION_DIM).values
+
+    difference = at(first) - at(second)
+    estimate = mean_with_interval(difference, confidence)
+    return {"mean": float(estimate.mean), "low": float(estimate.low),
+            "high": float(estimate.high), "n": int(np.isfinite(difference).sum())}
+
+
+def robust_optimum(stats: xr.Dataset, p_risk: float = 0.10, samples: xr.Dataset | None = None,
+                   confidence: float = 0.95) -> RobustOptimum:
     """Maximise E[ROP] subject to P(UTS − max σ_VM ≥ 0) ≥ 1 − P_risk (paper eq. 27).
 
     A cell is feasible when ``p_constraint ≥ 1 − p_risk`` and E[ROP] is finite. The
@@ -498,6 +542,11 @@ def robust_optimum(stats: xr.Dataset, p_risk: float = 0.10) -> RobustOptimum:
         Output of :func:`cell_statistics`.
     p_risk : float
         Accepted risk in (0, 1); the paper uses 0.10.
+    samples : xarray.Dataset, optional
+        The per-realisation map; when given, the optimum is also compared with the
+        runner-up realisation by realisation (:func:`paired_rop_difference`).
+    confidence : float
+        Level of the paired interval.
 
     Returns
     -------
@@ -527,6 +576,11 @@ def robust_optimum(stats: xr.Dataset, p_risk: float = 0.10) -> RobustOptimum:
     others[best] = False
     runner_up = _cell_estimate(stats, *_argmax_over(mean_rop, others)) if others.any() else None
     decisive = runner_up is None or optimum.mean_rop_low > runner_up.mean_rop_high
+    paired, paired_decisive = None, None
+    if samples is not None and runner_up is not None:
+        paired = paired_rop_difference(samples, (optimum.V0, optimum.Omega),
+                                       (runner_up.V0, runner_up.Omega), confidence)
+        paired_decisive = bool(paired["low"] > 0.0)
     v0_values, omega_values = stats["V0"].values, stats["Omega"].values
     feasible_cells = tuple(
         (float(v0_values[i]), float(omega_values[j])) for i, j in zip(*np.nonzero(feasible))
@@ -541,6 +595,8 @@ def robust_optimum(stats: xr.Dataset, p_risk: float = 0.10) -> RobustOptimum:
         feasible_cells=feasible_cells,
         n_feasible=n_feasible,
         n_cells=int(mean_rop.size),
+        paired_difference=paired,
+        paired_decisive=paired_decisive,
     )
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sys
 import time as wallclock
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -63,7 +63,6 @@ class SimulationResult:
     n_iterations: int
     n_halvings: int
     wall_time: float
-    extra: dict = field(default_factory=dict)
 
     @property
     def rop_m_per_h(self) -> np.ndarray:

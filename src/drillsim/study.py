@@ -893,7 +893,7 @@ def statistics_map(stochastic, uts: float, confidence: float = 0.95):
 # ------------------------------------------------------------------------ optima
 
 
-def find_optima(deterministic, statistics, plan: StudyPlan) -> dict[str, Any]:
+def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> dict[str, Any]:
     """The efficiency, deterministic rop and robust optima (paper §4) as plain dicts.
 
     Returns
@@ -921,7 +921,8 @@ def find_optima(deterministic, statistics, plan: StudyPlan) -> dict[str, Any]:
                                       enforce_stress_limit=plan.efficiency_stress_limit),
         "deterministic_rop_optimum": attempt(deterministic_optimum, rop, plan.uts,
                                              objective="rop", enforce_stress_limit=True),
-        "robust_rop_optimum": attempt(robust_optimum, statistics, p_risk=plan.p_risk),
+        "robust_rop_optimum": attempt(robust_optimum, statistics, p_risk=plan.p_risk,
+                                      samples=stochastic, confidence=plan.confidence),
         "settings": {"uts_pa": plan.uts, "p_risk": plan.p_risk, "confidence": plan.confidence,
                      "n_realizations": plan.n_realizations,
                      "efficiency_stress_limit": plan.efficiency_stress_limit},
@@ -972,8 +973,11 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
             "constraint": f"P(UTS - max von Mises >= 0) = {best['p_constraint']:.3f} "
                           f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}]"
                           f" >= {1 - entry['p_risk']:g}",
-            "verdict": f"{entry['verdict']}; {entry['n_feasible']} of {entry['n_cells']} "
-                       "cells feasible",
+            "verdict": f"{entry['verdict']}"
+                       + ("" if entry.get("paired_decisive") is None else
+                          "; paired with the runner-up: "
+                          + ("decisive" if entry["paired_decisive"] else "not decisive"))
+                       + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
         })
     return rows
 

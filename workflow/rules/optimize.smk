@@ -6,6 +6,7 @@ rule optimize:
     input:
         deterministic=rules.aggregate.output.deterministic,
         statistics=rules.aggregate.output.statistics,
+        stochastic=rules.aggregate.output.stochastic,
     output:
         json="results/optima.json",
         csv="results/optima.csv",
