@@ -106,3 +106,8 @@ def test_numpy_scalars_are_accepted_as_numbers():
     params = ModelParameters.from_dict({"n_elements": np.int64(40), "length": np.float32(50.0)})
     assert params.n_elements == 40 and isinstance(params.n_elements, int)
     assert params.length == 50.0
+
+
+def test_too_few_elements_is_named():
+    with pytest.raises(ConfigError, match=r"^model.n_elements: must be >= 4"):
+        ModelParameters.from_dict({"n_elements": 3})

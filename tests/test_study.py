@@ -10,7 +10,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from drillsim import study
+from drillsim import cells, study
 from drillsim.config import ConfigError, ModelParameters, SimulationSettings
 from drillsim.study import Cell, StudyPlan
 from drillsim.units import M_PER_H, RPM
@@ -63,6 +63,7 @@ def test_grid_values_include_both_edges_and_match_the_paper_steps():
     (10, 40, 1, "study.rop_window.n_V0: must be >= 2"),
     (20, 20, 3, "study.rop_window.n_V0: must be 1"),
     (10, 10.001, 5, "study.rop_window.n_V0: 5 points"),
+    (0.0004, 10, 3, "study.rop_window.V0_m_per_h: edges must be > 0"),
 ])
 def test_bad_grids_name_the_key(lo, hi, n, message):
     with pytest.raises(ConfigError, match=message.replace("[", r"\[")):
@@ -86,6 +87,13 @@ def test_paper_grids_have_the_expected_size():
     # Shared: V0 in {10, 20, 30} m/h x Omega in {45, 60} rpm.
     assert len(plan.nominal_cells) == 180 + 143 - 6
     assert plan.n_blocks == 8
+
+
+def test_unknown_colormap_is_named():
+    repository = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    repository["plots"]["colormap"] = "viridiss"
+    with pytest.raises(ConfigError, match=r"plots.colormap: unknown matplotlib colormap 'viridiss'"):
+        study.check_config(repository)
 
 
 def test_inverted_omega_window_is_named():
@@ -194,7 +202,7 @@ def _update(target, source):
 @pytest.mark.parametrize("instance, expected", [
     ({"study": {"p_risk": "high"}}, "study.p_risk: 'high' is not of type 'number'"),
     ({"study": {"colour": 1}}, "study.colour: unknown key"),
-    ({"model": {"n_elements": 0}}, "model.n_elements: 0 is less than the minimum of 1"),
+    ({"model": {"n_elements": 0}}, "model.n_elements: 0 is less than the minimum of 4"),
     ({"plots": {"dpi": 1.5}}, "plots.dpi: 1.5 is not of type 'integer'"),
 ])
 def test_validation_errors_name_the_key(instance, expected):
@@ -339,6 +347,26 @@ def test_convergence_at_the_robust_optimum_and_configured_cells(written_cells):
     assert len(study.convergence_table(dataset)) == 20
 
 
+def test_convergence_counts_failures_as_the_statistics_do(written_cells):
+    # A NaN efficiency makes a realisation failed for the statistics: the convergence
+    # curve must leave it out too; a cell where every realisation failed gives an empty,
+    # "not converged" verdict instead of stopping the job.
+    plan, _, blocks = written_cells
+    stochastic = study.stochastic_map(blocks).load()
+    i = int(np.flatnonzero(np.isclose(stochastic["V0"].values, 40 * M_PER_H))[0])
+    j = int(np.flatnonzero(np.isclose(stochastic["Omega"].values, 70 * RPM))[0])
+    stochastic["efficiency"].values[i, j, 0] = np.nan
+    k = int(np.flatnonzero(np.isclose(stochastic["Omega"].values, 45 * RPM))[0])
+    m = int(np.flatnonzero(np.isclose(stochastic["V0"].values, 10 * M_PER_H))[0])
+    stochastic["status"].values[m, k, :] = 1
+    cells = [(Cell(40, 70), "robust_optimum"), (Cell(10, 45), "configured")]
+    _, verdicts = study.convergence_study(stochastic, cells)
+    assert verdicts[0]["n_excluded"] == 1
+    assert verdicts[0]["n_realizations"] == stochastic.sizes["realization"] - 1
+    assert verdicts[1]["n_realizations"] == 0 and not verdicts[1]["converged"]
+    assert np.isnan(verdicts[1]["mean_rop_m_per_h"])
+
+
 # ------------------------------------------------------------------------ running cells
 
 
@@ -365,7 +393,7 @@ def tiny_run(tmp_path_factory):
 
 def test_cell_command_writes_a_nominal_cell(tiny_run):
     out = tiny_run / "nominal.nc"
-    message = study.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
+    message = cells.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
                                  "25m/h", "50rpm", out=str(out))
     assert message.startswith(f"wrote {out}")
     with xr.open_dataset(out) as ds:
@@ -377,8 +405,8 @@ def test_cell_command_writes_a_nominal_cell(tiny_run):
 
 def test_a_realisation_is_the_same_in_any_block_layout(tiny_run):
     config, model = str(tiny_run / "config.yaml"), str(tiny_run / "model.nc")
-    study.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b1.nc"), block=1)
-    study.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "r3.nc"),
+    cells.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b1.nc"), block=1)
+    cells.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "r3.nc"),
                        realizations="3:4")
     with xr.open_dataset(tiny_run / "b1.nc") as block, xr.open_dataset(tiny_run / "r3.nc") as one:
         assert block["realization"].values.tolist() == [2, 3]
@@ -390,6 +418,6 @@ def test_a_realisation_is_the_same_in_any_block_layout(tiny_run):
 
 def test_cell_command_rejects_a_block_beyond_the_study(tiny_run):
     with pytest.raises(ValueError, match="block"):
-        study.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
+        cells.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
                            "25m/h", "50rpm", out=str(tiny_run / "x.nc"), block=2)
     assert not (tiny_run / "x.nc").exists()

@@ -564,7 +564,8 @@ def robust_optimum(stats: xr.Dataset, p_risk: float = 0.10, samples: xr.Dataset 
     mean_rop = _grid_values(stats, "mean_rop", _GRID_DIMS)
     p_constraint = _grid_values(stats, "p_constraint", _GRID_DIMS)
     with np.errstate(invalid="ignore"):
-        feasible = np.isfinite(mean_rop) & (p_constraint >= 1.0 - p_risk)
+        # A tolerance so that, e.g., 3 of 10 meets 1 − 0.7 despite 1 − 0.7 = 0.30000000000000004.
+        feasible = np.isfinite(mean_rop) & (p_constraint >= 1.0 - p_risk - 1e-12)
     n_feasible = int(feasible.sum())
     if n_feasible == 0:
         raise ValueError(

@@ -261,7 +261,7 @@ def _configure_cell(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_cell(args: argparse.Namespace) -> int:
-    from .study import cell_command
+    from .cells import cell_command
 
     print(cell_command(args.config, args.model, args.V0, args.Omega, out=args.out,
                        block=args.block, realizations=args.realizations,

@@ -379,6 +379,9 @@ def _check_model(p: ModelParameters, prefix: str) -> None:
     _positive(p, prefix, "length", "inner_radius", "outer_radius", "borehole_radius",
               "density", "young_modulus", "shear_factor", "n_elements",
               "ultimate_tensile_strength")
+    if p.n_elements < 4:
+        raise ConfigError(f"{prefix}.n_elements: must be >= 4 (each field group needs free "
+                          f"DOFs for its modes), got {p.n_elements}")
     if p.inner_radius >= p.outer_radius:
         raise ConfigError(f"{prefix}.outer_radius: must be greater than {prefix}.inner_radius "
                           f"({p.inner_radius}), got {p.outer_radius}")

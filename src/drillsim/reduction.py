@@ -155,6 +155,8 @@ def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None
     order = _spectral_order(values)
     if cutoff_hz is None:
         order = order[:count]
+    if not order:
+        raise ValueError(f"model.reduced_basis.cutoff_hz: no natural mode below {cutoff_hz} Hz")
     omega2 = np.array([values[i][0] for i in order])
     shapes = np.column_stack([columns[i] for i in order])
     # Normalise exactly (eigsh's M-normalisation is to solver tolerance).

@@ -171,8 +171,9 @@ def grid_values(lo: float, hi: float, n: int, key: str) -> tuple[float, ...]:
         raise ConfigError(f"{key}: edges must be finite numbers, got [{lo}, {hi}]")
     if lo > hi:
         raise ConfigError(f"{key}: inverted window, lower edge {lo} > upper edge {hi}")
-    if lo <= 0:
-        raise ConfigError(f"{key}: edges must be > 0, got [{lo}, {hi}]")
+    if lo <= 0 or float(format_grid_value(lo)) <= 0:
+        raise ConfigError(f"{key}: edges must be > 0 (at the {10.0 ** -CELL_DECIMALS:g} "
+                          f"resolution of the cell labels), got [{lo}, {hi}]")
     count_key = key.rsplit(".", 1)[0] + (".n_V0" if key.endswith("V0_m_per_h") else ".n_Omega")
     if lo == hi:
         if n != 1:
@@ -476,6 +477,12 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
         if cell not in plan.nominal_cells:
             raise ConfigError(f"plots.time_history_cell: {cell} is not a cell of "
                               "study.efficiency_window or study.rop_window")
+    colormap = (config.get("plots") or {}).get("colormap")
+    if colormap is not None:
+        import matplotlib
+
+        if colormap not in matplotlib.colormaps:
+            raise ConfigError(f"plots.colormap: unknown matplotlib colormap {colormap!r}")
     return plan
 
 
@@ -585,62 +592,7 @@ def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
     return job
 
 
-# ------------------------------------------------------------------------ running cells
-
-
-def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
-             realizations: Iterable[int] | None = None, progress: bool = False):
-    """Simulate one cell, nominal or a block of realisations, as a Dataset.
-
-    Parameters
-    ----------
-    model : DrillstringModel
-    config : mapping
-        Needs ``simulation``; for realisations also ``uncertainty`` (laws, seed, design)
-        and optionally ``monte_carlo.time_series`` (default False: time series are dropped
-        from block files) and, for the ``lhs`` design, ``monte_carlo.n_realizations``.
-    V0, Omega : float
-        Operating point, m/s and rad/s.
-    realizations : iterable of int, optional
-        Realisation indices; None runs the nominal bit-rock parameters
-        (``model.bit_rock``) as realisation 0.
-    progress : bool
-        Progress bar on stderr.
-
-    Returns
-    -------
-    xarray.Dataset
-        :func:`drillsim.io.simulation_dataset` with provenance attributes:
-        ``config_fingerprint`` (model), ``simulation_settings`` and ``source_fingerprint``,
-        and for blocks ``uncertainty`` and ``realization_range``.
-    """
-    from .io import provenance_attrs
-    from .simulate import simulate
-
-    settings = SimulationSettings.from_dict(config.get("simulation"))
-    attrs = {**provenance_attrs(model.parameters),
-             "simulation_settings": canonical_json(settings.to_dict()),
-             "source_fingerprint": source_fingerprint()}
-    if realizations is None:
-        result = simulate(model, V0, Omega, settings, progress=progress)
-        attrs["bit_rock"] = "nominal (model.bit_rock)"
-        return result.to_dataset(attrs=attrs, realizations=np.array([0]))
-    from .uncertainty import UncertaintyStudy, sample_realisations
-
-    indices = np.asarray(list(realizations), dtype=np.int64)
-    study = UncertaintyStudy.from_config(uncertainty_section(config))
-    monte_carlo = config.get("monte_carlo") or {}
-    design_size = monte_carlo.get("n_realizations") if study.design == "lhs" else None
-    draws = sample_realisations(study.laws, indices, study.seed, study.design, design_size)
-    result = simulate(model, V0, Omega, settings, alpha=draws["alpha"], gamma=draws["gamma"],
-                      mu=draws["mu"], progress=progress)
-    attrs.update({"bit_rock": "random realisations",
-                  "uncertainty": canonical_json(uncertainty_section(config)),
-                  "realization_range": f"{int(indices.min())}:{int(indices.max()) + 1}"})
-    dataset = result.to_dataset(attrs=attrs, realizations=indices)
-    if not monte_carlo.get("time_series", False):
-        dataset = dataset.drop_dims(["time", "station"], errors="ignore")
-    return dataset
+# ------------------------------------------------------------------------ job configs
 
 
 def job_config_text(data: Mapping[str, Any]) -> str:
@@ -661,71 +613,6 @@ def _plain(value):
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
     return value
-
-
-def cell_command(config_path: str, model_path: str, V0: str, Omega: str, out: str,
-                 block: int | None = None, realizations: str | None = None,
-                 progress: bool = False) -> str:
-    """``drillsim cell``: run one cell from a config file and write it atomically.
-
-    Parameters
-    ----------
-    config_path : str
-        YAML config (``/dev/stdin`` when piped by the pipeline).
-    model_path : str
-        Model file of ``drillsim model``.
-    V0, Omega : str
-        Speeds with units (``25m/h``, ``50rpm``; bare numbers are SI).
-    out : str
-        Output NetCDF path.
-    block : int, optional
-        Block index; its realisations follow ``monte_carlo.block_size`` and
-        ``monte_carlo.n_realizations`` of the config.
-    realizations : str, optional
-        ``START:STOP`` realisation range (exclusive of ``block``); neither: nominal.
-    progress : bool
-        Progress bar on stderr.
-
-    Returns
-    -------
-    str
-        A one-line summary for the job log.
-    """
-    import time
-
-    from .config import load_config
-    from .io import load_model, write_dataset_atomic
-    from .units import parse_speed
-
-    started = time.perf_counter()
-    config = load_config(config_path)
-    drive_velocity = parse_speed(V0, "V0")
-    drive_speed = parse_speed(Omega, "Omega")
-    if block is not None:
-        monte_carlo = config.get("monte_carlo") or {}
-        for key in ("block_size", "n_realizations"):
-            if key not in monte_carlo:
-                raise ConfigError(f"monte_carlo.{key}: needed by --block, missing")
-        indices = block_realizations(block, monte_carlo["block_size"],
-                                     monte_carlo["n_realizations"])
-    elif realizations is not None:
-        indices = parse_realizations(realizations)
-    else:
-        indices = None
-    model = load_model(model_path)
-    simulation_started = time.perf_counter()
-    dataset = run_cell(model, config, drive_velocity, drive_speed, indices, progress=progress)
-    simulation_time = time.perf_counter() - simulation_started
-    write_dataset_atomic(dataset, out)
-    status = dataset["status"].values
-    rop = dataset["rop"].values[np.isfinite(dataset["rop"].values)]
-    mean_rop = f"{rop.mean() / M_PER_H:.3f} m/h" if rop.size else "n/a"
-    what = "nominal" if indices is None else f"realisations {indices.start}:{indices.stop}"
-    return (f"wrote {out}: V0 = {drive_velocity / M_PER_H:.3f} m/h, Omega = "
-            f"{drive_speed / RPM:.3f} rpm, {what}, {int((status != 0).sum())} of {status.size} "
-            f"failed, mean rop {mean_rop}, "
-            f"simulation {simulation_time:.2f} s, "
-            f"job {time.perf_counter() - started:.2f} s")
 
 
 # ------------------------------------------------------------------------ aggregation
@@ -1132,14 +1019,21 @@ def convergence_study(stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: fl
     """
     import xarray as xr
 
-    from .statistics import convergence_curve, convergence_verdict
+    from .analysis import failed_realisations
+    from .statistics import ConvergenceCurve, convergence_curve, convergence_verdict
 
     curves, verdicts = [], []
     for cell, role in cells:
         selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
-        rop = np.where(selected["status"].values == 0, selected["rop"].values, np.nan)
+        # Failed as in the statistics: nonzero status or a NaN observable.
+        rop = np.where(failed_realisations(selected).values, np.nan, selected["rop"].values)
         order = np.argsort(selected["realization"].values)
-        curve = convergence_curve(rop[order], confidence=confidence)
+        if np.isfinite(rop).any():
+            curve = convergence_curve(rop[order], confidence=confidence)
+        else:  # every realisation failed: an empty curve, "not converged"
+            empty = np.array([])
+            curve = ConvergenceCurve(np.array([], dtype=int), empty, empty, empty, empty,
+                                     confidence, int(rop.size))
         verdict = (convergence_verdict(curve, rel_tol) if curve.conv.size >= 2 else None)
         curves.append(curve)
         verdicts.append({
@@ -1149,8 +1043,9 @@ def convergence_study(stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: fl
             "relative_change": verdict.relative_change if verdict else math.nan,
             "rel_tol": float(rel_tol),
             "converged": bool(verdict.converged) if verdict else False,
-            "conv_m_per_h": float(curve.conv[-1] / M_PER_H),
-            "mean_rop_m_per_h": float(curve.running_mean[-1] / M_PER_H),
+            "conv_m_per_h": float(curve.conv[-1] / M_PER_H) if curve.conv.size else math.nan,
+            "mean_rop_m_per_h": (float(curve.running_mean[-1] / M_PER_H) if curve.conv.size
+                                 else math.nan),
         })
     n_max = max((c.conv.size for c in curves), default=0)
 

@@ -76,7 +76,7 @@ properties:
       gravity: {description: "g, m/s^2, along -z", $ref: "#/$defs/non_negative_number", default: 9.81}
       damping: {description: "c, 1/s: [C] = c [M]", $ref: "#/$defs/non_negative_number", default: 0.01}
       ultimate_tensile_strength: {description: "UTS, Pa", $ref: "#/$defs/positive_number", default: 650.0e+6}
-      n_elements: {description: "number of two-node Timoshenko elements", type: integer, minimum: 1, default: 500}
+      n_elements: {description: "number of two-node Timoshenko elements", type: integer, minimum: 4, default: 500}
       initial_state: {description: "static (resting on the wall) or straight", enum: [static, straight], default: static}
       wall:
         description: wall shock (Hunt-Crossley) and friction, paper eqs. 2-4
