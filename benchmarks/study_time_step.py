@@ -1,10 +1,11 @@
 """Time-step convergence study: observables of 1 s runs against Δt (docs/model.md).
 
-Runs the paper's model (500 elements, 49 modes) at the corners and centre of the
-rate-of-penetration window for several Δt and prints, for each Δt, the largest relative
-change of rop, efficiency and max von Mises stress when Δt is halved.
+Runs the model (500 elements, the default basis; ``--paper-basis``: the paper's 49 modes
+without static corrections, as for the numbers in docs/model.md) at the corners and
+centre of the rate-of-penetration window for several Δt and prints, for each Δt, the
+largest relative change of rop, efficiency and max von Mises stress when Δt is halved.
 
-    python benchmarks/study_time_step.py [--tf 1.0] [--dts 4e-4 2e-4 1e-4 5e-5]
+    python benchmarks/study_time_step.py [--tf 1.0] [--dts 4e-4 2e-4 1e-4 5e-5] [--paper-basis]
 """
 
 from __future__ import annotations
@@ -26,8 +27,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tf", type=float, default=1.0)
     parser.add_argument("--dts", type=float, nargs="+", default=[4e-4, 2e-4, 1e-4, 5e-5])
+    parser.add_argument("--paper-basis", action="store_true",
+                        help="49 modes without static corrections")
     args = parser.parse_args()
-    model = build_model(ModelParameters())
+    overrides = {"reduced_basis": {"static_corrections": []}} if args.paper_basis else {}
+    model = build_model(ModelParameters.from_dict(overrides))
     rows = []
     for v0, rpm in POINTS:
         for dt in args.dts:
