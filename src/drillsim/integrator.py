@@ -22,8 +22,11 @@ the wall, friction and bit forces, rebuilt every ``tangent_refresh`` steps (G = 
 lagged). A step that does not converge within ``max_iterations`` is split in two halves,
 up to ``max_halvings`` times; beyond that the realisation ends with a failure status.
 
-Several realisations (different bit-rock parameters) are integrated together: the
-projections become matrix–matrix products, which is where the batch pays.
+Several realisations (different bit-rock parameters) are integrated together, which
+shares the Python work of a step among them (1.5× cheaper per realisation in blocks of
+16, BENCHMARKS.md). Every decision (convergence, halving, tangent rebuild) is taken per
+realisation and every product is computed row by row, so realisation i gives the same
+numbers, bit for bit, whatever batch it is in.
 
 The drive force and torque are the generalised reactions conjugate to the lifted motion,
 F_drive = e_uᵀ R and T_drive = e_θᵀ R, with R = [M]Q̈ + [C]Q̇ − F the residual of the full
