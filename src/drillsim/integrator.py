@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from .contact import wall_constants
 from .element import DOFS_PER_NODE, THETA_X, U
 from .forces import N_SCALARS, tangent_coefficients, total_force
 
@@ -219,8 +220,6 @@ class NewmarkSolver:
             Bit-rock parameters α_BR (s/m), Γ_BR (N), μ_BR of each realisation.
         settings : SimulationSettings
         """
-        from .contact import wall_constants  # local: keeps the import graph one-way
-
         fe, p = model.fe, model.parameters
         phi = np.ascontiguousarray(model.basis.vectors)
         e_u, e_theta = fe.rigid_translation(), fe.rigid_spin()
@@ -480,7 +479,8 @@ class NewmarkSolver:
         # Q̇ᵀMQ̇ with Q̇ = V_rb + Φq̇ and ΦᵀMΦ = I.
         twice_kinetic = (2.0 * self.rigid_kinetic + 2.0 * (v0 * qd_u + omega * qd_t)
                          + np.einsum("ij,ij->i", self.qd, self.qd))
-        q_total, _ = self.total_state()
+        # V_gravity = −F_gᵀQ; the rigid motion does no work against gravity (F_g is along
+        # −z, V_rb along u and θx), so Q0 + Φq suffices.
         gravity_load = self.kernel_args[3]
         return StepRecord(
             time=self.time.copy(),
@@ -492,7 +492,8 @@ class NewmarkSolver:
             drive_torque=drive_torque,
             kinetic_energy=0.5 * twice_kinetic + scalars[:, 6],
             strain_energy=scalars[:, 0].copy(),
-            gravity_energy=-np.einsum("ij,j->i", q_total, gravity_load),
+            gravity_energy=-(self.base0 @ gravity_load
+                             + np.einsum("ij,j->i", self.q_phys, gravity_load)),
             contact_energy=scalars[:, 1].copy(),
             damping_power=c * twice_kinetic,
             contact_dissipation=scalars[:, 2].copy(),

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import SimulationSettings
-from .element import DOFS_PER_NODE, V, W
+from .element import DOFS_PER_NODE, THETA_X, U, V, W
 from .integrator import NewmarkSolver, StepRecord
 from .model import DrillstringModel
 from .observables import input_power, max_von_mises, output_power, positive_part
@@ -93,12 +93,12 @@ class _Accumulator:
     """Trapezoidal integrals over accepted sub-steps, and the running stress maximum."""
 
     def __init__(self, solver: NewmarkSolver, first: StepRecord, model: DrillstringModel):
-        n_batch = first.bit_velocity.size
-        self.model = model
+        self.drive = (solver.rigid_velocity[U], solver.rigid_velocity[THETA_X])  # V0, Ω
         self.previous = first
-        self.integrals = {name: np.zeros(n_batch) for name in
-                          ("rop", "p_out", "p_in", "p_in_full", "p_bit", "damping", "contact",
-                           "bit_velocity", "off_rock")}
+        # Own copies: some rates are the record's arrays themselves.
+        self.previous_rates = {k: np.array(v, dtype=float) for k, v in self._rates(first).items()}
+        n_batch = first.bit_velocity.size
+        self.integrals = {name: np.zeros_like(rate) for name, rate in self.previous_rates.items()}
         self.first_energy = self._energy(first)
         self.stress = np.zeros(n_batch)
         self.stress_node = np.zeros(n_batch)
@@ -113,7 +113,9 @@ class _Accumulator:
     def _energy(r: StepRecord) -> np.ndarray:
         return r.kinetic_energy + r.strain_energy + r.gravity_energy + r.contact_energy
 
-    def _rates(self, r: StepRecord, v0: float, omega: float) -> dict:
+    def _rates(self, r: StepRecord) -> dict:
+        """The integrands of the window integrals at one record."""
+        v0, omega = self.drive
         return {
             "rop": positive_part(r.bit_velocity),
             "p_out": output_power(r.bit_velocity, r.bit_speed, r.bit_force, r.bit_torque),
@@ -126,12 +128,13 @@ class _Accumulator:
             "off_rock": (r.bit_velocity <= 0.0).astype(float),
         }
 
-    def add(self, record: StepRecord, dt: float, v0: float, omega: float, rows: np.ndarray):
+    def add(self, record: StepRecord, dt: float, rows: np.ndarray):
         """Integrate over a (sub-)step of ``rows``; the others keep their last record."""
-        before = self._rates(self.previous, v0, omega)
-        after = self._rates(record, v0, omega)
+        after = self._rates(record)
         for name, total in self.integrals.items():
-            total[rows] += 0.5 * dt * (before[name][rows] + after[name][rows])
+            before = self.previous_rates[name]
+            total[rows] += 0.5 * dt * (before[rows] + after[name][rows])
+            before[rows] = after[name][rows]
         previous = self.previous
         for name in previous.__dataclass_fields__:
             getattr(previous, name)[rows] = getattr(record, name)[rows]
@@ -230,7 +233,7 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     store(0, first)
 
     def on_substep(s: NewmarkSolver, sub_dt: float, rows: np.ndarray):
-        accumulator.add(s.record(), sub_dt, drive_velocity, drive_speed, rows)
+        accumulator.add(s.record(), sub_dt, rows)
         accumulator.update_stress(s, rows)
 
     bar = _ProgressBar(n_steps) if progress else None
