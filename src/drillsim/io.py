@@ -48,14 +48,19 @@ from .static import StaticState
 MODEL_FILE_KIND = "drillsim-model"
 
 
-def canonical_json(data: Mapping[str, Any]) -> str:
+def canonical_json(data: Any) -> str:
     """JSON text with sorted keys and no whitespace: equal data give equal text."""
     return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
+def fingerprint(data: Any) -> str:
+    """sha256 (hex) of the canonical JSON of ``data``."""
+    return hashlib.sha256(canonical_json(data).encode()).hexdigest()
+
+
 def config_fingerprint(parameters: ModelParameters) -> str:
     """sha256 (hex) of the canonical JSON of the model parameters."""
-    return hashlib.sha256(canonical_json(parameters.to_dict()).encode()).hexdigest()
+    return fingerprint(parameters.to_dict())
 
 
 def provenance_attrs(parameters: ModelParameters) -> dict[str, str]:

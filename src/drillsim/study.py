@@ -40,6 +40,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 
 from .config import ConfigError, ModelParameters, SimulationSettings
+from .io import canonical_json, fingerprint
 from .units import M_PER_H, RPM
 
 #: Decimals of V0 (m/h) and Ω (rpm) in cell labels: the resolution of every grid.
@@ -71,16 +72,6 @@ SCALAR_VARIABLES: tuple[str, ...] = (
 
 
 # ------------------------------------------------------------------------ fingerprints
-
-
-def canonical_json(data: Any) -> str:
-    """JSON text with sorted keys and no whitespace: equal data give equal text."""
-    return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
-
-
-def fingerprint(data: Any) -> str:
-    """sha256 (hex) of the canonical JSON of ``data``."""
-    return hashlib.sha256(canonical_json(data).encode()).hexdigest()
 
 
 def package_source_dir() -> Path:
