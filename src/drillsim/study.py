@@ -55,10 +55,13 @@ STATUS_NOT_SIMULATED = -1
 #: Modules of the package whose source does not change simulation results (command line,
 #: post-processing and figures); every other ``*.py`` of the package is "physics".
 NON_PHYSICS_MODULES: tuple[str, ...] = ("__main__.py", "cli.py", "plots.py", "study.py",
-                                        "analysis.py", "statistics.py")
+                                        "analysis.py", "statistics.py", "sensitivity.py")
 
 #: Modules whose source changes the aggregated maps, optima and convergence tables.
 ANALYSIS_MODULES: tuple[str, ...] = ("study.py", "analysis.py", "statistics.py")
+
+#: Modules whose source changes the sensitivity map (rule ``sensitivity``).
+SENSITIVITY_MODULES: tuple[str, ...] = ("sensitivity.py", "study.py", "analysis.py")
 
 #: Environment variable naming another source directory to fingerprint (tests use it).
 SOURCE_DIR_ENV = "DRILLSIM_SOURCE_DIR"
