@@ -5,10 +5,13 @@
 #   snakemake -n --configfile config/paper.yaml            # the paper's study (dry run)
 #
 # config -> model (once) -> one job per grid cell and block of realisations -> maps ->
-# optima, convergence, figures. Rules are thin: the work is in drillsim (study.py, cli.py,
-# plots.py). See README.md, section "Pipeline".
+# optima, convergence, sensitivity, figures, report tables. Rules are thin: the work is in
+# drillsim (study.py, sensitivity.py, report.py, cli.py, plots.py). README.md, "Pipeline".
 
 configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
@@ -17,7 +20,9 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/optimize.smk"
 include: "workflow/rules/convergence.smk"
+include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/plots.smk"
+include: "workflow/rules/report.smk"
 
 
 localrules: all, plots
@@ -30,4 +35,6 @@ rule all:
         rules.aggregate.output,
         rules.optimize.output,
         rules.convergence.output,
+        rules.sensitivity.output,
         rules.plots.input,
+        rules.summary.output,

@@ -90,6 +90,11 @@ monte_carlo:
   block_size: 4                  # realisations per job; changing it re-lays every block
   time_series: false             # keep every realisation's time series in the block files
 
+sensitivity:
+  # Sobol' indices from a polynomial chaos expansion on the realisations (docs/results.md)
+  max_degree: 4                  # highest total degree tried (needs fewer terms than realisations)
+  loo_tolerance: 0.05            # relative leave-one-out error of an "ok" fit
+
 plots:
   dpi: 150
   colormap: viridis

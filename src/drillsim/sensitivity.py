@@ -588,6 +588,8 @@ def sensitivity_map(stochastic, laws, settings: SensitivitySettings | None = Non
         "loo_tolerance": float(settings.loo_tolerance),
         "laws": "; ".join(f"{n}: mean {laws.law(n).mean:g}, dispersion "
                           f"{laws.law(n).dispersion:g}" for n in PARAMETER_NAMES),
+        **{f"dispersion_{n}": float(laws.law(n).dispersion) for n in PARAMETER_NAMES},
+        "n_realizations": np.int32(stochastic.sizes["realization"]),
         **{key: stochastic.attrs[key] for key in ("Conventions", "drillsim_version",
                                                   "config_fingerprint", "source_fingerprint",
                                                   "uncertainty") if key in stochastic.attrs},

@@ -55,7 +55,8 @@ STATUS_NOT_SIMULATED = -1
 #: Modules of the package whose source does not change simulation results (command line,
 #: post-processing and figures); every other ``*.py`` of the package is "physics".
 NON_PHYSICS_MODULES: tuple[str, ...] = ("__main__.py", "cli.py", "plots.py", "study.py",
-                                        "analysis.py", "statistics.py", "sensitivity.py")
+                                        "analysis.py", "statistics.py", "sensitivity.py",
+                                        "report.py")
 
 #: Modules whose source changes the aggregated maps, optima and convergence tables.
 ANALYSIS_MODULES: tuple[str, ...] = ("study.py", "analysis.py", "statistics.py")
@@ -462,6 +463,12 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     plan = StudyPlan.from_config(config)
+    from .sensitivity import SensitivitySettings
+
+    try:
+        SensitivitySettings.from_config(config.get("sensitivity"))
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
     choice = (config.get("plots") or {}).get("time_history_cell", "deterministic_optimum")
     if choice != "deterministic_optimum":
         if not (isinstance(choice, Sequence) and len(choice) == 2):
@@ -478,6 +485,157 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
         if colormap not in matplotlib.colormaps:
             raise ConfigError(f"plots.colormap: unknown matplotlib colormap {colormap!r}")
     return plan
+
+
+#: Edges of the windows of drilling practice: beyond them a warning (README, "Messages").
+#: Rates of penetration of horizontal wells are a few to ~100 m/h (a drive speed V0 above
+#: 200 m/h is outside practice); top drives turn at 40-250 rpm (300 rpm is above any).
+PRACTICE_LIMITS: dict[str, float] = {"V0_m_per_h": 200.0, "Omega_rpm": 300.0}
+
+
+def speed_warning(V0_m_per_h: float | None = None, Omega_rpm: float | None = None,
+                  where: str = "") -> list[str]:
+    """Warnings for speeds far outside the windows of drilling practice.
+
+    Parameters
+    ----------
+    V0_m_per_h, Omega_rpm : float, optional
+        Imposed axial velocity (m/h) and rotation speed (rpm).
+    where : str
+        What to name in the message (an option or config key).
+
+    Returns
+    -------
+    list of str
+        One line per speed beyond :data:`PRACTICE_LIMITS` (empty when both are inside).
+        The model still runs, but e.g. the efficiency can exceed 1 (the work of the
+        initial kinetic energy of a string started at V0 counts as output).
+    """
+    prefix = f"{where}: " if where else ""
+    warnings = []
+    for value, key, unit in ((V0_m_per_h, "V0_m_per_h", "m/h"), (Omega_rpm, "Omega_rpm", "rpm")):
+        if value is not None and value > PRACTICE_LIMITS[key]:
+            name = "V0" if key.startswith("V0") else "Omega"
+            warnings.append(
+                f"{prefix}{name} = {value:g} {unit} is far outside drilling practice "
+                f"(<= {PRACTICE_LIMITS[key]:g} {unit}); the model runs but its rop, "
+                "efficiency (which can exceed 1) and stress are not meaningful there")
+    return warnings
+
+
+def config_warnings(config: Mapping[str, Any]) -> list[str]:
+    """Warnings (not errors) about a checked config: nominal law, far-out windows."""
+    warnings = []
+    mismatch = nominal_mismatch(config)
+    if mismatch:
+        warnings.append(mismatch)
+    for key in ("efficiency_window", "rop_window"):
+        section = (config.get("study") or {}).get(key) or {}
+        try:
+            v0 = max(float(v) for v in section.get("V0_m_per_h", [0.0]))
+            omega = max(float(v) for v in section.get("Omega_rpm", [0.0]))
+        except (TypeError, ValueError):
+            continue
+        for line in speed_warning(v0, None, f"study.{key}.V0_m_per_h") + \
+                speed_warning(None, omega, f"study.{key}.Omega_rpm"):
+            warnings.append(line)
+    return warnings
+
+
+def coerce_numeric_strings(config: dict, schema: Mapping[str, Any]) -> list[str]:
+    """Read numbers written as strings where the schema expects a number, in place.
+
+    YAML 1.1 (PyYAML) reads ``2e-4`` or ``1e10`` (no dot, or no sign in the exponent) as
+    strings. The rule, the same as :mod:`drillsim.config`'s loader: where the schema
+    expects a ``number``, a string that Python's ``float()`` reads as a finite number
+    becomes that number; any other string is left for the schema to refuse. Integers
+    are never read from strings.
+
+    Parameters
+    ----------
+    config : dict
+        The merged config (modified in place).
+    schema : mapping
+        The JSON schema (``workflow/schemas/config.schema.yaml``); ``$ref`` to
+        ``#/$defs/...`` are followed.
+
+    Returns
+    -------
+    list of str
+        The dotted keys that were converted.
+    """
+    converted: list[str] = []
+
+    def resolve(node):
+        while isinstance(node, Mapping) and "$ref" in node:
+            ref = node["$ref"]
+            if not ref.startswith("#/"):
+                return node
+            target = schema
+            for part in ref[2:].split("/"):
+                target = target[part]
+            node = {**target, **{k: v for k, v in node.items() if k != "$ref"}}
+        return node
+
+    def expects_number(node) -> bool:
+        kinds = node.get("type")
+        kinds = [kinds] if isinstance(kinds, str) else list(kinds or [])
+        return "number" in kinds and "string" not in kinds
+
+    def visit(value, node, key):
+        node = resolve(node)
+        if not isinstance(node, Mapping):
+            return value
+        if isinstance(value, str) and expects_number(node):
+            try:
+                number = float(value)
+            except ValueError:
+                return value
+            if math.isfinite(number):
+                converted.append(key)
+                return number
+            return value
+        if isinstance(value, dict):
+            properties = node.get("properties") or {}
+            for name in list(value):
+                if name in properties:
+                    value[name] = visit(value[name], properties[name], f"{key}.{name}" if key else name)
+        elif isinstance(value, list):
+            items = node.get("items")
+            if items is not None:
+                for index, item in enumerate(value):
+                    value[index] = visit(item, items, key)
+        for branch in node.get("oneOf", []) + node.get("anyOf", []):
+            branch = resolve(branch)
+            if isinstance(value, list) and "items" in branch:
+                value = visit(value, branch, key)
+        return value
+
+    visit(config, schema, "")
+    return converted
+
+
+def relative_path(path: str | os.PathLike) -> str:
+    """``path`` relative to the working directory when it lies below it, else as given."""
+    resolved = Path(path).resolve()
+    try:
+        return str(resolved.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def config_error_exit(message: str, status: int = 1):
+    """Print ``message`` as one line on stderr and exit (a Snakefile's config error).
+
+    Raising inside a Snakefile makes Snakemake print a ``WorkflowError`` header and
+    traceback lines around the message; exiting during parsing prints the line alone.
+    """
+    import sys
+
+    print(str(message).strip().splitlines()[0] if str(message).strip() else "invalid config",
+          file=sys.stderr)
+    sys.stderr.flush()
+    raise SystemExit(status)
 
 
 def nominal_mismatch(config: Mapping[str, Any]) -> str | None:

@@ -17,23 +17,29 @@ from drillsim.config import ConfigError
 
 
 def _validated_config(config):
+    # A config error is one line on stderr and exit status 1 (study.config_error_exit):
+    # raising here would wrap it in a WorkflowError header and traceback lines.
+    import yaml
+
+    with open(workflow.source_path("../schemas/config.schema.yaml")) as handle:
+        study.coerce_numeric_strings(config, yaml.safe_load(handle))  # 2e-4 read as a string
     try:
         validate(config, "../schemas/config.schema.yaml")
     except WorkflowError as error:
         # snakemake.utils.validate raises from the jsonschema ValidationError.
         cause = error.__cause__ or error.__context__
         if hasattr(cause, "absolute_path"):
-            raise WorkflowError(f"invalid config: {study.describe_validation_error(cause)}") from None
+            study.config_error_exit(f"invalid config: {study.describe_validation_error(cause)}")
         raise
     try:
         return study.check_config(config)
     except ConfigError as error:
-        raise WorkflowError(f"invalid config: {error}") from None
+        study.config_error_exit(f"invalid config: {error}")
 
 
 PLAN = _validated_config(config)
-if study.nominal_mismatch(config):
-    print(f"drillsim: warning: {study.nominal_mismatch(config)}", file=sys.stderr)
+for _warning in study.config_warnings(config):
+    print(f"drillsim: warning: {_warning}", file=sys.stderr)
 
 # Single-threaded BLAS/numba in every job: parallelism comes from running jobs side by
 # side (BENCHMARKS.md: threaded OpenBLAS is 7-10x slower on 2 shared cores).

@@ -66,8 +66,24 @@ rule plot_convergence:
         "../scripts/plot_convergence.py"
 
 
+rule plot_sensitivity:
+    input:
+        dataset=rules.sensitivity.output.dataset,
+        optima=rules.optimize.output.json,
+    output:
+        report("results/figures/sensitivity.png", caption="../report/sensitivity.rst", category="Global sensitivity"),
+    params:
+        plots=PLOTS_PARAMS,
+        source=PLOTS_SOURCE,
+    log:
+        "logs/plots/sensitivity.log",
+    script:
+        "../scripts/plot_sensitivity.py"
+
+
 rule plots:
     input:
         rules.plot_maps.output,
         rules.plot_time_histories.output,
         rules.plot_convergence.output,
+        rules.plot_sensitivity.output,

@@ -240,6 +240,31 @@ properties:
         type: boolean
         default: false
 
+  sensitivity:
+    description: >
+      Global sensitivity (drillsim.sensitivity): Sobol' indices of rop, efficiency and max
+      von Mises stress with respect to alpha_BR, Gamma_BR, mu_BR per cell of the rop grid,
+      from a polynomial chaos expansion fitted by least squares on the Monte Carlo
+      realisations (no new simulation). Changing it reruns only the sensitivity rules.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      max_degree:
+        description: >
+          highest total degree of the expansion tried; the one with the smallest
+          leave-one-out error is kept among those with fewer terms than successful
+          realisations (3 inputs: degree 1 needs >= 5 realisations, 2 >= 11, 3 >= 21, 4 >= 36)
+        type: integer
+        minimum: 1
+        default: 4
+      loo_tolerance:
+        description: relative leave-one-out error above which a fit is reported as poor
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.05
+
   plots:
     description: figure options; changing them reruns only the plot rules
     type: object

@@ -1,0 +1,228 @@
+"""The study's front page: the result tables of the HTML report (``snakemake --report``).
+
+:func:`summary_rst` turns the results of a run (optima, the comparison with the paper,
+the Monte Carlo convergence verdicts, the Sobol' indices) into reStructuredText tables;
+the pipeline writes them to ``results/report/summary.rst``, which the report's front page
+(``workflow/report/workflow.rst``) and the caption of ``results/report/summary.html``
+include (docutils ``include``), and :func:`summary_html` renders the same text as a
+standalone page. Display units (m/h, rpm, %, MPa) appear only here and in the figures.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+from .units import M_PER_H
+
+_OPTIMUM_NAMES = {
+    "efficiency_optimum": "efficiency optimum (efficiency window)",
+    "deterministic_rop_optimum": "deterministic rop optimum",
+    "robust_rop_optimum": "robust rop optimum",
+}
+_ROLE_NAMES = {"robust_optimum": "robust optimum", "configured": "study.convergence_cells"}
+_OBSERVABLE_NAMES = {"rop": "rop", "efficiency": "efficiency", "max_von_mises": "max σ_VM"}
+_PARAMETER_SYMBOLS = {"alpha": "α_BR", "gamma": "Γ_BR", "mu": "μ_BR"}
+
+
+def _number(value: Any, digits: int = 4) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "–"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    return f"{float(value):.{digits}g}"
+
+
+def _escape(text: Any) -> str:
+    """Text safe inside a list-table cell (no leading markup characters)."""
+    text = str(text).replace("\n", " ").replace("*", "\\*").replace("`", "\\`")
+    text = text.replace("|", "\\|").replace("_ ", "\\_ ")
+    return text if text.strip() else "–"
+
+
+def list_table(title: str, header: Sequence[str], rows: Sequence[Sequence[Any]],
+               widths: Sequence[int] | None = None) -> str:
+    """An rst ``list-table`` with a header row (``–`` in empty cells)."""
+    lines = [f".. list-table:: {title}", "   :header-rows: 1"]
+    if widths:
+        lines.append("   :widths: " + " ".join(str(w) for w in widths))
+    lines.append("")
+    for row in [list(header), *rows]:
+        cells = [_escape(cell) for cell in row]
+        lines.append(f"   * - {cells[0]}")
+        lines.extend(f"     - {cell}" for cell in cells[1:])
+    return "\n".join(lines) + "\n"
+
+
+def optima_table(optima: Mapping[str, Any]) -> str:
+    """The three optima with their objective, constraint and verdicts."""
+    confidence = optima.get("settings", {}).get("confidence", 0.95)
+    rows = []
+    for name, label in _OPTIMUM_NAMES.items():
+        entry = optima.get(name) or {}
+        if not entry.get("feasible"):
+            rows.append([label, "–", "–", "–", "–", "–",
+                         f"no feasible cell: {entry.get('reason', 'not computed')}"])
+            continue
+        if name == "robust_rop_optimum":
+            best = entry["optimum"]
+            paired = entry.get("paired_decisive")
+            rows.append([
+                label, _number(best["V0_m_per_h"]), _number(best["Omega_rpm"]),
+                f"E[ROP] = {best['mean_rop_m_per_h']:.4g} m/h",
+                f"[{best['mean_rop_low'] / M_PER_H:.4g}, {best['mean_rop_high'] / M_PER_H:.4g}] m/h",
+                f"P(UTS − max σ_VM ≥ 0) = {best['p_constraint']:.3f} "
+                f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}] "
+                f"(needs ≥ {1 - entry['p_risk']:g})",
+                f"{entry['verdict']} against the runner-up (separate intervals)"
+                + ("" if paired is None else
+                   f"; paired: {'decisive' if paired else 'not decisive'}")
+                + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
+            ])
+            continue
+        unit = entry["display_unit"]
+        rows.append([
+            label, _number(entry["V0_m_per_h"]), _number(entry["Omega_rpm"]),
+            f"{entry['objective']} = {entry['value_display']:.4g} {unit}", "–",
+            f"UTS − max σ_VM = {entry['stress_margin'] / 1e6:.1f} MPa"
+            + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
+            f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
+        ])
+    return list_table("Optima", ["optimum", "V0 (m/h)", "Ω (rpm)", "objective",
+                                 f"{100 * confidence:g} % interval", "constraint", "verdict"],
+                      rows, widths=[16, 7, 7, 14, 14, 22, 20])
+
+
+def comparison_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Our optima against the paper's (rows of :func:`drillsim.study.comparison_rows`)."""
+    short = {"efficiency_optimum": "efficiency optimum",
+             "deterministic_rop_optimum": "deterministic rop optimum",
+             "robust_rop_optimum": "robust rop optimum"}
+    body = [[short.get(r["result"], r["result"]), r["quantity"],
+             _display_unit(r["unit"]), _number(_float(r["paper"])), _number(_float(r["ours"])),
+             _number(_float(r["difference"]))] for r in rows]
+    return list_table("Comparison with Cunha Jr, Soize & Sampaio (2015)",
+                      ["result", "quantity", "unit", "paper", "ours", "ours − paper"], body)
+
+
+def convergence_table(verdicts: Sequence[Mapping[str, Any]], confidence: float) -> str:
+    """Monte Carlo convergence verdicts (``results/convergence/verdict.json``)."""
+    body = []
+    for v in verdicts:
+        body.append([
+            f"{_number(v['V0_m_per_h'])} m/h, {_number(v['Omega_rpm'])} rpm",
+            _ROLE_NAMES.get(v["role"], v["role"]), _number(v["n_realizations"]),
+            _number(v["n_excluded"]),
+            "–" if v["relative_change"] is None else f"{100 * v['relative_change']:.3g} %",
+            f"{100 * v['rel_tol']:g} %", "converged" if v["converged"] else "not converged",
+            _number(v["mean_rop_m_per_h"]),
+        ])
+    return list_table("Monte Carlo convergence of conv(N) (last half of N against the final "
+                      "value)",
+                      ["cell", "role", "N", "failed (left out)", "relative change",
+                       "tolerance", "verdict", "E[ROP] (m/h)"], body)
+
+
+def sensitivity_tables(rows: Sequence[Mapping[str, Any]], optima: Mapping[str, Any]) -> str:
+    """The Sobol' indices at the robust optimum and the dominant parameter over the grid."""
+    if not rows:
+        return "*No sensitivity results.*\n"
+    cell = _sensitivity_cell(rows, optima)
+    body = []
+    for row in rows:
+        if (float(row["V0_m_per_h"]), float(row["Omega_rpm"])) != cell:
+            continue
+        indices = []
+        for kind in ("S", "ST"):
+            indices += [_index(row[f"{kind}_{p}"]) for p in _PARAMETER_SYMBOLS]
+        loo = _float(row["loo_error"])
+        verdict = str(row["verdict"])
+        body.append([_OBSERVABLE_NAMES.get(row["observable"], row["observable"]), *indices,
+                     "–" if not math.isfinite(loo) else f"{100 * loo:.2g} %",
+                     "–" if int(row["degree"]) < 0 else row["degree"], row["n_samples"],
+                     verdict.split(" (")[0] if verdict.startswith(("ok", "poor")) else verdict])
+    header = (["observable"] + [f"S {s}" for s in _PARAMETER_SYMBOLS.values()]
+              + [f"ST {s}" for s in _PARAMETER_SYMBOLS.values()]
+              + ["LOO error", "degree", "N", "verdict"])
+    at = list_table(f"Sobol' indices at {cell[0]:g} m/h, {cell[1]:g} rpm "
+                    f"({'the robust optimum' if _robust_cell(optima) == cell else 'a corner cell'})",
+                    header, body)
+    counts = []
+    for observable, label in _OBSERVABLE_NAMES.items():
+        selected = [r for r in rows if r["observable"] == observable]
+        if not selected:
+            continue
+        fitted = [r for r in selected if r["dominant"]]
+        tally = {p: sum(1 for r in fitted if r["dominant"] == p) for p in _PARAMETER_SYMBOLS}
+        ok = sum(1 for r in selected if str(r["verdict"]).startswith("ok"))
+        counts.append([label, *(str(tally[p]) for p in _PARAMETER_SYMBOLS),
+                       str(len(selected) - len(fitted)), f"{ok} of {len(selected)}"])
+    grid = list_table("Dominant parameter (largest total index): number of cells",
+                      ["observable", *_PARAMETER_SYMBOLS.values(), "not fitted",
+                       "fits with LOO error within tolerance"], counts)
+    return at + "\n" + grid
+
+
+def provenance_table(provenance: Mapping[str, Any]) -> str:
+    """Where the results come from: config files, fingerprint, version, sizes."""
+    return list_table("Provenance", ["item", "value"],
+                      [[key, value] for key, value in provenance.items()])
+
+
+def summary_rst(optima: Mapping[str, Any], comparison: Sequence[Mapping[str, Any]],
+                verdicts: Sequence[Mapping[str, Any]], sensitivity: Sequence[Mapping[str, Any]],
+                provenance: Mapping[str, Any]) -> str:
+    """The front page's tables as one reStructuredText fragment (no document title)."""
+    confidence = optima.get("settings", {}).get("confidence", 0.95)
+    parts = [
+        optima_table(optima),
+        comparison_table(comparison),
+        convergence_table(verdicts, confidence),
+        sensitivity_tables(sensitivity, optima),
+        provenance_table(provenance),
+    ]
+    return "\n\n".join(parts)
+
+
+def summary_html(rst: str, title: str = "drillsim study: summary") -> str:
+    """A standalone HTML page of :func:`summary_rst` (docutils html5 writer)."""
+    from docutils.core import publish_string
+
+    document = f"{'=' * len(title)}\n{title}\n{'=' * len(title)}\n\n{rst}"
+    return publish_string(document, writer_name="html5",
+                          settings_overrides={"report_level": 5, "halt_level": 2,
+                                              "embed_stylesheet": True}).decode()
+
+
+# ------------------------------------------------------------------------ helpers
+
+
+def _float(value: Any) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _index(value: Any) -> str:
+    number = _float(value)
+    return "–" if not math.isfinite(number) else f"{number:.3f}"
+
+
+def _display_unit(unit: str) -> str:
+    return {"m h-1": "m/h", "m s-1": "m/s", "rad s-1": "rad/s"}.get(unit, unit)
+
+
+def _robust_cell(optima: Mapping[str, Any]) -> tuple[float, float] | None:
+    robust = optima.get("robust_rop_optimum") or {}
+    if not robust.get("feasible"):
+        return None
+    return (float(robust["optimum"]["V0_m_per_h"]), float(robust["optimum"]["Omega_rpm"]))
+
+
+def _sensitivity_cell(rows, optima) -> tuple[float, float]:
+    cells = [(float(r["V0_m_per_h"]), float(r["Omega_rpm"])) for r in rows]
+    robust = _robust_cell(optima)
+    return robust if robust in cells else max(cells)

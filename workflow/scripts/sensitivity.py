@@ -1,0 +1,21 @@
+"""Snakemake script of rule `sensitivity`: Sobol' indices per cell from a polynomial chaos
+expansion on the realisations (drillsim.sensitivity)."""
+
+import xarray as xr
+
+from drillsim import sensitivity, study
+from drillsim.io import write_dataset_atomic
+from drillsim.uncertainty import UncertaintyStudy
+
+with study.job_log(snakemake.log[0]):
+    laws = UncertaintyStudy.from_config(study.uncertainty_section(snakemake.config)).laws
+    settings = sensitivity.SensitivitySettings.from_config(snakemake.config.get("sensitivity"))
+    with xr.open_dataset(snakemake.input.stochastic) as stochastic:
+        dataset = sensitivity.sensitivity_map(stochastic.load(), laws, settings)
+    write_dataset_atomic(dataset, snakemake.output.dataset)
+    rows = sensitivity.summary_rows(dataset)
+    study.write_table(rows, sensitivity.SUMMARY_FIELDS, snakemake.output.table,
+                      snakemake.output.table_md,
+                      title="Sobol' indices per cell (polynomial chaos on the realisations)")
+    for row in rows:
+        print(row)

@@ -1,0 +1,30 @@
+"""Snakemake script of rule `summary`: the report's tables as rst and HTML
+(drillsim.report)."""
+
+import csv
+import json
+
+import xarray as xr
+
+from drillsim import report, study
+
+with study.job_log(snakemake.log[0]):
+    with open(snakemake.input.optima) as handle:
+        optima = json.load(handle)
+    with open(snakemake.input.comparison, newline="") as handle:
+        comparison = list(csv.DictReader(handle))
+    with open(snakemake.input.verdicts) as handle:
+        verdicts = json.load(handle)["cells"]
+    with open(snakemake.input.sensitivity, newline="") as handle:
+        sensitivity = list(csv.DictReader(handle))
+    with xr.open_dataset(snakemake.input.stochastic) as stochastic:
+        attrs = dict(stochastic.attrs)
+    provenance = {**json.loads(snakemake.params.provenance),
+                  "drillsim version": attrs.get("drillsim_version", "unknown"),
+                  "model fingerprint (config_fingerprint of the cell files)":
+                      attrs.get("config_fingerprint", "unknown"),
+                  "physics source fingerprint": attrs.get("source_fingerprint", "unknown")}
+    text = report.summary_rst(optima, comparison, verdicts, sensitivity, provenance)
+    study.write_text_atomic(text, snakemake.output.rst)
+    study.write_text_atomic(report.summary_html(text), snakemake.output.html)
+    print(f"wrote {snakemake.output.rst} and {snakemake.output.html}")
