@@ -169,3 +169,27 @@ def test_atomic_write_leaves_no_file_on_error(tmp_path):
         write_dataset_atomic(unwritable, target)
     assert target.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["out.nc"]
+
+
+def test_pipeline_with_a_missing_configfile_is_one_line(tmp_path):
+    result = run_cli("pipeline", "-n", "all", "--configfile", "config/nope.yaml", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr == ("drillsim: error: --configfile: config/nope.yaml: cannot read "
+                             "config (No such file or directory)\n")
+    assert result.stdout == ""
+
+
+def test_pipeline_passes_its_arguments_to_snakemake(tmp_path):
+    result = run_cli("pipeline", "--version", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    import snakemake
+
+    assert result.stdout.strip() == snakemake.__version__
+
+
+def test_configfile_arguments_in_every_form():
+    from drillsim.cli import configfile_arguments, join_negative_values
+
+    assert configfile_arguments(["--cores", "2", "all", "--configfile", "a.yaml", "b.yaml",
+                                 "-n", "--configfiles=c.yaml"]) == ["a.yaml", "b.yaml", "c.yaml"]
+    assert join_negative_values(["x", "--V0", "-.5", "--tf", "1"]) == ["x", "--V0=-.5", "--tf", "1"]

@@ -58,9 +58,15 @@ def test_tf_overrides_the_config_window(config, tmp_path):
 
 
 @pytest.mark.parametrize("arguments, message", [
-    (["--V0", "0", "--Omega", "60rpm"], "--V0: must be > 0"),
-    (["--V0=-1m/h", "--Omega", "60rpm"], "--V0: must be > 0"),
-    (["--V0", "20m/h", "--Omega", "0rpm"], "--Omega: must be > 0"),
+    (["--V0", "0", "--Omega", "60rpm"], "--V0: a speed must be positive, got 0 m/s"),
+    (["--V0=-1m/h", "--Omega", "60rpm"], "--V0: a speed must be positive, got -1 m/h"),
+    (["--V0", "-1m/h", "--Omega", "60rpm"], "--V0: a speed must be positive, got -1 m/h"),
+    (["--V0", "20m/h", "--Omega", "0rpm"], "--Omega: a speed must be positive, got 0 rpm"),
+    (["--V0", "20m/h", "--Omega", "-5rpm"], "--Omega: a speed must be positive, got -5 rpm"),
+    (["--V0", "20m/h", "--Omega", "-5"], "--Omega: a speed must be positive, got -5 rad/s"),
+    (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "-1"], "--tf: must be a finite number > 0"),
+    (["--V0", "20m/h", "--Omega", "60rpm", "--model", "missing.nc"],
+     "--model: no such file: missing.nc"),
     (["--V0", "nan", "--Omega", "60rpm"], "--V0: must be a number"),
     (["--V0", "20mph", "--Omega", "60rpm"], "--V0: unknown unit"),
     (["--V0", "20m/h", "--Omega", "60 rev"], "--Omega: unknown unit"),
@@ -82,3 +88,36 @@ def test_bad_simulation_section_names_the_key(tmp_path):
     result = run_cli(path, "--V0", "20m/h", "--Omega", "60rpm", cwd=tmp_path)
     assert result.returncode == 2
     assert "simulation.time_step" in result.stderr
+
+
+def test_a_negative_speed_after_its_option_is_a_speed_error_not_a_usage_error(config, tmp_path):
+    result = run_cli(config, "--V0", "20m/h", "--Omega", "-5rpm", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr == "drillsim: error: --Omega: a speed must be positive, got -5 rpm\n"
+
+
+def test_a_missing_model_file_exits_2_with_one_line(config, tmp_path):
+    result = run_cli(config, "--V0", "20m/h", "--Omega", "60rpm", "--model",
+                     tmp_path / "nope.nc", cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr == f"drillsim: error: --model: no such file: {tmp_path / 'nope.nc'}\n"
+    cell = subprocess.run([sys.executable, "-m", "drillsim", "cell", str(config), "--model",
+                           "nope.nc", "--V0", "20m/h", "--Omega", "60rpm", "--out", "x.nc"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert cell.returncode == 2
+    assert cell.stderr == "drillsim: error: --model: no such file: nope.nc\n"
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_speeds_far_outside_drilling_practice_are_warned_about(config, tmp_path):
+    # 100 m/s = 360000 m/h: the model runs (efficiency > 1 from the initial kinetic
+    # energy), with one warning line per far-out speed.
+    result = run_cli(config, "--V0", "100", "--Omega", "400rpm", "--tf", "0.002", "--json",
+                     cwd=tmp_path)
+    warnings = [line for line in result.stderr.splitlines() if line.startswith("drillsim: warning:")]
+    assert len(warnings) == 2, result.stderr
+    assert warnings[0].startswith("drillsim: warning: --V0 = 360000 m/h is far outside "
+                                  "drilling practice (<= 200 m/h)")
+    assert warnings[1].startswith("drillsim: warning: --Omega = 400 rpm is far outside")
+    quiet = run_cli(config, "--V0", "35m/h", "--Omega", "60rpm", "--tf", "0.002", cwd=tmp_path)
+    assert "warning" not in quiet.stderr

@@ -46,9 +46,10 @@ def test_parse_speed_to_si(text, kind, expected):
     (float("nan"), "Omega", "NaN"),
     ("inf rpm", "Omega", "must be finite"),
     (float("inf"), "V0", "must be finite"),
-    ("0", "V0", "must be > 0"),
-    ("-35m/h", "V0", "must be > 0"),
-    (-1.0, "Omega", "must be > 0"),
+    ("0", "V0", "a speed must be positive, got 0 m/s"),
+    ("-35m/h", "V0", "a speed must be positive, got -35 m/h"),
+    ("-5rpm", "Omega", "a speed must be positive, got -5 rpm"),
+    (-1.0, "Omega", "a speed must be positive, got -1 rad/s"),
     (True, "V0", "expected a number"),
     (None, "V0", "expected a number or a string"),
 ])
@@ -61,7 +62,7 @@ def test_parse_speed_errors_are_one_line_naming_the_option(value, kind, fragment
 
 
 def test_option_name_and_kind_checked():
-    with pytest.raises(ValueError, match=r"^--rop-speed: must be > 0"):
+    with pytest.raises(ValueError, match=r"^--rop-speed: a speed must be positive, got 0 m/h"):
         parse_speed("0 m/h", "V0", option="--rop-speed")
     with pytest.raises(ValueError, match="kind must be one of"):
         parse_speed(1.0, "speed")

@@ -9,6 +9,7 @@ Commands (each one function, registered in :data:`COMMANDS`)::
                                                  one run at (V0, Ω), nominal bit-rock law
     drillsim cell CONFIG --model MODEL.nc --V0 25m/h --Omega 50rpm [--block K | --realizations A:B] --out FILE.nc
                                                  one grid cell, nominal or realisations
+    drillsim pipeline SNAKEMAKE_ARGS...          snakemake, after checking its --configfile files
 
 CONFIG is a YAML file; its ``model:`` section is read by
 :meth:`drillsim.config.ModelParameters.from_dict` (missing keys take the defaults). A bad
@@ -27,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from dataclasses import dataclass
 from typing import Callable, Sequence
@@ -199,6 +201,8 @@ def _run_simulate(args: argparse.Namespace) -> int:
     drive_speed = parse_speed(args.Omega, "Omega")
     settings = read_simulation_settings(args.config, args.tf)
     parameters = read_model_parameters(args.config)
+    _check_model_file(args.model)
+    _warn_far_speeds(drive_velocity, drive_speed)
     if args.model:
         model = load_model(args.model)
         if model.parameters != parameters:
@@ -262,11 +266,71 @@ def _configure_cell(parser: argparse.ArgumentParser) -> None:
 
 def _run_cell(args: argparse.Namespace) -> int:
     from .cells import cell_command
+    from .units import parse_speed
+
+    _warn_far_speeds(parse_speed(args.V0, "V0"), parse_speed(args.Omega, "Omega"))
+    _check_model_file(args.model)
 
     print(cell_command(args.config, args.model, args.V0, args.Omega, out=args.out,
                        block=args.block, realizations=args.realizations,
                        progress=args.progress))
     return 0
+
+
+# ------------------------------------------------------------------------------ pipeline
+
+def _configure_pipeline(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("snakemake_args", nargs=argparse.REMAINDER, metavar="ARGS",
+                        help="arguments of snakemake, e.g. --cores 2 all --configfile "
+                             "config/tiny.yaml")
+
+
+def configfile_arguments(args: Sequence[str]) -> list[str]:
+    """The paths given to snakemake's ``--configfile``/``--configfiles`` (any form)."""
+    paths, taking = [], False
+    for token in args:
+        if token in ("--configfile", "--configfiles"):
+            taking = True
+            continue
+        if token.startswith(("--configfile=", "--configfiles=")):
+            paths.append(token.split("=", 1)[1])
+            taking = False
+            continue
+        if token.startswith("-"):
+            taking = False
+            continue
+        if taking:
+            paths.append(token)
+    return paths
+
+
+def check_configfiles(args: Sequence[str]) -> None:
+    """Each ``--configfile`` is a readable YAML mapping (ConfigError naming the file)."""
+    if "--configfile" in args or "--configfiles" in args:
+        if not configfile_arguments(args):
+            raise ConfigError("--configfile: expected one or more config files")
+    for path in configfile_arguments(args):
+        try:
+            load_config(path)
+        except ConfigError as exc:
+            raise ConfigError(f"--configfile: {exc}") from None
+
+
+def _run_pipeline(args: argparse.Namespace) -> int:
+    """``snakemake ARGS`` after checking the config files it is given.
+
+    Snakemake reads ``--configfile`` before the Snakefile runs and reports a missing
+    file with a traceback; this checks the files first (one line, exit 2) and then
+    replaces itself with ``python -m snakemake ARGS`` (same interpreter and environment).
+    """
+    import os
+
+    snakemake_args = list(args.snakemake_args)
+    check_configfiles(snakemake_args)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.execv(sys.executable, [sys.executable, "-m", "snakemake", *snakemake_args])
+    return 0  # not reached
 
 
 # ------------------------------------------------------------------------------ entry point
@@ -283,6 +347,8 @@ COMMANDS: dict[str, Command] = {
                     "(NetCDF)", _configure_cell, _run_cell),
     "simulate": Command("simulate one operating point (V0, Omega) and print rop, efficiency, "
                         "max von Mises stress", _configure_simulate, _run_simulate),
+    "pipeline": Command("run the Snakemake pipeline (snakemake ARGS) after checking its "
+                        "--configfile files", _configure_pipeline, _run_pipeline),
 }
 
 
@@ -307,9 +373,57 @@ def _error(message: str, status: int) -> int:
     return status
 
 
+#: Options whose value may start with a minus sign (a negative speed is refused by the
+#: value check with its own message, not by argparse as "expected one argument").
+VALUE_OPTIONS = ("--V0", "--Omega", "--tf")
+_NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--Omega -5rpm`` as ``--Omega=-5rpm`` (argparse would take ``-5rpm`` for an option).
+
+    >>> join_negative_values(["simulate", "c.yaml", "--Omega", "-5rpm", "--V0", "20m/h"])
+    ['simulate', 'c.yaml', '--Omega=-5rpm', '--V0', '20m/h']
+    """
+    out, tokens = [], list(argv)
+    index = 0
+    while index < len(tokens):
+        token = tokens[index]
+        if (token in VALUE_OPTIONS and index + 1 < len(tokens)
+                and _NEGATIVE_VALUE.match(tokens[index + 1])):
+            out.append(f"{token}={tokens[index + 1]}")
+            index += 2
+            continue
+        out.append(token)
+        index += 1
+    return out
+
+
+def _check_model_file(path: str | None) -> None:
+    """A missing ``--model`` file is bad input (exit 2), not a failed computation."""
+    from pathlib import Path
+
+    if path is not None and not Path(path).is_file():
+        raise ValueError(f"--model: no such file: {path}")
+
+
+def _warn_far_speeds(V0: float, Omega: float) -> None:
+    """One warning line per speed far outside drilling practice (drillsim.study)."""
+    from .study import speed_warning
+    from .units import M_PER_H, RPM
+
+    for line in speed_warning(V0 / M_PER_H, Omega / RPM, ("--V0", "--Omega")):
+        print(f"drillsim: warning: {line}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 1 failure, 2 bad input)."""
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["pipeline"] and not set(argv[1:2]) & {"-h", "--help"}:
+        # Everything after `pipeline` is snakemake's (argparse would read its options).
+        args = argparse.Namespace(snakemake_args=argv[1:], run=_run_pipeline)
+    else:
+        args = build_parser().parse_args(join_negative_values(argv))
     from .static import StaticSolveError
 
     try:

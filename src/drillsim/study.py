@@ -494,32 +494,31 @@ PRACTICE_LIMITS: dict[str, float] = {"V0_m_per_h": 200.0, "Omega_rpm": 300.0}
 
 
 def speed_warning(V0_m_per_h: float | None = None, Omega_rpm: float | None = None,
-                  where: str = "") -> list[str]:
+                  names: tuple[str, str] = ("V0", "Omega")) -> list[str]:
     """Warnings for speeds far outside the windows of drilling practice.
 
     Parameters
     ----------
     V0_m_per_h, Omega_rpm : float, optional
         Imposed axial velocity (m/h) and rotation speed (rpm).
-    where : str
-        What to name in the message (an option or config key).
+    names : (str, str)
+        How to name each speed in the message (an option or a config key).
 
     Returns
     -------
     list of str
         One line per speed beyond :data:`PRACTICE_LIMITS` (empty when both are inside).
-        The model still runs, but e.g. the efficiency can exceed 1 (the work of the
-        initial kinetic energy of a string started at V0 counts as output).
+        The model still runs, but e.g. the efficiency can exceed 1 (at V0 = 100 m/s the
+        initial kinetic energy of the string is counted as drilling work: 2.87).
     """
-    prefix = f"{where}: " if where else ""
     warnings = []
-    for value, key, unit in ((V0_m_per_h, "V0_m_per_h", "m/h"), (Omega_rpm, "Omega_rpm", "rpm")):
+    for value, key, unit, name in ((V0_m_per_h, "V0_m_per_h", "m/h", names[0]),
+                                   (Omega_rpm, "Omega_rpm", "rpm", names[1])):
         if value is not None and value > PRACTICE_LIMITS[key]:
-            name = "V0" if key.startswith("V0") else "Omega"
             warnings.append(
-                f"{prefix}{name} = {value:g} {unit} is far outside drilling practice "
+                f"{name} = {value:g} {unit} is far outside drilling practice "
                 f"(<= {PRACTICE_LIMITS[key]:g} {unit}); the model runs but its rop, "
-                "efficiency (which can exceed 1) and stress are not meaningful there")
+                "efficiency (it can exceed 1) and stress are not meaningful there")
     return warnings
 
 
@@ -536,9 +535,8 @@ def config_warnings(config: Mapping[str, Any]) -> list[str]:
             omega = max(float(v) for v in section.get("Omega_rpm", [0.0]))
         except (TypeError, ValueError):
             continue
-        for line in speed_warning(v0, None, f"study.{key}.V0_m_per_h") + \
-                speed_warning(None, omega, f"study.{key}.Omega_rpm"):
-            warnings.append(line)
+        warnings += speed_warning(v0, omega, (f"study.{key}.V0_m_per_h: upper edge",
+                                              f"study.{key}.Omega_rpm: upper edge"))
     return warnings
 
 

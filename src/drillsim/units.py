@@ -63,7 +63,8 @@ def parse_speed(value: str | float, kind: str, option: str | None = None) -> flo
     Raises
     ------
     ValueError
-        One line naming the option: malformed number or unit, NaN, infinite or ≤ 0.
+        One line naming the option: malformed number or unit, NaN, infinite or ≤ 0
+        (``--Omega: a speed must be positive, got -5 rpm``).
     """
     if kind not in SPEED_UNITS:
         raise ValueError(f"parse_speed: kind must be one of {sorted(SPEED_UNITS)}, got {kind!r}")
@@ -91,5 +92,7 @@ def parse_speed(value: str | float, kind: str, option: str | None = None) -> flo
     if math.isinf(speed):
         raise ValueError(f"{name}: must be finite, got {value!r}")
     if speed <= 0.0:
-        raise ValueError(f"{name}: must be > 0, got {value!r}")
+        shown = (f"{float(match['number']):g} {unit_text}" if isinstance(value, str)
+                 else f"{speed:g} {unit_text}")
+        raise ValueError(f"{name}: a speed must be positive, got {shown}")
     return speed
