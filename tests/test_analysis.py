@@ -94,7 +94,7 @@ def test_deterministic_optimum_skips_infeasible_and_failed_cells():
     assert optimum.V0 == pytest.approx(40.0 / 3600.0)
     assert optimum.Omega == pytest.approx(2 * math.pi)
     assert optimum.value == pytest.approx(46.0 / 3600.0)
-    assert optimum.value_display == pytest.approx(46.0) and optimum.display_unit == "m/h"
+    assert optimum.value_display == pytest.approx(46.0) and optimum.display_unit == "m h-1"
     assert optimum.stress_margin == pytest.approx(350e6)
     assert optimum.n_cells == 42 and optimum.n_feasible == 42 - 4
 

@@ -41,7 +41,7 @@ _REALIZATION_DIM = "realization"
 _OBSERVABLES: tuple[str, ...] = ("rop", "efficiency", "max_von_mises")
 _OBJECTIVE_UNITS: dict[str, tuple[str, str, float]] = {
     # objective: (SI unit, display unit, display value per SI value)
-    "rop": ("m/s", "m/h", 1.0 / _METRE_PER_HOUR),
+    "rop": ("m s-1", "m h-1", 1.0 / _METRE_PER_HOUR),
     "efficiency": ("1", "%", 100.0),
 }
 
@@ -619,7 +619,7 @@ def _point_rows(result: str, ours_v0: float, ours_omega: float) -> list[dict]:
     paper = PAPER_RESULTS[result]
     return [
         _comparison_row(
-            result, "V0", "m/h", paper["V0"] / _METRE_PER_HOUR, ours_v0 / _METRE_PER_HOUR
+            result, "V0", "m h-1", paper["V0"] / _METRE_PER_HOUR, ours_v0 / _METRE_PER_HOUR
         ),
         _comparison_row(result, "Omega", "rpm", paper["Omega"] / _RPM, ours_omega / _RPM),
     ]
@@ -629,6 +629,8 @@ def compare_with_paper(
     det: DeterministicOptimum, robust: RobustOptimum, eff: DeterministicOptimum
 ) -> list[dict[str, Any]]:
     """Table of our optima against :data:`PAPER_RESULTS`, in m/h, rpm and %.
+
+    Units are spelled as in the NetCDF files (CF/UDUNITS): ``m h-1``, ``rpm``, ``%``.
 
     Parameters
     ----------
@@ -660,14 +662,14 @@ def compare_with_paper(
     rop_row = _comparison_row(
         "deterministic_rop_optimum",
         "rop",
-        "m/h",
+        "m h-1",
         paper["deterministic_rop_optimum"]["value"] / _METRE_PER_HOUR,
         det.value / _METRE_PER_HOUR,
     )
     mean_rop_row = _comparison_row(
         "robust_rop_optimum",
         "E[ROP]",
-        "m/h",
+        "m h-1",
         paper["robust_rop_optimum"]["value"] / _METRE_PER_HOUR,
         robust.optimum.mean_rop_m_per_h,
     )

@@ -327,14 +327,15 @@ def simulation_dataset(result, attrs: Mapping[str, Any] | None = None,
                       {"units": "1", "long_name": "run status (0 ok, 1 failed)",
                        "flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "ok failed"})
     data["failure_reason"] = ("realization", np.array([str(r) for r in result.failure_reason], dtype=object),
-                              {"long_name": "why a failed run failed (empty when ok)"})
+                              {"units": "1", "long_name": "why a failed run failed (empty when ok)"})
     for name, (units, long_name) in _SERIES.items():
         data[name] = (("realization", "time"), result.series[name], {"units": units, "long_name": long_name})
     for name, (units, long_name) in _STATION_SERIES.items():
         data[name] = (("realization", "time", "station"), result.station_series[name],
                       {"units": units, "long_name": long_name})
     coords = {
-        "realization": ("realization", index, {"long_name": "realisation index of the bit-rock parameters"}),
+        "realization": ("realization", index, {"units": "1",
+                                               "long_name": "realisation index of the bit-rock parameters"}),
         "time": ("time", result.times, {"units": "s", "long_name": "time"}),
         "station_x": ("station", result.station_positions, {"units": "m", "long_name": "station position x"}),
         "V0": ((), result.drive_velocity, {"units": "m s-1", "long_name": "imposed axial velocity V0"}),

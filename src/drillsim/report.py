@@ -82,7 +82,7 @@ def optima_table(optima: Mapping[str, Any]) -> str:
                 + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
             ])
             continue
-        unit = entry["display_unit"]
+        unit = _display_unit(entry["display_unit"])
         rows.append([
             label, _number(entry["V0_m_per_h"]), _number(entry["Omega_rpm"]),
             f"{entry['objective']} = {entry['value_display']:.4g} {unit}", "–",

@@ -796,6 +796,9 @@ def _grid_coords_display(ds):
     if "realization" in ds.coords:
         ds["realization"].attrs.update({"units": "1",
                                         "long_name": "realisation index of the bit-rock parameters"})
+    if "failure_reason" in ds.data_vars:
+        ds["failure_reason"].attrs.update({"units": "1",
+                                           "long_name": "why a failed run failed (empty when ok)"})
     ds["V0"].attrs.update({"units": "m s-1", "long_name": "imposed axial velocity V0"})
     ds["Omega"].attrs.update({"units": "rad s-1", "long_name": "imposed rotation speed Omega"})
     return ds
@@ -982,7 +985,7 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
         if not entry["feasible"]:
             rows.append({"optimum": name, "verdict": f"no feasible cell: {entry['reason']}"})
             continue
-        si_unit = "1" if entry["objective"] == "efficiency" else "m/s"
+        si_unit = "1" if entry["objective"] == "efficiency" else "m s-1"
         rows.append({
             "optimum": name, "V0_m_per_s": entry["V0"], "Omega_rad_per_s": entry["Omega"],
             "V0_m_per_h": entry["V0_m_per_h"], "Omega_rpm": entry["Omega_rpm"],
@@ -1003,8 +1006,8 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
             "optimum": "robust_rop_optimum", "V0_m_per_s": best["V0"],
             "Omega_rad_per_s": best["Omega"], "V0_m_per_h": best["V0_m_per_h"],
             "Omega_rpm": best["Omega_rpm"], "objective": "mean_rop",
-            "value_si": best["mean_rop"], "si_unit": "m/s",
-            "value_display": best["mean_rop_m_per_h"], "display_unit": "m/h",
+            "value_si": best["mean_rop"], "si_unit": "m s-1",
+            "value_display": best["mean_rop_m_per_h"], "display_unit": "m h-1",
             "interval_display": f"[{best['mean_rop_low'] / M_PER_H:.3f}, "
                                 f"{best['mean_rop_high'] / M_PER_H:.3f}]",
             "constraint": f"P(UTS - max von Mises >= 0) = {best['p_constraint']:.3f} "
@@ -1049,11 +1052,11 @@ def comparison_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
     # Degenerate study (an optimum without a feasible cell): the paper's numbers alone.
     rows = []
     quantities = {"efficiency_optimum": ("efficiency", "%", 100.0),
-                  "deterministic_rop_optimum": ("rop", "m/h", 1.0 / M_PER_H),
-                  "robust_rop_optimum": ("E[ROP]", "m/h", 1.0 / M_PER_H)}
+                  "deterministic_rop_optimum": ("rop", "m h-1", 1.0 / M_PER_H),
+                  "robust_rop_optimum": ("E[ROP]", "m h-1", 1.0 / M_PER_H)}
     for name, paper in PAPER_RESULTS.items():
         quantity, unit, factor = quantities[name]
-        for q, u, value in (("V0", "m/h", paper["V0"] / M_PER_H),
+        for q, u, value in (("V0", "m h-1", paper["V0"] / M_PER_H),
                             ("Omega", "rpm", paper["Omega"] / RPM),
                             (quantity, unit, paper["value"] * factor)):
             rows.append({"result": name, "quantity": q, "unit": u, "paper": value,
@@ -1220,10 +1223,15 @@ def convergence_study(stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: fl
                                                            "long_name": "V0 of the cell"}),
             "cell_Omega": ("cell", [c.Omega for c, _ in cells],
                            {"units": "rad s-1", "long_name": "Omega of the cell"}),
-            "cell_V0_m_per_h": ("cell", [c.V0_m_per_h for c, _ in cells], {"units": "m h-1"}),
-            "cell_Omega_rpm": ("cell", [c.Omega_rpm for c, _ in cells], {"units": "rpm"}),
-            "cell_label": ("cell", np.array([c.directory for c, _ in cells], dtype=object)),
-            "role": ("cell", np.array([r for _, r in cells], dtype=object)),
+            "cell_V0_m_per_h": ("cell", [c.V0_m_per_h for c, _ in cells],
+                                {"units": "m h-1", "long_name": "V0 of the cell (display unit)"}),
+            "cell_Omega_rpm": ("cell", [c.Omega_rpm for c, _ in cells],
+                               {"units": "rpm", "long_name": "Omega of the cell (display unit)"}),
+            "cell_label": ("cell", np.array([c.directory for c, _ in cells], dtype=object),
+                           {"units": "1", "long_name": "cell directory below results/cells"}),
+            "role": ("cell", np.array([r for _, r in cells], dtype=object),
+                     {"units": "1", "long_name": "why the cell is reported (robust_optimum "
+                                                 "or configured in study.convergence_cells)"}),
         },
         attrs={"title": "drillsim Monte Carlo convergence of the ROP",
                "rel_tol": float(rel_tol), "confidence": float(confidence),
