@@ -76,12 +76,37 @@ def _axes_values(ds) -> tuple[np.ndarray, np.ndarray]:
     return ds["V0"].values / M_PER_H, ds["Omega"].values / RPM
 
 
+def contour_levels(vmin: float, vmax: float, n: int) -> np.ndarray:
+    """About ``n`` filled-contour levels at round values covering [vmin, vmax].
+
+    >>> contour_levels(0.3661, 0.8197, 12).tolist()[:3]
+    [0.35, 0.4, 0.45]
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    levels = MaxNLocator(nbins=n, steps=[1, 2, 2.5, 5, 10]).tick_values(vmin, vmax)
+    levels = levels[(levels >= levels[levels <= vmin].max(initial=levels[0]))
+                    & (levels <= levels[levels >= vmax].min(initial=levels[-1]))]
+    return levels
+
+
+def _pad_limits(ax, v0: np.ndarray, omega: np.ndarray, fraction: float = 0.06) -> None:
+    """Axis limits a little beyond the grid, so that markers at its edges stay whole."""
+    for values, setter in ((v0, ax.set_xlim), (omega, ax.set_ylim)):
+        lo, hi = float(np.min(values)), float(np.max(values))
+        span = hi - lo if hi > lo else max(abs(lo) * 0.2, 1.0)
+        setter(lo - fraction * span, hi + fraction * span)
+
+
 def draw_map(ax, ds, values: np.ndarray, options: PlotOptions, label: str,
              vmin: float | None = None, vmax: float | None = None):
     """Filled contours of ``values`` (dims V0, Omega of ``ds``) with the grid points.
 
-    Falls back to a cell plot (pcolormesh) when a window has a single value on an axis or
-    too few finite values to contour.
+    Contour levels and colour-bar ticks are at round values (:func:`contour_levels`);
+    the axes reach a little beyond the grid (grey outside the window) so that the
+    markers of optima at its corners are drawn whole. Falls back to a cell plot
+    (pcolormesh) when a window has a single value on an axis or too few finite values to
+    contour.
 
     Returns
     -------
@@ -99,19 +124,27 @@ def draw_map(ax, ds, values: np.ndarray, options: PlotOptions, label: str,
         vmax = vmin + max(abs(vmin) * 1e-6, 1e-12)
     contourable = v0.size >= 2 and omega.size >= 2 and finite.size >= 3
     if contourable:
-        levels = np.linspace(vmin, vmax, options.levels + 1)
+        levels = contour_levels(vmin, vmax, options.levels)
         mappable = ax.contourf(grid_v0, grid_omega, values, levels=levels,
                                cmap=options.colormap, extend="neither")
     else:
         mappable = ax.pcolormesh(grid_v0, grid_omega, values, cmap=options.colormap,
                                  vmin=vmin, vmax=vmax, shading="nearest")
-    ax.plot(grid_v0.ravel(), grid_omega.ravel(), ".", color="0.3", markersize=3, clip_on=False,
-            zorder=4)
-    colorbar = ax.figure.colorbar(mappable, ax=ax, format="%.4g")
+    ax.plot(grid_v0.ravel(), grid_omega.ravel(), ".", color="0.3", markersize=3, zorder=4,
+            label="grid point (simulated cell)")
+    ax.set_facecolor("0.9")
+    _pad_limits(ax, v0, omega)
+    colorbar = ax.figure.colorbar(mappable, ax=ax)
     colorbar.set_label(label)
     ax.set_xlabel("V0 (m/h)")
     ax.set_ylabel("Ω (rpm)")
     return mappable
+
+
+def _legend_below(ax) -> None:
+    """The legend under the axes (off the data)."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=8,
+              frameon=False)
 
 
 def _mark(ax, entry: Mapping[str, Any] | None, label: str, color: str = "red",
@@ -119,9 +152,8 @@ def _mark(ax, entry: Mapping[str, Any] | None, label: str, color: str = "red",
     if entry:
         style = {"markerfacecolor": "none"} if marker == "o" else {}
         ax.plot([entry["V0_m_per_h"]], [entry["Omega_rpm"]], marker, color=color,
-                markersize=size, markeredgewidth=3, label=label, clip_on=False, zorder=5,
-                **style)
-        ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
+                markersize=size, markeredgewidth=3, label=label, zorder=5, **style)
+    _legend_below(ax)
 
 
 def _mark_failed(ax, ds, failed: np.ndarray) -> None:
@@ -129,7 +161,8 @@ def _mark_failed(ax, ds, failed: np.ndarray) -> None:
         v0, omega = _axes_values(ds)
         i, j = np.nonzero(failed)
         ax.plot(v0[i], omega[j], "s", markerfacecolor="none", markeredgecolor="black",
-                markersize=9, label="failed run", clip_on=False, zorder=5)
+                markersize=9, label="failed run", zorder=5)
+        _legend_below(ax)
 
 
 def _optimum(optima: Mapping[str, Any], name: str) -> Mapping[str, Any] | None:
@@ -199,7 +232,8 @@ def map_figures(deterministic, statistics, optima: Mapping[str, Any], plan: Stud
     figure, ax = plt.subplots(figsize=(6, 4.5))
     draw_map(ax, statistics, mean_rop, options, "E[ROP] (m/h)")
     _mark(ax, rob_opt, "robust optimum", color="orange", marker="o", size=14)
-    ax.set_title(f"Expected rate of penetration, {plan.n_realizations} realisations")
+    ax.set_title(f"Expected rate of penetration E[ROP], {plan.n_realizations} realisations "
+                 "per cell")
     _save(figure, outputs["mean_rop"], options)
 
     figure, ax = plt.subplots(figsize=(6, 4.5))
@@ -263,20 +297,31 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
         if reference is not None:
             ax.axhline(reference, color="red", linestyle="--", linewidth=0.8,
                        label=f"imposed {reference_label}")
-            ax.legend(loc="upper right", fontsize=8)
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
     rop = float(ds["rop"].values) / M_PER_H
     status = "ok" if int(ds["status"].values) == 0 else f"failed: {ds['failure_reason'].values}"
-    axes[0].set_title(f"Nominal dynamics at V0 = {cell.V0_label} m/h, Ω = {cell.Omega_label} rpm "
-                      f"(rop = {rop:.1f} m/h, {status})")
+    axes[0].set_title(f"Nominal dynamics at V0 = {cell.V0_m_per_h:g} m/h, "
+                      f"Ω = {cell.Omega_rpm:g} rpm (rop = {rop:.3g} m/h, {status})")
     _save(figure, out, options)
+
+
+_ROLE_TITLES = {"robust_optimum": "Robust optimum",
+                "configured": "Configured cell (study.convergence_cells)"}
 
 
 def convergence_figure(dataset, verdicts: Sequence[Mapping[str, Any]], options: PlotOptions,
                        out: str) -> None:
-    """conv(N) and the running mean of the ROP with its interval, one panel per cell."""
+    """Monte Carlo convergence, one row per cell.
+
+    Left: the running mean of the ROP with its confidence band (level from the
+    dataset's ``confidence``). Right: conv(N) relative to its final value, in %, with the
+    tolerance band over the last half of N that the verdict checks. (conv(N) itself is
+    within a fraction of a per cent of the running mean when the spread is small, so the
+    two are not drawn on one axis.)
+    """
     n_cells = dataset.sizes["cell"]
     if n_cells == 0:
         figure, ax = plt.subplots(figsize=(7, 3))
@@ -285,27 +330,60 @@ def convergence_figure(dataset, verdicts: Sequence[Mapping[str, Any]], options: 
         ax.set_axis_off()
         _save(figure, out, options)
         return
-    figure, axes = plt.subplots(n_cells, 1, figsize=(7, 3.2 * max(n_cells, 1)), squeeze=False)
+    confidence = float(dataset.attrs.get("confidence", 0.95))
+    figure, axes = plt.subplots(n_cells, 2, figsize=(11, 3.6 * n_cells), squeeze=False)
     n = dataset["n"].values
-    for k, ax in enumerate(axes[:, 0]):
+    for k in range(n_cells):
+        left, right = axes[k]
         conv = dataset["conv"].values[k] / M_PER_H
         mean = dataset["running_mean"].values[k] / M_PER_H
         low = dataset["running_mean_low"].values[k] / M_PER_H
         high = dataset["running_mean_high"].values[k] / M_PER_H
-        ax.plot(n, conv, "-", label="conv(N)")
-        ax.plot(n, mean, "-", label="running mean")
-        ax.fill_between(n, low, high, alpha=0.25, label="confidence band")
+        left.fill_between(n, low, high, alpha=0.25, color="C0", linewidth=0,
+                          label=f"{100 * confidence:g} % confidence band of the mean (Student t)")
+        left.plot(n, mean, "-o", color="C0", markersize=3, label="running mean of ROP")
+        left.set_xlabel("number of realisations N")
+        left.set_ylabel("ROP (m/h)")
+        left.grid(alpha=0.3)
+        left.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False)
+
         verdict = verdicts[k] if k < len(verdicts) else {}
+        tolerance = float(verdict.get("rel_tol") or dataset.attrs.get("rel_tol", 0.01))
+        finite = np.isfinite(conv)
+        if finite.any():
+            final = conv[finite][-1]
+            count = int(finite.sum())
+            relative = 100.0 * (conv / final - 1.0)
+            start = (count + 1) // 2
+            right.axvspan(start - 0.5, count + 0.5, color="0.9", zorder=0,
+                          label="last half of N (checked by the verdict)")
+            right.fill_between([start - 0.5, count + 0.5], -100 * tolerance, 100 * tolerance,
+                               color="C2", alpha=0.25, linewidth=0,
+                               label=f"±{100 * tolerance:g} % tolerance")
+            right.plot(n, relative, "-s", color="C1", markersize=3,
+                       label="conv(N) = √(mean of ROP²) relative to conv(n)")
+            right.axhline(0.0, color="0.4", linewidth=0.8)
+        from matplotlib.ticker import MaxNLocator
+
+        for ax in (left, right):
+            ax.set_xlim(0.5, max(int(np.isfinite(conv).sum()), 1) + 0.5)
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        right.set_xlabel("number of realisations N")
+        right.set_ylabel("conv(N) / conv(n) − 1 (%)")
+        right.grid(alpha=0.3)
+        right.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False,
+                     ncol=2)
+
         change = verdict.get("relative_change")
-        text = ("converged" if verdict.get("converged") else "not converged")
+        text = "converged" if verdict.get("converged") else "not converged"
         if change is not None and not (isinstance(change, float) and math.isnan(change)):
-            text += f" (relative change {change:.2%})"
-        ax.set_title(f"{dataset['cell_label'].values[k]} [{dataset['role'].values[k]}]: {text}",
-                     fontsize=9)
-        ax.set_xlabel("number of realisations N")
-        ax.set_ylabel("ROP (m/h)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+            text += (f" (largest change of conv(N) over the last half {_percent(change)} "
+                     f"{'≤' if verdict.get('converged') else '>'} {100 * tolerance:g} %)")
+        role = str(dataset["role"].values[k])
+        v0 = float(dataset["cell_V0_m_per_h"].values[k])
+        omega = float(dataset["cell_Omega_rpm"].values[k])
+        left.set_title(f"{_ROLE_TITLES.get(role, role)}, V0 = {v0:g} m/h, Ω = {omega:g} rpm: "
+                       f"{text}", fontsize=9, loc="left")
     figure.tight_layout()
     _save(figure, out, options)
 

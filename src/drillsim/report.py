@@ -171,6 +171,50 @@ def provenance_table(provenance: Mapping[str, Any]) -> str:
                       [[key, value] for key, value in provenance.items()])
 
 
+def provenance_rst(config: Mapping[str, Any], provenance: Mapping[str, Any]) -> str:
+    """One paragraph naming the config a figure comes from (included by every caption).
+
+    Parameters
+    ----------
+    config : mapping
+        The merged, validated config of the run.
+    provenance : mapping
+        ``config files`` and the config fingerprint (and anything else to show).
+    """
+    simulation, model = config.get("simulation", {}), config.get("model", {})
+    study, uncertainty = config.get("study", {}), config.get("uncertainty", {})
+    monte_carlo = config.get("monte_carlo", {})
+    basis = model.get("reduced_basis", {})
+
+    def window(name):
+        w = study.get(name, {})
+        return (f"{_range(w.get('V0_m_per_h'))} m/h × {_range(w.get('Omega_rpm'))} rpm "
+                f"({w.get('n_V0')} × {w.get('n_Omega')} cells)")
+
+    fingerprint = next((str(v) for k, v in provenance.items() if "fingerprint" in k), "")
+    dispersions = ", ".join(
+        f"{symbol} {100 * uncertainty.get(name, {}).get('dispersion', math.nan):g} %"
+        for name, symbol in _PARAMETER_SYMBOLS.items())
+    return (
+        f"*Config:* {_escape(provenance.get('config files', 'config/config.yaml'))} "
+        f"(merged config sha256 {fingerprint[:12]}…): t_f = {simulation.get('t_final')} s, "
+        f"Δt = {simulation.get('time_step')} s, {model.get('n_elements')} elements, "
+        f"{basis.get('n_modes')} modes + {len(basis.get('static_corrections', []))} static "
+        f"corrections; rate-of-penetration window {window('rop_window')}, efficiency window "
+        f"{window('efficiency_window')}; {monte_carlo.get('n_realizations')} realisations per "
+        f"cell (design {uncertainty.get('design')}, seed {uncertainty.get('seed')}), "
+        f"dispersions {dispersions}; confidence level "
+        f"{100 * study.get('confidence', 0.95):g} %, P_risk = {study.get('p_risk')}.\n"
+    )
+
+
+def _range(edges) -> str:
+    if not edges:
+        return "?"
+    lo, hi = (float(edges[0]), float(edges[-1]))
+    return f"{lo:g}" if lo == hi else f"{lo:g}–{hi:g}"
+
+
 def summary_rst(optima: Mapping[str, Any], comparison: Sequence[Mapping[str, Any]],
                 verdicts: Sequence[Mapping[str, Any]], sensitivity: Sequence[Mapping[str, Any]],
                 provenance: Mapping[str, Any]) -> str:

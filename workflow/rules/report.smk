@@ -1,7 +1,9 @@
 # The report's front page (`snakemake all --report report.html`): the optima, the
 # comparison with the paper, the convergence verdicts and the Sobol' indices as tables
 # (drillsim.report), written to results/report/summary.rst, which the front page
-# (workflow/report/workflow.rst) and the caption of results/report/summary.html include.
+# (workflow/report/workflow.rst) and the caption of results/report/summary.html include;
+# results/report/provenance.rst, the config the results come from, is included by every
+# figure's caption.
 
 REPORT_SOURCE = study.source_fingerprint(include=("report.py",))
 
@@ -24,6 +26,8 @@ rule summary:
         stochastic=rules.aggregate.output.stochastic,
     output:
         rst="results/report/summary.rst",
+        # Included by every figure's caption (workflow/report/*.rst): the config it came from.
+        provenance="results/report/provenance.rst",
         html=report("results/report/summary.html", caption="../report/summary.rst", category="Summary"),
     params:
         provenance=REPORT_PROVENANCE,

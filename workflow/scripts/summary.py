@@ -25,6 +25,8 @@ with study.job_log(snakemake.log[0]):
                       attrs.get("config_fingerprint", "unknown"),
                   "physics source fingerprint": attrs.get("source_fingerprint", "unknown")}
     text = report.summary_rst(optima, comparison, verdicts, sensitivity, provenance)
+    study.write_text_atomic(report.provenance_rst(snakemake.config, provenance),
+                            snakemake.output.provenance)
     study.write_text_atomic(text, snakemake.output.rst)
     study.write_text_atomic(report.summary_html(text), snakemake.output.html)
     print(f"wrote {snakemake.output.rst} and {snakemake.output.html}")
