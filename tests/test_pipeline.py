@@ -14,8 +14,10 @@ import signal
 import subprocess
 import sys
 import time
+from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 import yaml
@@ -33,13 +35,21 @@ OUTPUTS = [
     "results/comparison.csv", "results/comparison.md",
     "results/convergence/convergence.nc", "results/convergence/convergence.csv",
     "results/convergence/verdict.csv", "results/convergence/verdict.json",
+    "results/maps/sensitivity.nc", "results/sensitivity.csv", "results/sensitivity.md",
     *(f"results/figures/{name}.png" for name in
       ("efficiency", "stress_margin", "rop", "mean_rop", "p_constraint", "optima",
-       "time_histories", "convergence")),
+       "time_histories", "convergence", "sensitivity")),
+    "results/report/summary.rst", "results/report/summary.html",
+    "results/report/provenance.rst",
 ]
-PLOT_RULES = {"plot_maps", "plot_time_histories", "plot_convergence"}
-DOWNSTREAM = {"aggregate", "optimize", "convergence", *PLOT_RULES, "all"}
+PLOT_RULES = {"plot_maps", "plot_time_histories", "plot_convergence", "plot_sensitivity"}
+DOWNSTREAM = {"aggregate", "optimize", "convergence", "sensitivity", "summary", *PLOT_RULES,
+              "all"}
 TINY_CELLS = {"nominal": 7, "stochastic": 4, "blocks_per_cell": 2}
+
+#: Snakemake's own info line whenever --configfile is given (not an error line).
+SNAKEMAKE_CONFIG_NOTICE = ("Config file config/config.yaml is extended by additional config "
+                           "specified via the command line.")
 
 pytestmark = pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")
 
@@ -168,11 +178,151 @@ def test_optima_and_comparison(completed):
     assert verdict["cells"][0]["role"] == "robust_optimum"
 
 
-def test_report_builds(completed):
+class _Tables(HTMLParser):
+    """Tables of an HTML fragment: caption and header cells of each."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables, self._cell, self._in_caption = [], None, False
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "table":
+            self.tables.append({"caption": "", "header": [], "rows": 0})
+        elif tag == "caption" and self.tables:
+            self._in_caption = True
+        elif tag == "th":
+            self._cell = ""
+        elif tag == "tr" and self.tables:
+            self.tables[-1]["rows"] += 1
+
+    def handle_endtag(self, tag):
+        if tag == "caption":
+            self._in_caption = False
+        elif tag == "th" and self._cell is not None:
+            self.tables[-1]["header"].append(" ".join(self._cell.split()))
+            self._cell = None
+
+    def handle_data(self, data):
+        if self._in_caption:
+            self.tables[-1]["caption"] += data
+        if self._cell is not None:
+            self._cell += data
+
+
+def report_parts(path: Path) -> tuple[str, dict]:
+    """The front page (workflow description) and the result records of a report.html."""
+    text = path.read_text()
+    description = json.loads(re.search(r"var workflow_desc = (\".*?\");\s*</script>", text,
+                                       re.S).group(1))
+    results = json.loads(re.search(r"var results = (\{.*?\});\s*</script>", text,
+                                   re.S).group(1))
+    return description, results
+
+
+def test_report_front_page_holds_the_tables(completed):
     workdir, _ = completed
     result = snakemake(workdir, "all", "--report", "report.html")
     assert result.returncode == 0, result.stderr[-3000:]
-    assert (workdir / "report.html").stat().st_size > 10_000
+    description, results = report_parts(workdir / "report.html")
+    parser = _Tables()
+    parser.feed(description)
+    prefixes = ("Optima", "Comparison with Cunha Jr, Soize & Sampaio",
+                "Monte Carlo convergence", "Sobol' indices at 40 m/h, 45 rpm",
+                "Dominant parameter", "Provenance")
+    tables = {prefix: [t for t in parser.tables if t["caption"].startswith(prefix)]
+              for prefix in prefixes}
+    assert all(len(found) == 1 for found in tables.values()), parser.tables
+    tables = {prefix: found[0] for prefix, found in tables.items()}
+    assert tables["Optima"]["header"][:3] == ["optimum", "V0 (m/h)", "Ω (rpm)"]
+    assert "95 % interval" in tables["Optima"]["header"]
+    assert tables["Optima"]["rows"] == 4              # header + 3 optima
+    assert tables["Comparison with Cunha Jr, Soize & Sampaio"]["rows"] == 10
+    assert "verdict" in tables["Monte Carlo convergence"]["header"]
+    sobol = tables["Sobol' indices at 40 m/h, 45 rpm"]
+    assert sobol["header"][:4] == ["observable", "S α_BR", "S Γ_BR", "S μ_BR"]
+    assert sobol["rows"] == 4                         # header + rop, efficiency, max σ_VM
+    assert "robust rop optimum" in description and "not fitted: 4 samples" in description
+    assert "config/tiny.yaml" in description
+    # Every figure has a caption naming what is plotted and the config it came from.
+    figures = {k: v for k, v in results.items() if k.startswith("results/figures/")}
+    assert len(figures) == 9
+    for name, record in figures.items():
+        assert "Plotted:" in record["caption"], name
+        assert "overlaid by config/tiny.yaml" in record["caption"], name
+        assert "confidence level 95 %" in record["caption"], name
+    assert "95 % Student-t confidence band" in " ".join(
+        figures["results/figures/convergence.png"]["caption"].split())
+    summary = results["results/report/summary.html"]
+    assert summary["caption"].count("<table") == 6
+
+
+def test_every_dataset_has_units_and_long_names_everywhere(completed):
+    workdir, _ = completed
+    paths = sorted((workdir / "results").rglob("*.nc"))
+    assert len(paths) > 15
+    missing = []
+    for path in paths:
+        with xr.open_dataset(path) as ds:
+            for name, variable in ds.variables.items():   # data variables and coordinates
+                for attribute in ("units", "long_name"):
+                    if not variable.attrs.get(attribute):
+                        missing.append(f"{path.relative_to(workdir)}: {name}.{attribute}")
+    assert not missing, missing
+
+
+def test_tables_spell_units_as_the_datasets(completed):
+    workdir, _ = completed
+    import csv
+
+    with open(workdir / "results" / "optima.csv", newline="") as handle:
+        optima = list(csv.DictReader(handle))
+    with open(workdir / "results" / "comparison.csv", newline="") as handle:
+        comparison = list(csv.DictReader(handle))
+    with xr.open_dataset(workdir / "results" / "maps" / "statistics.nc") as ds:
+        dataset_units = {ds[name].attrs["units"] for name in ds.variables}
+    table_units = ({row["si_unit"] for row in optima} | {row["display_unit"] for row in optima}
+                   | {row["unit"] for row in comparison})
+    assert table_units == {"1", "m s-1", "%", "m h-1", "rpm"}
+    assert {"m s-1", "m h-1", "rpm", "1"} <= dataset_units
+
+
+def test_sensitivity_with_too_few_realisations_is_nan_with_the_reason(completed):
+    workdir, _ = completed
+    with xr.open_dataset(workdir / "results" / "maps" / "sensitivity.nc") as ds:
+        assert ds["first_order"].dims == ("observable", "V0", "Omega", "parameter")
+        assert np.isnan(ds["first_order"].values).all()
+        assert (ds["fit_status"].values == 2).all()
+        assert set(ds["fit_reason"].values.ravel()) == {
+            "not fitted: 4 samples: a degree-1 expansion of 3 inputs has 4 terms and needs "
+            "at least 5"}
+    assert (workdir / "results" / "figures" / "sensitivity.png").stat().st_size > 10_000
+
+
+def test_sensitivity_map_end_to_end_reusing_the_cached_cells(completed, tmp_path):
+    # Raising n_realizations to 8 adds 2 blocks per cell (the 2 first are cached); with
+    # 8 samples a degree-1 expansion (4 terms) is fitted in every cell.
+    source, _ = completed
+    workdir = tmp_path / "work"
+    shutil.copytree(source, workdir, symlinks=True)
+    config = write_variant(workdir, "eight", lambda c: c["monte_carlo"].update(n_realizations=8))
+    result = snakemake(workdir, "--cores", "2", "all", config=config)
+    assert result.returncode == 0, result.stderr[-5000:]
+    with xr.open_dataset(workdir / "results" / "maps" / "sensitivity.nc") as ds:
+        first, total = ds["first_order"].values, ds["total_order"].values
+        fitted = ds["fit_status"].values < 2
+        assert fitted.any()
+        for k, i, j in zip(*np.nonzero(fitted)):
+            assert np.all((0 <= first[k, i, j]) & (first[k, i, j] <= total[k, i, j] + 1e-12)
+                          & (total[k, i, j] <= 1)), (first[k, i, j], total[k, i, j])
+            assert first[k, i, j].sum() <= 1 + 1e-9 and total[k, i, j].sum() >= 1 - 1e-9
+            assert ds["degree"].values[k, i, j] == 1 and ds["n_samples"].values[k, i, j] == 8
+            assert np.isfinite(ds["loo_error"].values[k, i, j])
+        for k, i, j in zip(*np.nonzero(~fitted)):   # only for lack of spread
+            assert "does not vary" in str(ds["fit_reason"].values[k, i, j])
+        assert set(ds["dominant_parameter"].values[fitted].ravel()) <= {0, 1, 2}
+    rows = (workdir / "results" / "sensitivity.csv").read_text().splitlines()
+    assert rows[0].startswith("V0_m_per_h,Omega_rpm,observable,S_alpha,S_gamma,S_mu,ST_alpha")
+    assert len(rows) == 1 + 4 * 3
 
 
 # ------------------------------------------------------------------------ reruns
@@ -312,6 +462,42 @@ def test_a_bad_config_stops_before_any_job(tmp_path, edit, key):
 
     config = write_variant(workdir, "bad", edit_with_sections)
     result = snakemake(workdir, "--cores", "1", "all", config=config)
-    assert result.returncode != 0
-    assert f"invalid config: {key}" in result.stderr + result.stdout
+    assert result.returncode == 1
+    # One line, besides Snakemake's own notice that a --configfile was merged.
+    lines = [line for line in result.stderr.splitlines() if line != SNAKEMAKE_CONFIG_NOTICE]
+    assert len(lines) == 1 and lines[0].startswith(f"invalid config: {key}:"), result.stderr
     assert not (workdir / "results").exists()
+
+
+def test_numbers_written_as_strings_are_read_as_numbers(completed, tmp_path):
+    # YAML 1.1 reads 2e-4 as the string "2e-4"; the pipeline reads it as 2.0e-4: the
+    # same jobs as with 2.0e-4, i.e. nothing to do on the completed run.
+    workdir, _ = completed
+    text = (workdir / "config" / "tiny.yaml").read_text().replace("time_step: 2.0e-4",
+                                                                  "time_step: 2e-4")
+    assert "time_step: 2e-4" in text and yaml.safe_load(text)["simulation"]["time_step"] == "2e-4"
+    (workdir / "config" / "string_step.yaml").write_text(text)
+    assert planned_jobs(workdir, "config/string_step.yaml") == {}
+    bad = text.replace("time_step: 2e-4", "time_step: 2e-4s")
+    (workdir / "config" / "bad_step.yaml").write_text(bad)
+    result = snakemake(workdir, "-n", "all", config="config/bad_step.yaml")
+    assert result.returncode == 1
+    lines = [line for line in result.stderr.splitlines() if line != SNAKEMAKE_CONFIG_NOTICE]
+    assert lines == ["invalid config: simulation.time_step: '2e-4s' is not of type 'number'"]
+
+
+def test_far_out_windows_are_warned_about(tmp_path):
+    workdir = make_workdir(tmp_path / "work")
+    config = write_variant(workdir, "fast", lambda c: c["study"]["rop_window"].update(
+        V0_m_per_h=[10.0, 400.0], Omega_rpm=[45.0, 350.0]) or c["study"].update(
+        convergence_cells=[]))
+    result = snakemake(workdir, "-n", "all", config=config)
+    assert result.returncode == 0, result.stderr
+    warnings = [line for line in result.stderr.splitlines() if "warning" in line]
+    assert warnings == [
+        "drillsim: warning: study.rop_window.V0_m_per_h: upper edge = 400 m/h is far outside "
+        "drilling practice (<= 200 m/h); the model runs but its rop, efficiency (it can "
+        "exceed 1) and stress are not meaningful there",
+        "drillsim: warning: study.rop_window.Omega_rpm: upper edge = 350 rpm is far outside "
+        "drilling practice (<= 300 rpm); the model runs but its rop, efficiency (it can "
+        "exceed 1) and stress are not meaningful there"]

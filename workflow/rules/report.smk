@@ -7,14 +7,19 @@
 
 REPORT_SOURCE = study.source_fingerprint(include=("report.py",))
 
-# Where the results come from: the config files of this run (as given) and the
-# fingerprint of the merged, validated config.
-REPORT_PROVENANCE = study.canonical_json({
-    "config files": ", ".join(["config/config.yaml"]
+# Where the results come from. The config files of this invocation go into config as
+# config["_report"] (after validation; no script reads it otherwise) rather than into the
+# params, so that the same config under another file name reruns nothing; the params hold
+# the fingerprint of the merged, validated config without its plots section (figure
+# options rerun the plot rules only).
+REPORT_FINGERPRINT = study.fingerprint(
+    {key: value for key, value in config.items() if key not in ("plots", "_report")})
+config["_report"] = {
+    "config_files": ", ".join(["config/config.yaml"]
                               + [f"overlaid by {study.relative_path(path)}"
                                  for path in workflow.overwrite_configfiles]),
-    "config fingerprint (sha256 of the merged config)": study.fingerprint(dict(config)),
-})
+    "fingerprint": REPORT_FINGERPRINT,
+}
 
 
 rule summary:
@@ -30,7 +35,7 @@ rule summary:
         provenance="results/report/provenance.rst",
         html=report("results/report/summary.html", caption="../report/summary.rst", category="Summary"),
     params:
-        provenance=REPORT_PROVENANCE,
+        fingerprint=REPORT_FINGERPRINT,
         source=REPORT_SOURCE,
     log:
         "logs/summary.log",

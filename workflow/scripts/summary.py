@@ -19,7 +19,10 @@ with study.job_log(snakemake.log[0]):
         sensitivity = list(csv.DictReader(handle))
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         attrs = dict(stochastic.attrs)
-    provenance = {**json.loads(snakemake.params.provenance),
+    run = snakemake.config["_report"]
+    provenance = {"config files": run["config_files"],
+                  "config fingerprint (sha256 of the merged config but plots)":
+                      snakemake.params.fingerprint,
                   "drillsim version": attrs.get("drillsim_version", "unknown"),
                   "model fingerprint (config_fingerprint of the cell files)":
                       attrs.get("config_fingerprint", "unknown"),
