@@ -421,3 +421,35 @@ def test_cell_command_rejects_a_block_beyond_the_study(tiny_run):
         cells.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
                            "25m/h", "50rpm", out=str(tiny_run / "x.nc"), block=2)
     assert not (tiny_run / "x.nc").exists()
+
+
+# ------------------------------------------------------------------------ messages
+
+
+@pytest.mark.parametrize("text, number", [("2e-4", 2e-4), ("1E10", 1e10), ("+3.5", 3.5),
+                                          ("nan", None), ("inf", None), ("two", None),
+                                          ("2e-4s", None)])
+def test_numbers_written_as_strings_follow_the_library_rule(text, number):
+    # The schema side (study.coerce_numeric_strings) and the library loader
+    # (drillsim.config) accept the same strings: float() reads them as a finite number.
+    schema = yaml.safe_load(SCHEMA.read_text())
+    config = {"simulation": {"time_step": text}, "plots": {"time_history_cell": [text, "7"]},
+              "model": {"n_elements": "40"}}
+    converted = study.coerce_numeric_strings(config, schema)
+    assert config["model"]["n_elements"] == "40"          # integers are never read from text
+    if number is None:
+        assert config["simulation"]["time_step"] == text and "simulation.time_step" not in converted
+        with pytest.raises(ConfigError, match="simulation.time_step"):
+            SimulationSettings.from_dict({"time_step": text})
+    else:
+        assert config["simulation"]["time_step"] == number
+        assert config["plots"]["time_history_cell"] == [number, 7.0]
+        assert SimulationSettings.from_dict({"time_step": text, "t_final": 1.0e11}).time_step == number
+
+
+def test_speed_warnings_beyond_drilling_practice():
+    assert study.speed_warning(40.0, 70.0) == []
+    (line,) = study.speed_warning(360000.0, 70.0, ("--V0", "--Omega"))
+    assert line.startswith("--V0 = 360000 m/h is far outside drilling practice (<= 200 m/h)")
+    assert study.config_warnings(config(rop_window=window(omega=(45.0, 400.0))))[0].startswith(
+        "study.rop_window.Omega_rpm: upper edge = 400 rpm is far outside")

@@ -6,7 +6,10 @@ description: >
   in m/h and rpm, figures. Unknown keys are errors. Defaults are filled in for missing
   keys; cross-field rules (R_bh > R_ext, lo <= hi of a window, a Beta law with a density,
   convergence cells on the rop grid) are checked right after, in drillsim.study.check_config.
-  Write floats with a dot and a signed exponent (1.0e+10): YAML 1.1 reads 1e10 as a string.
+  YAML 1.1 reads 1e10 or 2e-4 (no dot) as strings: where a number is expected, a string that
+  Python's float() reads as a finite number is taken as that number before validation
+  (drillsim.study.coerce_numeric_strings; drillsim.config does the same); integers are never
+  read from strings. Writing 1.0e+10 avoids the question.
 type: object
 additionalProperties: false
 $defs:
