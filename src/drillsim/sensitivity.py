@@ -457,8 +457,8 @@ def sobol_indices(samples, values, distribution, max_degree: int = 4,
     first, total = pce.first_order, pce.total_order
     check_indices(first, total)
     ok = pce.loo_error <= loo_tolerance
-    reason = (f"{'ok' if ok else 'poor fit'}: LOO error {pce.loo_error:.2%} "
-              f"{'<=' if ok else '>'} {loo_tolerance:.0%} (degree {pce.degree}, "
+    reason = (f"{'ok' if ok else 'poor fit'}: LOO error {100 * pce.loo_error:.2g} % "
+              f"{'<=' if ok else '>'} {100 * loo_tolerance:g} % (degree {pce.degree}, "
               f"{pce.n_terms} terms, {pce.n_samples} samples)")
     return SensitivityResult(first, total, pce.loo_error, pce.degree, pce.n_terms,
                              pce.n_samples, pce.mean, math.sqrt(pce.variance),
