@@ -48,12 +48,20 @@ model:
 
 simulation:
   t_final: 2.0                   # t_f, s (the paper: 10 s; see config/paper.yaml)
-  time_step: 2.0e-4              # Newmark step, s
-  tolerance: 1.0e-6              # fixed-point iteration, relative
+  time_step: 2.0e-4              # first Newmark step (adaptive) or the step (fixed), s
+  step_control: adaptive         # adaptive | fixed (time_step, halved where a step fails)
+  max_time_step: 1.0e-3          # s
+  min_time_step: 1.0e-8          # s; a step that must go below fails the run
+  step_tolerance: 1.0e-7         # local displacement error per step / (gap sqrt(rho A L))
+  energy_tolerance: 0.05         # a step may not create more than 5 % of the energy flowing in it
+  iteration: newton              # newton | fixed_point (the paper's)
+  tolerance: 1.0e-6              # iteration: correction / step increment
   max_iterations: 30
-  max_halvings: 4
-  tangent_refresh: 20
-  output_stride: 25              # time series every 25 steps (5 ms, 200 Hz)
+  max_halvings: 4                # fixed step control only
+  tangent_refresh: 200           # newton: most steps between tangent rebuilds
+  output_stride: 25              # time series every 25 x time_step (5 ms, 200 Hz)
+  initial_velocity: rigid        # rigid (moving with the drive) | rest (drive ramped over drive_ramp_time)
+  drive_ramp_time: 0.0           # s (> 0 with rest)
   stations: [0.25, 0.5, 0.75]    # x/L of the recorded lateral displacement and contact force
 
 study:

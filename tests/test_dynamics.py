@@ -13,9 +13,10 @@ import pytest
 
 from drillsim.bitrock import bit_force, bit_torque, xi, xi_derivative
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.integrator import NewmarkSolver
+from drillsim.integrator import (INTEGRALS, R_FIRST_ENERGY, R_LAST_ENERGY, R_STATUS, RUN, SERIES,
+                                 STATION_SCALARS, STATION_SERIES, integrate_realisation)
 from drillsim.model import build_model
-from drillsim.simulate import STATUS_FAILED, STATUS_OK, simulate
+from drillsim.simulate import STATUS_FAILED, STATUS_OK, reduced_system, simulate, step_control
 from drillsim.units import M_PER_H, RPM
 
 V0 = 20 * M_PER_H      # the paper's nominal 1/180 m/s
@@ -55,20 +56,29 @@ def conservative_model():
 
 
 def _energy_drift(model, dt, duration=0.1):
-    settings = SimulationSettings(t_final=duration, time_step=dt, tolerance=1e-13,
-                                  max_iterations=200, tangent_refresh=0)
-    solver = NewmarkSolver.from_model(model, 0.0, 0.0, [400.0], [0.0], [0.4], settings)
+    """Relative energy error of a free, conservative run with fixed steps dt."""
+    settings = SimulationSettings(t_final=duration, time_step=dt, step_control="fixed",
+                                  tolerance=1e-13, max_iterations=200, output_stride=1)
+    system = reduced_system(model, 0.0, 0.0, settings)
+    control = step_control(settings)
     # Large initial velocities in every mode family, so that the geometric stiffness
     # and the gyroscopic coupling carry energy between them.
     amplitude = {"axial": 2.0, "torsional": 60.0, "bending": 30.0}
     velocity = np.array([amplitude[k] for k in model.basis.kinds])
-    solver.set_reduced_state(np.zeros(model.basis.size), velocity)
-    start = _energy(solver.record())[0]
-    worst = 0.0
-    for _ in range(int(round(duration / dt))):
-        solver.advance(dt, lambda *args: None)
-        worst = max(worst, abs(_energy(solver.record())[0] - start))
-    return worst / start
+    outputs = _outputs(system, control)
+    integrate_realisation(system, control, 400.0, 0.0, 0.4, np.zeros(model.basis.size),
+                          velocity, *outputs)
+    run = outputs[-1]
+    assert run[R_STATUS] == 0
+    kinetic = 0.5 * velocity @ velocity
+    return abs(run[R_LAST_ENERGY] - run[R_FIRST_ENERGY]) / kinetic
+
+
+def _outputs(system, control):
+    n_st = system.station_nodes.size
+    return (np.full((len(SERIES), control.n_out), np.nan),
+            np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
+            np.zeros((len(STATION_SCALARS), n_st)), np.zeros(len(INTEGRALS)), np.zeros(len(RUN)))
 
 
 def test_conservative_model_has_every_mode_family(conservative_model):
@@ -219,7 +229,7 @@ def test_realisation_is_bit_identical_in_any_batch(small_model):
     mu = np.array([0.38, 0.42, 0.40, 0.9])
     batch = simulate(small_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu)
     pair = simulate(small_model, V0, OMEGA, settings, alpha=alpha[2:], gamma=gamma[2:], mu=mu[2:])
-    assert batch.n_halvings > 0
+    assert batch.n_rejected > 0
     assert (batch.status == STATUS_OK).sum() >= 2
     for b in range(4):
         single = simulate(small_model, V0, OMEGA, settings, alpha=alpha[b:b + 1],
@@ -238,8 +248,8 @@ def test_realisation_is_bit_identical_in_any_batch(small_model):
 def test_failed_realisation_gets_status_and_reason(small_model):
     # Two iterations and no halving cannot converge a step: the run ends with a failure
     # status and a reason, not an exception.
-    settings = SimulationSettings(t_final=0.01, max_iterations=1, max_halvings=0,
-                                  tolerance=1e-14, output_stride=10)
+    settings = SimulationSettings(t_final=0.01, max_iterations=1, tolerance=1e-14,
+                                  min_time_step=1e-4, output_stride=10)
     result = simulate(small_model, V0, OMEGA, settings)
     assert result.status[0] == STATUS_FAILED
     assert "did not converge" in result.failure_reason[0]
@@ -257,9 +267,10 @@ def test_bad_operating_point_is_a_clear_error(small_model, v0, omega, t_final, k
 
 def test_failed_row_in_a_batch_has_nan_series_like_alone(small_model):
     # An absurd bit law (α = 4000 s/m, Γ = 290 kN) makes one realisation fail within the
-    # halving budget; its series must end in NaN in the batch as they do alone, and the
+    # halving budget of the paper's fixed point at fixed steps; its series must end in NaN in the batch as they do alone, and the
     # other realisation is untouched.
-    settings = SimulationSettings(t_final=0.1, output_stride=5)
+    settings = SimulationSettings(t_final=0.1, output_stride=5, step_control="fixed",
+                                  iteration="fixed_point", max_halvings=1)
     batch = simulate(small_model, V0, OMEGA, settings, alpha=[400.0, 4000.0],
                      gamma=[30e3, 290e3], mu=[0.4, 0.4])
     alone = simulate(small_model, V0, OMEGA, settings, alpha=[4000.0], gamma=[290e3], mu=[0.4])

@@ -2,6 +2,16 @@
 
 A reproduction of Cunha Jr, Soize & Sampaio (2015), "Robust optimization of horizontal
 drillstring rate of penetration through a nonlinear stochastic dynamic model".
+
+Importing the package points numba's on-disk cache at a directory named after a hash of
+every source file of the package (:func:`drillsim._kernel_cache.configure`): numba keys
+a cached function by its own file only, so an edit of a kernel called from another file
+would otherwise load stale machine code. A new source tree compiles once into its own
+directory; the Snakemake ``model`` job does it before the simulation jobs start.
 """
 
+from ._kernel_cache import configure as _configure_kernel_cache
+
 __version__ = "0.1.0"
+
+KERNEL_CACHE_DIR = _configure_kernel_cache()

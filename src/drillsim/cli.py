@@ -217,6 +217,13 @@ def _run_simulate(args: argparse.Namespace) -> int:
         "max_von_mises_t_s": float(result.max_von_mises_time[0]),
         "off_rock_fraction": float(result.off_rock_fraction[0]),
         "energy_residual_relative": float(result.relative_energy_residual[0]),
+        "n_impacts": float(result.n_impacts[0]),
+        "max_contact_force_n": float(result.max_contact_force[0]),
+        "n_steps": int(result.step_counts["n_steps"][0]),
+        "min_step_s": float(result.min_step[0]),
+        "max_step_s": float(result.max_step[0]),
+        "rejected_steps": {k: int(v[0]) for k, v in result.step_counts.items()
+                           if k.startswith("rejected")},
         "wall_time_s": result.wall_time,
     }
     if args.out:
@@ -225,7 +232,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
         print(json.dumps(scalars, indent=1))
     else:
         print(f"V0 = {drive_velocity / M_PER_H:.4g} m/h, Omega = {drive_speed * 30 / np.pi:.4g} rpm, "
-              f"t_f = {result.t_final:g} s, dt = {result.time_step:g} s, "
+              f"t_f = {result.t_final:g} s, "
               f"{'ok' if scalars['status'] == 0 else 'FAILED: ' + scalars['failure_reason']}")
         print(f"  rate of penetration  {scalars['rop_m_per_h']:.4f} m/h ({scalars['rop_m_per_s']:.6g} m/s)")
         print(f"  efficiency           {scalars['efficiency']:.4f}")
@@ -233,6 +240,12 @@ def _run_simulate(args: argparse.Namespace) -> int:
               f"x = {scalars['max_von_mises_x_m']:.2f} m, t = {scalars['max_von_mises_t_s']:.4f} s")
         print(f"  bit off the rock     {100 * scalars['off_rock_fraction']:.2f} % of the window")
         print(f"  energy audit         residual {scalars['energy_residual_relative']:.2e} of the input work")
+        print(f"  wall impacts         {scalars['n_impacts']:.0f}, largest contact force "
+              f"{scalars['max_contact_force_n'] / 1e3:.1f} kN")
+        rejected = ", ".join(f"{k.removeprefix('rejected_')} {v}"
+                             for k, v in scalars["rejected_steps"].items())
+        print(f"  time steps           {scalars['n_steps']} accepted "
+              f"({scalars['min_step_s']:.2g}-{scalars['max_step_s']:.2g} s), rejected: {rejected}")
         print(f"  wall time            {result.wall_time:.1f} s"
               + (f"; wrote {args.out}" if args.out else ""))
     return 0 if scalars["status"] == 0 else 1

@@ -226,37 +226,89 @@ class SimulationSettings:
     t_final : float
         End of the analysis window t_f, s (the window starts at t_0 = 0).
     time_step : float
-        Newmark time step Δt, s (chosen by the convergence study in docs/model.md).
+        Newmark time step Δt, s: the step of ``step_control: fixed``, the first step of
+        ``adaptive``; the output grid is ``output_stride`` × ``time_step`` in both.
+    step_control : str
+        ``"adaptive"``: the step follows the local error of the Newmark displacement
+        (:mod:`drillsim.integrator`); ``"fixed"``: Δt = ``time_step``, halved where a
+        step fails (at most ``max_halvings`` times).
+    max_time_step, min_time_step : float
+        Bounds of the adaptive step, s; a step that must go below ``min_time_step`` fails
+        the run.
+    step_tolerance : float
+        Adaptive control: local displacement error per step, relative to the state scale
+        gap √(ρAL) (the reduced size of a gap-sized deflection).
+    energy_tolerance : float
+        A converged step is rejected when it creates more energy than this fraction of the
+        energy that flowed in the step (drive work, dissipation, bit work, change).
+    iteration : str
+        ``"newton"`` (consistent tangent of the wall, friction and bit forces) or
+        ``"fixed_point"`` (the paper's iteration, nonlinear forces lagged).
     tolerance : float
-        Relative tolerance of the fixed-point iteration on the reduced displacement
-        increment.
+        Convergence of the iteration: correction ≤ tolerance × step increment (or below
+        1e-12 × the state scale).
     max_iterations : int
-        Iteration cap per step; beyond it the step is halved.
+        Iteration cap per step; beyond it the step is retried smaller.
     max_halvings : int
-        How many times a step may be halved before the run ends with a failure status.
+        ``step_control: fixed``: how many times a step may be halved before the run ends
+        with a failure status.
     tangent_refresh : int
-        Every how many steps the frozen contact/friction tangent of the iteration matrix
-        is rebuilt (0: never use a tangent, i.e. the plain fixed-point iteration).
+        Newton: at most this many steps between rebuilds of the tangent (it is rebuilt
+        sooner when the contact set or the bit's contact with the rock changes).
     output_stride : int
-        Keep every ``output_stride``-th step in the stored time series.
+        Time series every ``output_stride`` × ``time_step`` seconds.
     stations : tuple of float
         Positions x/L (0–1) where lateral displacement and contact force are recorded.
+    initial_velocity : str
+        ``"rigid"``: the string starts moving rigidly with the drive (u̇ = V0, θ̇x = Ω);
+        ``"rest"``: it starts at rest and the drive speeds up over ``drive_ramp_time``.
+    drive_ramp_time : float
+        τ, s: with ``initial_velocity: rest`` the drive velocity follows
+        V0 (1 − cos(π t/τ))/2 (and Ω likewise) up to t = τ; must be 0 with ``rigid``.
     """
 
     t_final: float = 10.0
     time_step: float = 2.0e-4
+    step_control: str = "adaptive"
+    max_time_step: float = 1.0e-3
+    min_time_step: float = 1.0e-8
+    step_tolerance: float = 1.0e-7
+    energy_tolerance: float = 0.05
+    iteration: str = "newton"
     tolerance: float = 1.0e-6
     max_iterations: int = 30
     max_halvings: int = 4
-    tangent_refresh: int = 20
+    tangent_refresh: int = 200
     output_stride: int = 25
     stations: tuple[float, ...] = (0.25, 0.5, 0.75)
+    initial_velocity: str = "rigid"
+    drive_ramp_time: float = 0.0
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None, prefix: str = "simulation") -> "SimulationSettings":
         settings = _build(cls, data or {}, prefix)
         _positive(settings, prefix, "t_final", "time_step", "tolerance")
         _positive(settings, prefix, "max_iterations", "output_stride")
+        _positive(settings, prefix, "max_time_step", "min_time_step", "step_tolerance",
+                  "energy_tolerance")
+        for key, allowed in (("step_control", ("adaptive", "fixed")),
+                             ("iteration", ("newton", "fixed_point")),
+                             ("initial_velocity", ("rigid", "rest"))):
+            if getattr(settings, key) not in allowed:
+                raise ConfigError(f"{prefix}.{key}: must be one of {', '.join(allowed)}, "
+                                  f"got {getattr(settings, key)!r}")
+        if settings.min_time_step > settings.max_time_step:
+            raise ConfigError(f"{prefix}.min_time_step: must not exceed {prefix}.max_time_step "
+                              f"({settings.max_time_step}), got {settings.min_time_step}")
+        if settings.drive_ramp_time < 0:
+            raise ConfigError(f"{prefix}.drive_ramp_time: must be >= 0, got {settings.drive_ramp_time}")
+        if settings.initial_velocity == "rest" and settings.drive_ramp_time <= 0:
+            raise ConfigError(f"{prefix}.drive_ramp_time: must be > 0 with initial_velocity: rest "
+                              f"(a drive jumping from rest to V0, Omega is an impulse), "
+                              f"got {settings.drive_ramp_time}")
+        if settings.initial_velocity == "rigid" and settings.drive_ramp_time != 0:
+            raise ConfigError(f"{prefix}.drive_ramp_time: must be 0 with initial_velocity: rigid "
+                              f"(the string already moves with the drive), got {settings.drive_ramp_time}")
         if settings.time_step > settings.t_final:
             raise ConfigError(f"{prefix}.time_step: must not exceed {prefix}.t_final "
                               f"({settings.t_final}), got {settings.time_step}")

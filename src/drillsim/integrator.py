@@ -1,506 +1,970 @@
-"""Newmark integration of the lifted reduced-order model with a fixed-point iteration.
+"""Compiled Newmark integration of the lifted reduced-order model, with step control.
 
 The imposed drive motion is lifted (model.md §8)::
 
-    Q(t) = Q0 + Q_rb(t) + Φ q(t),    Q_rb(t) = t (V0 e_u + Ω e_θ),
+    Q(t) = Q0 + s(t) V_rb + Φ q(t),    V_rb = V0 e_u + Ω e_θ,
 
-Q0 the initial (static) state, e_u and e_θ the unit rigid translation and spin (strain
-free), Φ the M-orthonormal reduced basis. Projecting eq. 10 on Φ::
+Q0 the initial shape (static or straight), e_u and e_θ the unit rigid translation and spin
+(strain free), Φ the M-orthonormal reduced basis and s(t) the drive schedule: s = t for a
+drive running from t = 0, or a cosine ramp of duration τ (ṡ rises from 0 to 1) for a
+string started at rest. Projecting eq. 10 on Φ::
 
-    q̈ + c q̇ + c Φᵀ[M] V_rb = Φᵀ F(Q, Q̇, Q̈),
+    q̈ + c q̇ + (c ṡ + s̈) Φᵀ[M]V_rb = Φᵀ F(Q, Q̇, Q̈),
 
-with F the whole elastic, gravity, wall, bit-rock and gyroscopic force of
+F the elastic, gravity, wall, bit-rock and gyroscopic force of
 :func:`drillsim.forces.total_force`. Newmark's average acceleration rule (γ = ½, β = ¼)
-makes q̇ₙ₊₁ and q̈ₙ₊₁ affine in qₙ₊₁, and the resulting nonlinear equations are solved by
-the fixed-point iteration
+makes q̇ₙ₊₁ and q̈ₙ₊₁ affine in qₙ₊₁; each step's nonlinear equations r(qₙ₊₁) = 0 are
+solved by
 
-    qₙ₊₁ ← qₙ₊₁ − S⁻¹ r(qₙ₊₁),    S = (4/Δt² + 2c/Δt) I + Λ + G,
+- ``newton`` (default): qₙ₊₁ ← qₙ₊₁ − S⁻¹ r with S = (4/Δt² + 2c/Δt) I + Λ + G_K + (2/Δt) G_C,
+  G the consistent tangent of the wall (normal stiffness and damping, the tangential
+  stiffness of a pressed node, the coupling of friction to the normal force), the friction
+  slopes and the bit-rock slopes, projected on Φ. G is rebuilt when the contact set or the
+  bit's contact with the rock changes, every ``tangent_refresh`` steps, and within a step
+  that converges slowly;
+- ``fixed_point``: the paper's iteration, S = (4/Δt² + 2c/Δt) I + Λ (nonlinear forces
+  lagged).
 
-where r is the reduced residual, Λ = ΦᵀKΦ and G a frozen approximation of the slopes of
-the wall, friction and bit forces, rebuilt every ``tangent_refresh`` steps (G = 0, i.e.
-``tangent_refresh: 0``, is the classical fixed-point iteration with the nonlinear forces
-lagged). A step that does not converge within ``max_iterations`` is split in two halves,
-up to ``max_halvings`` times; beyond that the realisation ends with a failure status.
+An iterate is accepted only when the correction is small against the step increment or
+against the state scale, the state is finite, and the step does not create energy: the
+energy balance of the step (ΔE − W_drive + D_damping + D_contact + W_bit) must stay below
+``energy_tolerance`` times the energy that flowed in the step.
 
-Several realisations (different bit-rock parameters) are integrated together, which
-shares the Python work of a step among them (1.5× cheaper per realisation in blocks of
-16, BENCHMARKS.md). Every decision (convergence, halving, tangent rebuild) is taken per
-realisation and every product is computed row by row, so realisation i gives the same
-numbers, bit for bit, whatever batch it is in.
+Step control (``step_control: adaptive``, the default): the local error of the
+displacement, e = Δt²/12 ‖q̈ₙ₊₁ − q̈ₙ‖ (Zienkiewicz & Xie 1991, the β − 1/6 term of the
+Newmark rule), is held below ``step_tolerance`` × the state scale gap·√(total mass); the
+next step is Δt (0.9/ε)^(1/3) within [0.2, 2] × Δt and [min_time_step, max_time_step].
+Steps end on the output grid, so the time series are states, not interpolations. A
+rejected step is retried smaller; its reason (local error with a change of the contact set,
+with a change of the bit's contact with the rock, other local error, iteration failure,
+energy growth) is counted per run. ``step_control: fixed`` keeps Δt = ``time_step``,
+halving a step that fails up to ``max_halvings`` times.
 
-The drive force and torque are the generalised reactions conjugate to the lifted motion,
-F_drive = e_uᵀ R and T_drive = e_θᵀ R, with R = [M]Q̈ + [C]Q̇ − F the residual of the full
-equations; with this choice the reduced model's power balance is exact in continuous time
-(V0 F_drive + Ω T_drive = d(energy)/dt + dissipation), and it tends to the residual at the
-drive node as the basis grows.
+Each realisation is integrated alone by :func:`integrate_realisation` (compiled), so its
+numbers do not depend on the batch it is in.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
-from .contact import wall_constants
-from .element import DOFS_PER_NODE, THETA_X, U
-from .forces import N_SCALARS, tangent_coefficients, total_force
+from .element import DOFS_PER_NODE, THETA_X, U, V, W
+from .forces import (BIT_FORCE, BIT_TORQUE, CONTACT_DISSIPATION, CONTACT_ENERGY,
+                     GYRO_ENERGY, N_CONTACTS, N_SCALARS, STRAIN_ENERGY, total_force)
+from .observables import section_stress_bound, sampled_section_max, refined_section_max, \
+    element_strain_measures
 
 
-@numba.njit(cache=True)
-def _forces_batch(qp, qp_n, qdp_n, qddp_n, dt, base0, time, rigid_velocity, h, section, wall,
-                  gravity_load, rho_j_nodal, alpha, gamma, mu, borehole_radius, active,
-                  q_total, qd_total, qdd_total, force, node_normal, scalars):
-    """Physical state from the reduced iterate and F for every active realisation.
+class ReducedSystem(NamedTuple):
+    """Constants of the lifted reduced model at one operating point (SI units).
 
-    Realisation b is at time ``time[b]`` (the end of its step); rows not ``active`` are
-    left untouched, so each row's result depends on that row's data only.
-    """
-    n_batch, n_dofs = qp.shape
-    a1 = 2.0 / dt
-    a2 = 4.0 / (dt * dt)
-    a3 = 4.0 / dt
-    for b in range(n_batch):
-        if not active[b]:
-            continue
-        for k in range(n_dofs):
-            dq = qp[b, k] - qp_n[b, k]
-            q_total[b, k] = base0[k] + time[b] * rigid_velocity[k] + qp[b, k]
-            qd_total[b, k] = rigid_velocity[k] + a1 * dq - qdp_n[b, k]
-            qdd_total[b, k] = a2 * dq - a3 * qdp_n[b, k] - qddp_n[b, k]
-        total_force(q_total[b], qd_total[b], qdd_total[b], h, section, wall, gravity_load,
-                    rho_j_nodal, alpha[b], gamma[b], mu[b], borehole_radius, force[b],
-                    node_normal[b], scalars[b])
-
-
-class BlockBasis:
-    """Φ stored as dense blocks over the fields each vector spans.
-
-    Modes of the linear model are pure (one field group each, see
-    :mod:`drillsim.reduction`), so Φ is block-sparse: an axial mode lives on the u DOFs, a
-    bending mode on (v, θz) or (w, θy). Grouping the columns by the set of DOFs where they
-    are nonzero cuts the cost of Φq and ΦᵀF about threefold; a vector that spans every
-    field simply makes a dense block.
+    Φ is stored as dense blocks over the DOFs each group of columns spans (modes of the
+    linear model are pure: an axial mode lives on u, a bending mode on (v, θz) or
+    (w, θy)), concatenated in flat arrays: block k has rows ``rows[row_ptr[k]:row_ptr[k+1]]``,
+    columns ``cols[col_ptr[k]:col_ptr[k+1]]`` and row-major data from ``data_ptr[k]``.
     """
 
-    def __init__(self, basis: np.ndarray):
-        n, m = basis.shape
-        nonzero_fields = [tuple(k for k in range(DOFS_PER_NODE)
-                                if np.any(basis[k::DOFS_PER_NODE, j] != 0.0)) for j in range(m)]
-        rows, cols, blocks = [], [], []
-        for signature in sorted(set(nonzero_fields)):
-            columns = np.array([j for j in range(m) if nonzero_fields[j] == signature])
-            dofs = np.sort(np.concatenate([np.arange(k, n, DOFS_PER_NODE) for k in signature]))
-            rows.append(dofs)
-            cols.append(columns)
-            blocks.append(np.ascontiguousarray(basis[np.ix_(dofs, columns)]))
-        self.rows = tuple(rows)
-        self.cols = tuple(cols)
-        self.blocks = tuple(blocks)
-        self.n_dofs, self.size = n, m
-
-    def expand(self, q: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """out = q Φᵀ for a batch q of shape (B, m); returns out, shape (B, n)."""
-        out[:] = 0.0
-        for rows, cols, block in zip(self.rows, self.cols, self.blocks):
-            _expand_block(q, rows, cols, block, out)
-        return out
-
-    def project(self, force: np.ndarray) -> np.ndarray:
-        """F Φ for a batch F of shape (B, n); returns shape (B, m)."""
-        reduced = np.empty((force.shape[0], self.size))
-        for rows, cols, block in zip(self.rows, self.cols, self.blocks):
-            _project_block(force, rows, cols, block, reduced)
-        return reduced
-
-
-@numba.njit(cache=True)
-def _expand_block(q, rows, cols, block, out):
-    n_batch = q.shape[0]
-    n_cols = cols.size
-    gathered = np.empty(n_cols)
-    for b in range(n_batch):
-        for j in range(n_cols):
-            gathered[j] = q[b, cols[j]]
-        for i in range(rows.size):
-            total = 0.0
-            for j in range(n_cols):
-                total += block[i, j] * gathered[j]
-            out[b, rows[i]] += total
+    rows: np.ndarray            # int64, DOF indices of the blocks
+    cols: np.ndarray            # int64, basis-vector indices of the blocks
+    data: np.ndarray            # float64, block entries
+    row_ptr: np.ndarray         # int64, (n_blocks + 1,)
+    col_ptr: np.ndarray
+    data_ptr: np.ndarray
+    n_dofs: int
+    omega_squared: np.ndarray   # Λ diagonal, (m,), rad²/s²
+    damping: float              # c, 1/s
+    base0: np.ndarray           # Q0, (n,)
+    rigid_velocity: np.ndarray  # V_rb, (n,)
+    rigid_load: np.ndarray      # Φᵀ M V_rb, (m,)
+    lift_u: np.ndarray          # Φᵀ M e_u, (m,)
+    lift_theta: np.ndarray      # Φᵀ M e_θ, (m,)
+    mass_u: float               # e_uᵀ M e_u, kg
+    mass_theta: float           # e_θᵀ M e_θ, kg m²
+    rigid_kinetic: float        # ½ V_rbᵀ M V_rb, J
+    gravity_reduced: np.ndarray  # Φᵀ F_g, (m,)
+    gravity_base: float         # F_gᵀ Q0, J
+    element_length: float       # h, m
+    section: np.ndarray         # Section.as_array()
+    wall: np.ndarray            # contact.wall_constants()
+    gravity_load: np.ndarray    # F_g, (n,)
+    rho_j_nodal: np.ndarray     # ρJ × nodal weight, (n_nodes,)
+    borehole_radius: float      # R_bh, m
+    field_basis: np.ndarray     # rows of Φ at u, v, w, θx of every node, (4, n_nodes, m)
+    field_cols: np.ndarray      # int64 (4, m): columns where each of those fields is nonzero
+    field_ncols: np.ndarray     # int64 (4,)
+    stress_constants: np.ndarray  # (E, G, R_int, R_ext)
+    station_nodes: np.ndarray   # int64
+    state_scale: float          # gap √(ρ A L): reduced size of a gap-sized deflection
 
 
-@numba.njit(cache=True)
-def _project_block(force, rows, cols, block, reduced):
-    n_batch = force.shape[0]
-    acc = np.zeros((n_batch, cols.size))
-    for i in range(rows.size):
-        row = rows[i]
-        for b in range(n_batch):
-            f = force[b, row]
-            for j in range(cols.size):
-                acc[b, j] += block[i, j] * f
-    for b in range(n_batch):
-        for j in range(cols.size):
-            reduced[b, cols[j]] = acc[b, j]
+class StepControl(NamedTuple):
+    """Integration settings, from :class:`drillsim.config.SimulationSettings`."""
 
-
-@dataclass
-class StepRecord:
-    """Quantities at the end of an accepted step, per realisation (arrays of shape (B,))."""
-
-    time: np.ndarray
-    bit_velocity: np.ndarray
-    bit_speed: np.ndarray
-    bit_force: np.ndarray
-    bit_torque: np.ndarray
-    drive_force: np.ndarray
-    drive_torque: np.ndarray
-    kinetic_energy: np.ndarray
-    strain_energy: np.ndarray
-    gravity_energy: np.ndarray
-    contact_energy: np.ndarray
-    damping_power: np.ndarray
-    contact_dissipation: np.ndarray
-    n_contacts: np.ndarray
-
-
-@dataclass
-class NewmarkSolver:
-    """State and machinery of the batched reduced-model integration.
-
-    Build it with :meth:`from_model`; advance with :meth:`advance`. Attributes ending in
-    ``_phys`` are physical vectors Φ(·) of the reduced state, shape (B, n_dofs).
-    """
-
-    basis: np.ndarray            # Φ, (n, m)
-    omega_squared: np.ndarray    # Λ diagonal, (m,)
-    damping: float               # c, 1/s
-    base0: np.ndarray            # Q0, (n,)
-    rigid_velocity: np.ndarray   # V_rb, (n,)
-    rigid_damping_load: np.ndarray  # c Φᵀ M V_rb, (m,)
-    lift_u: np.ndarray           # Φᵀ M e_u, (m,)
-    lift_theta: np.ndarray       # Φᵀ M e_θ, (m,)
-    mass_u: float                # e_uᵀ M e_u, kg
-    mass_theta: float            # e_θᵀ M e_θ, kg m²
-    rigid_kinetic: float         # ½ V_rbᵀ M V_rb, J
-    kernel_args: tuple           # (h, section, wall, gravity_load, rho_j_nodal)
-    alpha: np.ndarray
-    gamma: np.ndarray
-    mu: np.ndarray
-    borehole_radius: float
+    t_final: float
+    output_interval: float
+    n_out: int
+    adaptive: bool
+    time_step: float
+    max_time_step: float
+    min_time_step: float
     tolerance: float
+    step_tolerance: float
+    energy_tolerance: float
     max_iterations: int
     max_halvings: int
+    newton: bool
     tangent_refresh: int
-    time: np.ndarray = None
-    q: np.ndarray = None
-    qd: np.ndarray = None
-    qdd: np.ndarray = None
-    q_phys: np.ndarray = None
-    qd_phys: np.ndarray = None
-    qdd_phys: np.ndarray = None
-    active: np.ndarray = None
-    failure: list = field(default_factory=list)
-    steps_since_tangent: int = 0
-    total_iterations: int = 0
-    halvings: int = 0
+    ramp_time: float
 
-    @classmethod
-    def from_model(cls, model, drive_velocity, drive_speed, alpha, gamma, mu, settings):
-        """Set up the lifted reduced system of ``model`` for a batch of bit-rock parameters.
 
-        Parameters
-        ----------
-        model : DrillstringModel
-        drive_velocity : float
-            V0, m/s.
-        drive_speed : float
-            Ω, rad/s.
-        alpha, gamma, mu : array_like, shape (B,)
-            Bit-rock parameters α_BR (s/m), Γ_BR (N), μ_BR of each realisation.
-        settings : SimulationSettings
-        """
-        fe, p = model.fe, model.parameters
-        phi = np.ascontiguousarray(model.basis.vectors)
-        e_u, e_theta = fe.rigid_translation(), fe.rigid_spin()
-        rigid_velocity = drive_velocity * e_u + drive_speed * e_theta
-        m_e_u, m_e_theta = fe.mass @ e_u, fe.mass @ e_theta
-        weights = np.full(fe.n_nodes, fe.element_length)
-        weights[[0, -1]] *= 0.5
-        alpha, gamma, mu = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (alpha, gamma, mu))
-        n_batch = alpha.size
-        solver = cls(
-            basis=phi,
-            omega_squared=model.basis.omega_squared.copy(),
-            damping=p.damping,
-            base0=model.initial_displacement.copy(),
-            rigid_velocity=rigid_velocity,
-            rigid_damping_load=p.damping * (phi.T @ (fe.mass @ rigid_velocity)),
-            lift_u=phi.T @ m_e_u,
-            lift_theta=phi.T @ m_e_theta,
-            mass_u=float(e_u @ m_e_u),
-            mass_theta=float(e_theta @ m_e_theta),
-            rigid_kinetic=0.5 * float(rigid_velocity @ (fe.mass @ rigid_velocity)),
-            kernel_args=(fe.element_length, fe.section.as_array(), wall_constants(p),
-                         fe.gravity_load, fe.section.rho_j * weights),
-            alpha=alpha, gamma=gamma, mu=mu,
-            borehole_radius=p.borehole_radius,
-            tolerance=settings.tolerance,
-            max_iterations=settings.max_iterations,
-            max_halvings=settings.max_halvings,
-            tangent_refresh=settings.tangent_refresh,
-        )
-        m, n = phi.shape[1], phi.shape[0]
-        solver.q = np.zeros((n_batch, m))
-        solver.qd = np.zeros((n_batch, m))
-        solver.qdd = np.zeros((n_batch, m))
-        solver.q_phys = np.zeros((n_batch, n))
-        solver.qd_phys = np.zeros((n_batch, n))
-        solver.qdd_phys = np.zeros((n_batch, n))
-        solver.active = np.ones(n_batch, dtype=bool)
-        solver.time = np.zeros(n_batch)
-        solver.failure = [""] * n_batch
-        solver._allocate()
-        solver._initial_acceleration()
-        return solver
+# Time series rows (series[k, i_out]).
+SERIES = ("bit_velocity", "bit_speed", "bit_force", "bit_torque", "drive_force",
+          "drive_torque", "n_contacts", "step_size")
+(S_BIT_VELOCITY, S_BIT_SPEED, S_BIT_FORCE, S_BIT_TORQUE, S_DRIVE_FORCE, S_DRIVE_TORQUE,
+ S_N_CONTACTS, S_STEP_SIZE) = range(len(SERIES))
+# Station series rows (station_series[k, i_out, station]).
+STATION_SERIES = ("lateral_v", "lateral_w", "contact_force")
+ST_V, ST_W, ST_FORCE = range(len(STATION_SERIES))
+# Station scalars (station_scalars[k, station]).
+STATION_SCALARS = ("impacts", "contact_time", "max_contact_force")
+SS_IMPACTS, SS_CONTACT_TIME, SS_MAX_FORCE = range(len(STATION_SCALARS))
+# Window integrals of the trapezoidal rule (integrals[k]).
+INTEGRALS = ("rop", "p_out", "p_in", "p_in_full", "p_bit", "damping", "contact",
+             "bit_velocity", "off_rock", "contact_nodes")
+(I_ROP, I_P_OUT, I_P_IN, I_P_IN_FULL, I_P_BIT, I_DAMPING, I_CONTACT, I_BIT_VELOCITY,
+ I_OFF_ROCK, I_CONTACT_NODES) = range(len(INTEGRALS))
+# Run scalars (run[k]).
+RUN = ("status", "failure", "failure_time", "failure_step", "first_energy", "last_energy",
+       "max_von_mises", "max_von_mises_element", "max_von_mises_time", "n_impacts",
+       "max_contact_force", "n_steps", "n_iterations", "n_tangents",
+       "rejected_contact", "rejected_bit", "rejected_error", "rejected_iteration",
+       "rejected_energy", "min_step", "max_step", "t_reached")
+(R_STATUS, R_FAILURE, R_FAILURE_TIME, R_FAILURE_STEP, R_FIRST_ENERGY, R_LAST_ENERGY,
+ R_STRESS, R_STRESS_ELEMENT, R_STRESS_TIME, R_IMPACTS, R_MAX_CONTACT_FORCE, R_STEPS,
+ R_ITERATIONS, R_TANGENTS, R_REJ_CONTACT, R_REJ_BIT, R_REJ_ERROR, R_REJ_ITERATION,
+ R_REJ_ENERGY, R_MIN_STEP, R_MAX_STEP, R_T_REACHED) = range(len(RUN))
 
-    def set_reduced_state(self, q: np.ndarray, qd: np.ndarray) -> None:
-        """Start from reduced displacement q and velocity q̇ (shape (B, m) or (m,)) at t = 0.
+#: Failure codes (run[R_FAILURE]) and their messages.
+FAILURES = {
+    1: "the iteration did not converge",
+    2: "the state became non-finite",
+    3: "a step created energy",
+    4: "the local error stayed above the tolerance",
+}
+FAIL_ITERATION, FAIL_NONFINITE, FAIL_ENERGY, FAIL_ERROR = 1, 2, 3, 4
+#: Step outcomes inside the kernel.
+_OK, _NOT_CONVERGED, _NONFINITE = 0, 1, 2
 
-        The accelerations are recomputed from the equations of motion.
-        """
-        self.q[:] = q
-        self.qd[:] = qd
-        self.block_basis.expand(self.q, self.q_phys)
-        self.block_basis.expand(self.qd, self.qd_phys)
-        self._initial_acceleration()
 
-    # ------------------------------------------------------------------------------
-    def _allocate(self):
-        n_batch, n = self.q_phys.shape
-        self._q_total = np.zeros((n_batch, n))
-        self._qd_total = np.zeros((n_batch, n))
-        self._qdd_total = np.zeros((n_batch, n))
-        self._force = np.zeros((n_batch, n))
-        self._normal = np.zeros((n_batch, n // DOFS_PER_NODE))
-        self._scalars = np.zeros((n_batch, N_SCALARS))
-        self._q_trial = np.zeros((n_batch, n))
-        self._tangent = None
-        self.block_basis = BlockBasis(self.basis)
+# ----------------------------------------------------------------------------------------
+# Basis products.
 
-    def _evaluate(self, time, dt, q_phys_trial, rows):
-        """F at the trial state of ``rows``; returns the reduced force Φᵀ F, shape (B, m)."""
-        _forces_batch(q_phys_trial, self.q_phys, self.qd_phys, self.qdd_phys, dt, self.base0,
-                      time, self.rigid_velocity, *self.kernel_args, self.alpha, self.gamma,
-                      self.mu, self.borehole_radius, rows, self._q_total,
-                      self._qd_total, self._qdd_total, self._force, self._normal,
-                      self._scalars)
-        return self.block_basis.project(self._force)
+@numba.njit(cache=True)
+def expand(system, q, out):
+    """out = Φ q (physical vector of a reduced one), shape (n_dofs,).
 
-    def _initial_acceleration(self):
-        """q̈(0) from the equations of motion at t = 0 (a few passes for the gyroscopic term)."""
-        for _ in range(3):
-            base = self.base0
-            self._q_total[:] = base + self.q_phys
-            self._qd_total[:] = self.rigid_velocity + self.qd_phys
-            self._qdd_total[:] = self.qdd_phys
-            for b in range(self.q.shape[0]):
-                total_force(self._q_total[b], self._qd_total[b], self._qdd_total[b],
-                            *self.kernel_args, self.alpha[b], self.gamma[b], self.mu[b],
-                            self.borehole_radius, self._force[b], self._normal[b],
-                            self._scalars[b])
-            self.qdd = (self.block_basis.project(self._force) - self.damping * self.qd
-                        - self.rigid_damping_load)
-            self.qdd_phys = self.block_basis.expand(self.qdd, np.empty_like(self.qdd_phys))
+    One matrix-vector product (BLAS dgemv) per block of Φ.
+    """
+    out[:] = 0.0
+    rows, cols, data = system.rows, system.cols, system.data
+    for k in range(system.row_ptr.size - 1):
+        r0, r1 = system.row_ptr[k], system.row_ptr[k + 1]
+        c0, c1 = system.col_ptr[k], system.col_ptr[k + 1]
+        nr, nc = r1 - r0, c1 - c0
+        d0 = system.data_ptr[k]
+        block = data[d0:d0 + nr * nc].reshape((nr, nc))
+        gathered = np.empty(nc)
+        for j in range(nc):
+            gathered[j] = q[cols[c0 + j]]
+        values = np.dot(block, gathered)
+        for i in range(nr):
+            out[rows[r0 + i]] += values[i]
 
-    def _build_tangent(self, rows=None):
-        """Frozen slopes G of the wall, friction and bit forces in reduced coordinates.
 
-        Rebuilt for ``rows`` (default: every active realisation) at their current state.
-        """
-        n_batch, m = self.q.shape
-        n_nodes = self.q_phys.shape[1] // DOFS_PER_NODE
-        if self._tangent is None:
-            self._tangent = (np.zeros((n_batch, m, m)), np.zeros((n_batch, m, m)))
-        stiff, damp = self._tangent
-        rows = self.active if rows is None else rows
-        arrays = [np.zeros(n_nodes) for _ in range(6)]
-        phi = self.basis
-        phi_u, phi_v, phi_w = phi[U::6], phi[1::6], phi[2::6]
-        phi_t = phi[THETA_X::6]
-        q_total, qd_total = self.total_state()
-        _, _, wall, _, _ = self.kernel_args
-        for b in np.flatnonzero(rows):
-            stiff[b] = 0.0
-            damp[b] = 0.0
-            kn, cn, ca, ct, ny, nz = arrays
-            bit_u, bit_t = tangent_coefficients(q_total[b], qd_total[b], wall, self.alpha[b],
-                                                self.gamma[b], self.mu[b],
-                                                self.borehole_radius, kn, cn, ca, ct, ny, nz)
-            contact = np.flatnonzero(kn > 0)
-            if contact.size:
-                phi_n = ny[contact, None] * phi_v[contact] + nz[contact, None] * phi_w[contact]
-                stiff[b] = phi_n.T @ (kn[contact, None] * phi_n)
-                damp[b] = (phi_n.T @ (cn[contact, None] * phi_n)
-                           + phi_u[contact].T @ (ca[contact, None] * phi_u[contact])
-                           + phi_t[contact].T @ (ct[contact, None] * phi_t[contact]))
-            damp[b] += bit_u * np.outer(phi_u[-1], phi_u[-1]) + bit_t * np.outer(phi_t[-1], phi_t[-1])
-        self._factors = {}
+@numba.njit(cache=True)
+def project(system, force, out):
+    """out = Φᵀ F (reduced vector of a physical one), shape (m,).
 
-    def _solver_for(self, dt):
-        """S⁻¹ for the step dt: the inverse diagonal (m,) or dense inverses (B, m, m).
+    One transposed matrix-vector product (BLAS dgemv) per block of Φ.
+    """
+    out[:] = 0.0
+    rows, cols, data = system.rows, system.cols, system.data
+    for k in range(system.row_ptr.size - 1):
+        r0, r1 = system.row_ptr[k], system.row_ptr[k + 1]
+        c0, c1 = system.col_ptr[k], system.col_ptr[k + 1]
+        nr, nc = r1 - r0, c1 - c0
+        d0 = system.data_ptr[k]
+        block = data[d0:d0 + nr * nc].reshape((nr, nc))
+        gathered = np.empty(nr)
+        for i in range(nr):
+            gathered[i] = force[rows[r0 + i]]
+        values = np.dot(gathered, block)
+        for j in range(nc):
+            out[cols[c0 + j]] += values[j]
 
-        S is small (m ≈ 50) and reused for ``tangent_refresh`` steps and several
-        iterations each, so an explicit inverse is cheaper than LU solves.
-        """
-        diagonal = 4.0 / dt**2 + 2.0 * self.damping / dt + self.omega_squared
-        if self._tangent is None:
-            return 1.0 / diagonal
-        if dt not in self._factors:
-            stiff, damp = self._tangent
-            self._factors[dt] = np.linalg.inv(np.diag(diagonal) + stiff + (2.0 / dt) * damp)
-        return self._factors[dt]
 
-    @staticmethod
-    def _apply(inverse, residual):
-        if inverse.ndim == 1:
-            return residual * inverse
-        return np.einsum("bij,bj->bi", inverse, residual)
+# ----------------------------------------------------------------------------------------
+# Drive schedule s(t).
 
-    # ------------------------------------------------------------------------------
-    def _try_step(self, dt, rows):
-        """One Newmark step of size dt for ``rows``; returns (converged, iterations, state).
+@numba.njit(cache=True)
+def drive_schedule(t, ramp_time):
+    """(s, ṡ, s̈) of the drive motion Q_rb = s(t) V_rb: s = t, or a cosine ramp of ṡ over τ."""
+    if ramp_time <= 0.0 or t >= ramp_time:
+        if ramp_time <= 0.0:
+            return t, 1.0, 0.0
+        return t - 0.5 * ramp_time, 1.0, 0.0
+    a = np.pi / ramp_time
+    return 0.5 * (t - np.sin(a * t) / a), 0.5 * (1.0 - np.cos(a * t)), 0.5 * a * np.sin(a * t)
 
-        A realisation stops iterating as soon as it has converged, so its result does not
-        depend on the other realisations of the batch.
-        """
-        t_new = self.time + dt
-        q_n, qd_n, qdd_n = self.q, self.qd, self.qdd
-        q = q_n + dt * qd_n + 0.25 * dt * dt * qdd_n
-        inverse = self._solver_for(dt)
-        iterating = rows.copy()
-        converged = np.zeros_like(rows)
-        for iteration in range(1, self.max_iterations + 1):
-            q_phys = self.block_basis.expand(q, self._q_trial)
-            reduced_force = self._evaluate(t_new, dt, q_phys, iterating)
-            qd = (2.0 / dt) * (q - q_n) - qd_n
-            qdd = (4.0 / (dt * dt)) * (q - q_n) - (4.0 / dt) * qd_n - qdd_n
-            residual = qdd + self.damping * qd + self.rigid_damping_load - reduced_force
-            correction = self._apply(inverse, residual)
-            correction[~iterating] = 0.0
-            q = q - correction
-            size = np.sqrt(np.einsum("ij,ij->i", correction, correction))
-            scale = np.sqrt(np.einsum("ij,ij->i", q - q_n, q - q_n))
-            done = iterating & ((size <= self.tolerance * scale) | (size < 1e-15))
-            converged |= done
-            iterating &= ~done
-            if not iterating.any():
+
+# ----------------------------------------------------------------------------------------
+# Tangent of the wall, friction and bit forces in reduced coordinates.
+
+@numba.njit(cache=True)
+def _add_weighted_gram(matrix, system, field_a, field_b, nodes, weights, count):
+    """matrix += Σ_k w_k φ_a(n_k) φ_b(n_k)ᵀ over ``count`` nodes (one BLAS dgemm).
+
+    φ_f(n) is the row of Φ at field f (0 u, 1 v, 2 w, 3 θx) of node n, restricted to the
+    columns where that field is nonzero.
+    """
+    n_a, n_b = system.field_ncols[field_a], system.field_ncols[field_b]
+    if count == 0 or n_a == 0 or n_b == 0:
+        return
+    cols_a, cols_b = system.field_cols[field_a], system.field_cols[field_b]
+    fb = system.field_basis
+    left = np.empty((n_a, count))
+    right = np.empty((count, n_b))
+    for k in range(count):
+        node = nodes[k]
+        w = weights[k]
+        for i in range(n_a):
+            left[i, k] = w * fb[field_a, node, cols_a[i]]
+        for j in range(n_b):
+            right[k, j] = fb[field_b, node, cols_b[j]]
+    product = np.dot(left, right)
+    for i in range(n_a):
+        for j in range(n_b):
+            matrix[cols_a[i], cols_b[j]] += product[i, j]
+
+
+@numba.njit(cache=True)
+def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
+    """Reduced tangent G_K (stiffness) and G_C (damping) of −(wall + friction + bit forces).
+
+    With n the unit normal of a pressed node, f(δ, δ̇) = k1 δ + k2 δ³ + c_FS δ³ δ̇ the
+    normal force and ∂f/∂δ, ∂f/∂δ̇ its slopes: the normal block ∂f/∂δ n nᵀ + f/r (I − n nᵀ)
+    on (v, w) and ∂f/∂δ̇ n nᵀ in damping; the friction slopes μ f/ε sech²(u̇/ε) (axial) and
+    μ f R_bh²/ε sech²(R_bh θ̇x/ε) (torque) in damping; the dependence of the friction force
+    and torque on f through the normal displacement and velocity; and the bit slopes
+    −∂F_BR/∂u̇, −∂T_BR/∂ω (and −∂T_BR/∂u̇ through |F_BR|) in damping. The geometric
+    stiffness and the gyroscopic terms are left out (small against Λ and 4/Δt²).
+    """
+    gap, k1, k2, c_fs, mu_fs, r_bh, eps = (system.wall[0], system.wall[1], system.wall[2],
+                                           system.wall[3], system.wall[4], system.wall[5],
+                                           system.wall[6])
+    stiff[:, :] = 0.0
+    damp[:, :] = 0.0
+    n_nodes = q.size // DOFS_PER_NODE
+    nodes = np.empty(n_nodes, dtype=np.int64)
+    # Weights per contact node: 8 stiffness terms, 10 damping terms.
+    ws = np.empty((8, n_nodes))
+    wd = np.empty((10, n_nodes))
+    count = 0
+    for n in range(n_nodes):
+        i = DOFS_PER_NODE * n
+        v, w = q[i + V], q[i + W]
+        r = np.sqrt(v * v + w * w)
+        delta = r - gap
+        if delta <= 0.0:
+            continue
+        ny, nz = v / r, w / r
+        rate = ny * qd[i + V] + nz * qd[i + W]
+        fn = k1 * delta + k2 * delta ** 3 + c_fs * delta ** 3 * rate
+        if fn <= 0.0:
+            continue
+        kn = k1 + 3.0 * k2 * delta * delta + 3.0 * c_fs * delta * delta * rate
+        cn = c_fs * delta ** 3
+        tangential = fn / r
+        su = np.tanh(qd[i + U] / eps)
+        st = np.tanh(r_bh * qd[i + THETA_X] / eps)
+        fu, ft = mu_fs * su, mu_fs * r_bh * st
+        nodes[count] = n
+        ws[0, count] = kn * ny * ny + tangential * (1.0 - ny * ny)   # v v
+        ws[1, count] = kn * nz * nz + tangential * (1.0 - nz * nz)   # w w
+        ws[2, count] = (kn - tangential) * ny * nz                   # v w and w v
+        ws[3, count] = fu * kn * ny                                   # u v
+        ws[4, count] = fu * kn * nz                                   # u w
+        ws[5, count] = ft * kn * ny                                   # θ v
+        ws[6, count] = ft * kn * nz                                   # θ w
+        wd[0, count] = cn * ny * ny
+        wd[1, count] = cn * nz * nz
+        wd[2, count] = cn * ny * nz
+        wd[3, count] = mu_fs * fn / eps * (1.0 - su * su)             # u u
+        wd[4, count] = mu_fs * fn * r_bh * r_bh / eps * (1.0 - st * st)  # θ θ
+        wd[5, count] = fu * cn * ny
+        wd[6, count] = fu * cn * nz
+        wd[7, count] = ft * cn * ny
+        wd[8, count] = ft * cn * nz
+        count += 1
+    _add_weighted_gram(stiff, system, 1, 1, nodes, ws[0], count)
+    _add_weighted_gram(stiff, system, 2, 2, nodes, ws[1], count)
+    _add_weighted_gram(stiff, system, 1, 2, nodes, ws[2], count)
+    _add_weighted_gram(stiff, system, 2, 1, nodes, ws[2], count)
+    _add_weighted_gram(stiff, system, 0, 1, nodes, ws[3], count)
+    _add_weighted_gram(stiff, system, 0, 2, nodes, ws[4], count)
+    _add_weighted_gram(stiff, system, 3, 1, nodes, ws[5], count)
+    _add_weighted_gram(stiff, system, 3, 2, nodes, ws[6], count)
+    _add_weighted_gram(damp, system, 1, 1, nodes, wd[0], count)
+    _add_weighted_gram(damp, system, 2, 2, nodes, wd[1], count)
+    _add_weighted_gram(damp, system, 1, 2, nodes, wd[2], count)
+    _add_weighted_gram(damp, system, 2, 1, nodes, wd[2], count)
+    _add_weighted_gram(damp, system, 0, 0, nodes, wd[3], count)
+    _add_weighted_gram(damp, system, 3, 3, nodes, wd[4], count)
+    _add_weighted_gram(damp, system, 0, 1, nodes, wd[5], count)
+    _add_weighted_gram(damp, system, 0, 2, nodes, wd[6], count)
+    _add_weighted_gram(damp, system, 3, 1, nodes, wd[7], count)
+    _add_weighted_gram(damp, system, 3, 2, nodes, wd[8], count)
+    bit = n_nodes - 1
+    ub, wb = qd[DOFS_PER_NODE * bit + U], qd[DOFS_PER_NODE * bit + THETA_X]
+    if ub > 0.0:
+        decay = np.exp(-alpha * ub)
+        force = gamma * (1.0 - decay)
+        t = np.tanh(wb)
+        w2 = wb * wb
+        xi = t + 2.0 * wb / (1.0 + w2)
+        dxi = 1.0 - t * t + 2.0 * (1.0 - w2) / (1.0 + w2) ** 2
+        nodes[0] = bit
+        one = np.empty(1)
+        one[0] = gamma * alpha * decay
+        _add_weighted_gram(damp, system, 0, 0, nodes, one, 1)
+        one[0] = mu * force * system.borehole_radius * dxi
+        _add_weighted_gram(damp, system, 3, 3, nodes, one, 1)
+        one[0] = mu * gamma * alpha * decay * system.borehole_radius * xi
+        _add_weighted_gram(damp, system, 3, 0, nodes, one, 1)
+
+
+@numba.njit(cache=True)
+def _iteration_matrix(system, stiff, damp, dt, newton, inverse, diagonal):
+    """S⁻¹ (Newton) or the inverse diagonal (fixed point) for the step dt."""
+    m = system.omega_squared.size
+    for i in range(m):
+        diagonal[i] = 1.0 / (4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i])
+    if newton:
+        s = stiff + (2.0 / dt) * damp
+        for i in range(m):
+            s[i, i] += 4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i]
+        inverse[:, :] = np.linalg.inv(s)
+
+
+# ----------------------------------------------------------------------------------------
+# Force evaluation and records.
+
+@numba.njit(cache=True)
+def _evaluate(system, q, q_n, qd_n, qdd_n, qp_n, qdp_n, qddp_n, dt, sched, alpha, gamma, mu,
+              qp, q_total, qd_total, qdd_total, force, normal, scalars, reduced_force):
+    """F at the Newmark state of the iterate q (end of the step) and its projection Φᵀ F."""
+    s, sd, sdd = sched
+    a1, a2, a3 = 2.0 / dt, 4.0 / (dt * dt), 4.0 / dt
+    expand(system, q, qp)
+    for k in range(system.n_dofs):
+        dq = qp[k] - qp_n[k]
+        vr = system.rigid_velocity[k]
+        q_total[k] = system.base0[k] + s * vr + qp[k]
+        qd_total[k] = sd * vr + a1 * dq - qdp_n[k]
+        qdd_total[k] = sdd * vr + a2 * dq - a3 * qdp_n[k] - qddp_n[k]
+    total_force(q_total, qd_total, qdd_total, system.element_length, system.section,
+                system.wall, system.gravity_load, system.rho_j_nodal, alpha, gamma, mu,
+                system.borehole_radius, force, normal, scalars)
+    project(system, force, reduced_force)
+
+
+@numba.njit(cache=True)
+def _record(system, q, qd, qdd, sched, force, scalars, rec):
+    """Rates and energies of a state: bit velocity and speed, F_BR, T_BR, drive force and
+    torque, contacts, total energy, damping power, contact dissipation power, drive
+    velocity and speed, kinetic energy (rec[0:13])."""
+    s, sd, sdd = sched
+    n_nodes = system.n_dofs // DOFS_PER_NODE
+    force_u = 0.0
+    force_t = 0.0
+    for n in range(n_nodes):
+        force_u += force[DOFS_PER_NODE * n + U]
+        force_t += force[DOFS_PER_NODE * n + THETA_X]
+    v0 = system.rigid_velocity[U]
+    omega = system.rigid_velocity[THETA_X]
+    c = system.damping
+    qd_u = 0.0
+    qd_t = 0.0
+    qdd_u = 0.0
+    qdd_t = 0.0
+    qd_qd = 0.0
+    gravity = system.gravity_base
+    for j in range(q.size):
+        qd_u += qd[j] * system.lift_u[j]
+        qd_t += qd[j] * system.lift_theta[j]
+        qdd_u += qdd[j] * system.lift_u[j]
+        qdd_t += qdd[j] * system.lift_theta[j]
+        qd_qd += qd[j] * qd[j]
+        gravity += q[j] * system.gravity_reduced[j]
+    # Drive reactions e_uᵀR, e_θᵀR (R = M Q̈ + C Q̇ − F), with Q̈_rb = s̈ V_rb.
+    drive_force = qdd_u + sdd * system.mass_u * v0 + c * (sd * system.mass_u * v0 + qd_u) - force_u
+    drive_torque = (qdd_t + sdd * system.mass_theta * omega
+                    + c * (sd * system.mass_theta * omega + qd_t) - force_t)
+    twice_kinetic = sd * sd * 2.0 * system.rigid_kinetic + 2.0 * sd * (v0 * qd_u + omega * qd_t) + qd_qd
+    bit = DOFS_PER_NODE * (n_nodes - 1)
+    rec[0] = sd * v0 + _dot_row(system, qd, bit + U)            # bit velocity
+    rec[1] = sd * omega + _dot_row(system, qd, bit + THETA_X)   # bit speed
+    rec[2] = scalars[BIT_FORCE]
+    rec[3] = scalars[BIT_TORQUE]
+    rec[4] = drive_force
+    rec[5] = drive_torque
+    rec[6] = scalars[N_CONTACTS]
+    # Energy: kinetic (+ gyroscopic), strain, gravity −F_gᵀQ, contact potential.
+    rec[7] = (0.5 * twice_kinetic + scalars[GYRO_ENERGY] + scalars[STRAIN_ENERGY] - gravity
+              + scalars[CONTACT_ENERGY])
+    rec[8] = c * twice_kinetic
+    rec[9] = scalars[CONTACT_DISSIPATION]
+    rec[10] = sd * v0
+    rec[11] = sd * omega
+    rec[12] = 0.5 * twice_kinetic + scalars[GYRO_ENERGY]
+
+
+N_RECORD = 13
+
+
+@numba.njit(cache=True)
+def _dot_row(system, q, dof):
+    """(Φ q)[dof] from the field rows of Φ (u or θx of a node)."""
+    node = dof // DOFS_PER_NODE
+    field = 0 if dof % DOFS_PER_NODE == U else 3
+    total = 0.0
+    for ia in range(system.field_ncols[field]):
+        j = system.field_cols[field, ia]
+        total += system.field_basis[field, node, j] * q[j]
+    return total
+
+
+@numba.njit(cache=True)
+def _rates(rec, out):
+    """Integrands of the window integrals (INTEGRALS order) from a record."""
+    u_bit, w_bit, f_br, t_br, f_drive, t_drive = rec[0], rec[1], rec[2], rec[3], rec[4], rec[5]
+    v_drive, w_drive = rec[10], rec[11]
+    out[I_ROP] = max(u_bit, 0.0)
+    out[I_P_OUT] = max(u_bit, 0.0) * max(-f_br, 0.0) + max(w_bit, 0.0) * max(-t_br, 0.0)
+    out[I_P_IN] = max(v_drive, 0.0) * max(f_drive, 0.0) + max(w_drive, 0.0) * max(t_drive, 0.0)
+    out[I_P_IN_FULL] = v_drive * f_drive + w_drive * t_drive
+    out[I_P_BIT] = -(f_br * u_bit + t_br * w_bit)
+    out[I_DAMPING] = rec[8]
+    out[I_CONTACT] = rec[9]
+    out[I_BIT_VELOCITY] = u_bit
+    out[I_OFF_ROCK] = 1.0 if u_bit <= 0.0 else 0.0
+    out[I_CONTACT_NODES] = rec[6]
+
+
+@numba.njit(cache=True)
+def running_max_von_mises(q, h, young, shear, radii, running):
+    """Largest section von Mises stress over the elements that can beat ``running`` (Pa).
+
+    Elements whose upper bound (:func:`drillsim.observables.section_stress_bound`) is
+    below ``running`` are skipped; the others are evaluated as
+    :func:`drillsim.observables.max_von_mises` does (sampled, and refined within 2 % of the
+    best sample), so the running maximum over time is the same. Returns (σ, element), σ ≤ 0
+    when no element can beat ``running``.
+    """
+    n_el = q.size // DOFS_PER_NODE - 1
+    e2 = young * young
+    g2 = 3.0 * shear * shear
+    n_angles = 16
+    cosines = np.cos(2.0 * np.pi * np.arange(n_angles) / n_angles)
+    sines = np.sin(2.0 * np.pi * np.arange(n_angles) / n_angles)
+    running2 = running * running
+    best_sampled = 0.0
+    candidates = np.empty(n_el, dtype=np.int64)
+    sampled = np.empty(n_el)
+    angle = np.empty(n_el)
+    radius = np.empty(n_el)
+    n_cand = 0
+    for e in range(n_el):
+        strains = element_strain_measures(q, e, h)
+        if section_stress_bound(strains, radii[1], young, shear) ** 2 < running2:
+            continue
+        value, phi, rad = sampled_section_max(strains, radii, e2, g2, cosines, sines)
+        candidates[n_cand] = e
+        sampled[n_cand] = value
+        angle[n_cand] = phi
+        radius[n_cand] = rad
+        n_cand += 1
+        best_sampled = max(best_sampled, value)
+    threshold = 0.98 * 0.98 * best_sampled
+    best = -1.0
+    where = -1
+    for k in range(n_cand):
+        value = sampled[k]
+        if value < threshold:
+            continue
+        e = candidates[k]
+        value = np.sqrt(refined_section_max(element_strain_measures(q, e, h), value, angle[k],
+                                            radius[k], e2, g2))
+        if value > best:
+            best = value
+            where = e
+    return best, where
+
+
+# ----------------------------------------------------------------------------------------
+# The integration of one realisation.
+
+@numba.njit(cache=True)
+def _norm(x):
+    total = 0.0
+    for i in range(x.size):
+        total += x[i] * x[i]
+    return np.sqrt(total)
+
+
+@numba.njit(cache=True)
+def initial_acceleration(system, q, qd, alpha, gamma, mu, ramp_time, qdd):
+    """q̈(0) from the equations of motion (three passes for the gyroscopic inertia)."""
+    n, m = system.n_dofs, q.size
+    qp = np.zeros(n)
+    qdp = np.zeros(n)
+    qddp = np.zeros(n)
+    q_total = np.empty(n)
+    qd_total = np.empty(n)
+    qdd_total = np.empty(n)
+    force = np.empty(n)
+    normal = np.empty(n // DOFS_PER_NODE)
+    scalars = np.zeros(N_SCALARS)
+    reduced = np.empty(m)
+    s, sd, sdd = drive_schedule(0.0, ramp_time)
+    expand(system, q, qp)
+    expand(system, qd, qdp)
+    qdd[:] = 0.0
+    for _ in range(3):
+        expand(system, qdd, qddp)
+        for k in range(n):
+            vr = system.rigid_velocity[k]
+            q_total[k] = system.base0[k] + s * vr + qp[k]
+            qd_total[k] = sd * vr + qdp[k]
+            qdd_total[k] = sdd * vr + qddp[k]
+        total_force(q_total, qd_total, qdd_total, system.element_length, system.section,
+                    system.wall, system.gravity_load, system.rho_j_nodal, alpha, gamma, mu,
+                    system.borehole_radius, force, normal, scalars)
+        project(system, force, reduced)
+        for j in range(m):
+            qdd[j] = (reduced[j] - system.damping * qd[j]
+                      - (system.damping * sd + sdd) * system.rigid_load[j])
+
+
+@numba.njit(cache=True)
+def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
+                          station_series, station_scalars, integrals, run):
+    """Integrate one realisation over [0, t_f]; fill the output arrays in place.
+
+    Parameters
+    ----------
+    system : ReducedSystem
+    control : StepControl
+    alpha, gamma, mu : float
+        Bit-rock parameters α_BR (s/m), Γ_BR (N), μ_BR.
+    q0, qd0 : ndarray, shape (m,)
+        Initial reduced displacement and velocity.
+    series : ndarray, shape (len(SERIES), n_out)
+        Time series on the output grid (NaN where not reached).
+    station_series : ndarray, shape (len(STATION_SERIES), n_out, n_stations)
+    station_scalars : ndarray, shape (len(STATION_SCALARS), n_stations)
+    integrals : ndarray, shape (len(INTEGRALS),)
+        Trapezoidal integrals over [0, t_reached].
+    run : ndarray, shape (len(RUN),)
+        Status, counters and extremes of the run.
+    """
+    n, m = system.n_dofs, q0.size
+    n_nodes = n // DOFS_PER_NODE
+    n_st = system.station_nodes.size
+    # State at the start of the step (reduced and physical).
+    q_n = q0.copy()
+    qd_n = qd0.copy()
+    qdd_n = np.empty(m)
+    initial_acceleration(system, q_n, qd_n, alpha, gamma, mu, control.ramp_time, qdd_n)
+    qp_n = np.empty(n)
+    qdp_n = np.empty(n)
+    qddp_n = np.empty(n)
+    expand(system, q_n, qp_n)
+    expand(system, qd_n, qdp_n)
+    expand(system, qdd_n, qddp_n)
+    # Work arrays.
+    q = np.empty(m)
+    qd = np.empty(m)
+    qdd = np.empty(m)
+    correction = np.empty(m)
+    residual = np.empty(m)
+    reduced_force = np.empty(m)
+    qp = np.empty(n)
+    q_total = np.empty(n)
+    qd_total = np.empty(n)
+    qdd_total = np.empty(n)
+    force = np.empty(n)
+    force_n = np.empty(n)
+    normal = np.zeros(n_nodes)
+    normal_n = np.zeros(n_nodes)
+    scalars = np.zeros(N_SCALARS)
+    scalars_n = np.zeros(N_SCALARS)
+    stiff = np.zeros((m, m))
+    damp = np.zeros((m, m))
+    inverse = np.zeros((m, m))
+    diagonal = np.empty(m)
+    rec_n = np.empty(N_RECORD)
+    rec = np.empty(N_RECORD)
+    rates_n = np.empty(len(INTEGRALS))
+    rates = np.empty(len(INTEGRALS))
+    contact_n = np.zeros(n_nodes, dtype=np.bool_)
+    tangent_contact = np.zeros(n_nodes, dtype=np.bool_)
+    # Initial record: the force of the initial state.
+    sched = drive_schedule(0.0, control.ramp_time)
+    for k in range(n):
+        vr = system.rigid_velocity[k]
+        q_total[k] = system.base0[k] + sched[0] * vr + qp_n[k]
+        qd_total[k] = sched[1] * vr + qdp_n[k]
+        qdd_total[k] = sched[2] * vr + qddp_n[k]
+    total_force(q_total, qd_total, qdd_total, system.element_length, system.section,
+                system.wall, system.gravity_load, system.rho_j_nodal, alpha, gamma, mu,
+                system.borehole_radius, force_n, normal_n, scalars_n)
+    _record(system, q_n, qd_n, qdd_n, sched, force_n, scalars_n, rec_n)
+    _rates(rec_n, rates_n)
+    integrals[:] = 0.0
+    run[:] = 0.0
+    run[R_FIRST_ENERGY] = rec_n[7]
+    run[R_MIN_STEP] = np.inf
+    for nd in range(n_nodes):
+        contact_n[nd] = normal_n[nd] < 0.0
+    stress, element = running_max_von_mises(q_total, system.element_length,
+                                            system.stress_constants[0],
+                                            system.stress_constants[1],
+                                            system.stress_constants[2:4], 0.0)
+    run[R_STRESS] = max(stress, 0.0)
+    run[R_STRESS_ELEMENT] = max(element, 0)
+    max_force = 0.0
+    for nd in range(n_nodes):
+        max_force = max(max_force, -normal_n[nd])
+    run[R_MAX_CONTACT_FORCE] = max_force
+
+    # Output 0.
+    i_out = 0
+    _store(system, series, station_series, 0, rec_n, normal_n, qp_n, sched[0], np.nan)
+    for st in range(n_st):
+        if contact_n[system.station_nodes[st]]:
+            station_scalars[SS_MAX_FORCE, st] = -normal_n[system.station_nodes[st]]
+    t = 0.0
+    dt = control.time_step
+    if control.adaptive:
+        dt = min(dt, control.max_time_step)
+    steps_since_tangent = control.tangent_refresh  # build at the first step
+    tangent_ok = False
+    matrix_dt = -1.0
+    halvings = 0
+    interval_min_dt = np.inf
+    eps_time = 1e-12 * control.t_final
+    next_out_time = control.output_interval
+    bit_on_n = rec_n[0] > 0.0
+    tangent_bit = bit_on_n
+    last_iterations = 0
+    while t < control.t_final - eps_time:
+        # Land on the output grid (and, with fixed steps, on the grid of time_step).
+        target = min(next_out_time, control.t_final)
+        if not control.adaptive:
+            grid = (np.floor(t / control.time_step + 1e-6) + 1.0) * control.time_step
+            target = min(target, grid)
+        step = min(dt, target - t)
+        if target - t - step < 0.05 * step:
+            step = target - t
+        t_new = t + step
+        sched = drive_schedule(t_new, control.ramp_time)
+        # Iteration matrix: rebuild the tangent when the contact set or the bit's contact
+        # with the rock changed, or periodically, or after a slow step.
+        if control.newton:
+            rebuild = (not tangent_ok) or steps_since_tangent >= control.tangent_refresh \
+                or last_iterations > 4 or bit_on_n != tangent_bit
+            if not rebuild:
+                for nd in range(n_nodes):
+                    if contact_n[nd] != tangent_contact[nd]:
+                        rebuild = True
+                        break
+            if rebuild:
+                sched_n = drive_schedule(t, control.ramp_time)
+                for k in range(n):
+                    vr = system.rigid_velocity[k]
+                    q_total[k] = system.base0[k] + sched_n[0] * vr + qp_n[k]
+                    qd_total[k] = sched_n[1] * vr + qdp_n[k]
+                build_tangent(system, q_total, qd_total, alpha, gamma, mu, stiff, damp)
+                tangent_contact[:] = contact_n
+                tangent_bit = bit_on_n
+                tangent_ok = True
+                steps_since_tangent = 0
+                matrix_dt = -1.0
+                run[R_TANGENTS] += 1
+        if step != matrix_dt:
+            _iteration_matrix(system, stiff, damp, step, control.newton, inverse, diagonal)
+            matrix_dt = step
+        # Newmark predictor (q̈ₙ₊₁ = q̈ₙ) and iteration.
+        for j in range(m):
+            q[j] = q_n[j] + step * qd_n[j] + 0.5 * step * step * qdd_n[j]
+        outcome = _NOT_CONVERGED
+        a1, a2, a3 = 2.0 / step, 4.0 / (step * step), 4.0 / step
+        rigid_coefficient = system.damping * sched[1] + sched[2]
+        previous_size = np.inf
+        growth = 0
+        iterations = 0
+        rebuilt_inside = False
+        for iteration in range(control.max_iterations):
+            iterations += 1
+            _evaluate(system, q, q_n, qd_n, qdd_n, qp_n, qdp_n, qddp_n, step, sched, alpha,
+                      gamma, mu, qp, q_total, qd_total, qdd_total, force, normal, scalars,
+                      reduced_force)
+            for j in range(m):
+                dq = q[j] - q_n[j]
+                qd[j] = a1 * dq - qd_n[j]
+                qdd[j] = a2 * dq - a3 * qd_n[j] - qdd_n[j]
+                residual[j] = (qdd[j] + system.damping * qd[j]
+                               + rigid_coefficient * system.rigid_load[j] - reduced_force[j])
+            if control.newton:
+                for i in range(m):
+                    total = 0.0
+                    for j in range(m):
+                        total += inverse[i, j] * residual[j]
+                    correction[i] = total
+            else:
+                for i in range(m):
+                    correction[i] = residual[i] * diagonal[i]
+            increment = 0.0
+            size = 0.0
+            for j in range(m):
+                q[j] -= correction[j]
+                size += correction[j] * correction[j]
+                increment += (q[j] - q_n[j]) ** 2
+            size = np.sqrt(size)
+            increment = np.sqrt(increment)
+            if not np.isfinite(size):
+                outcome = _NONFINITE
                 break
-        converged &= np.isfinite(q).all(axis=1)
-        # The forces (and the recorded scalars) stay those of the last evaluation, within
-        # the tolerance of the accepted iterate: a further evaluation would cost a third
-        # of a step.
-        qd = (2.0 / dt) * (q - q_n) - qd_n
-        qdd = (4.0 / (dt * dt)) * (q - q_n) - (4.0 / dt) * qd_n - qdd_n
-        return converged, iteration, (q, qd, qdd, self.block_basis.expand(q, np.empty_like(self.q_phys)))
+            # Converged when the correction (or, for a contracting iteration, the error
+            # left after it, ρ/(1 − ρ) × correction with ρ the observed contraction) is
+            # below the tolerance times the step increment, or negligible against the
+            # state scale.
+            rate = size / previous_size if iteration > 0 else 1.0
+            left = size if rate >= 0.5 else size * rate / (1.0 - rate)
+            if left <= control.tolerance * increment or size <= 1e-12 * system.state_scale:
+                outcome = _OK
+                break
+            # A correction that grows three times in a row: the iteration diverges.
+            growth = growth + 1 if size > previous_size else 0
+            previous_size = size
+            if growth >= 3:
+                break
+            # Slow Newton: refresh the tangent at the iterate once within the step.
+            if control.newton and iteration == 5 and not rebuilt_inside:
+                build_tangent(system, q_total, qd_total, alpha, gamma, mu, stiff, damp)
+                _iteration_matrix(system, stiff, damp, step, True, inverse, diagonal)
+                for nd in range(n_nodes):
+                    tangent_contact[nd] = normal[nd] < 0.0
+                tangent_bit = qd_total[n - DOFS_PER_NODE + U] > 0.0
+                rebuilt_inside = True
+                run[R_TANGENTS] += 1
+        run[R_ITERATIONS] += iterations
+        last_iterations = iterations
+        for j in range(m):
+            dq = q[j] - q_n[j]
+            qd[j] = a1 * dq - qd_n[j]
+            qdd[j] = a2 * dq - a3 * qd_n[j] - qdd_n[j]
+        # Acceptance: energy of the step, then the local error.
+        reject = 0  # 0 accept, 1 error, 2 iteration, 3 energy, 4 non-finite
+        err = 0.0
+        if outcome == _NONFINITE:
+            reject = 4
+        elif outcome == _NOT_CONVERGED:
+            reject = 2
+        else:
+            for j in range(m):
+                if not np.isfinite(q[j]):
+                    reject = 4
+            if reject == 0:
+                _record(system, q, qd, qdd, sched, force, scalars, rec)
+                _rates(rec, rates)
+                half = 0.5 * step
+                work_in = half * (rates_n[I_P_IN_FULL] + rates[I_P_IN_FULL])
+                dissipated = half * (rates_n[I_DAMPING] + rates[I_DAMPING]
+                                     + rates_n[I_CONTACT] + rates[I_CONTACT]
+                                     + rates_n[I_P_BIT] + rates[I_P_BIT])
+                change = rec[7] - rec_n[7]
+                flow = (abs(work_in) + abs(half * (rates_n[I_DAMPING] + rates[I_DAMPING]))
+                        + abs(half * (rates_n[I_CONTACT] + rates[I_CONTACT]))
+                        + abs(half * (rates_n[I_P_BIT] + rates[I_P_BIT])) + abs(change)
+                        + abs(rec[12] - rec_n[12]))
+                created = change - work_in + dissipated
+                if created > control.energy_tolerance * flow + 1e-9 * abs(rec_n[7]) + 1e-12:
+                    reject = 3
+                if reject == 0 and control.adaptive:
+                    diff = 0.0
+                    for j in range(m):
+                        diff += (qdd[j] - qdd_n[j]) ** 2
+                    err = step * step / 12.0 * np.sqrt(diff) / (control.step_tolerance
+                                                               * system.state_scale)
+                    if err > 1.0:
+                        reject = 1
+        if reject != 0:
+            # Reasons: a change of the contact set or of the bit on the rock within the
+            # step, or plain local error; iteration failure; energy growth.
+            if reject == 1:
+                changed = False
+                for nd in range(n_nodes):
+                    if (normal[nd] < 0.0) != contact_n[nd]:
+                        changed = True
+                        break
+                if changed:
+                    run[R_REJ_CONTACT] += 1
+                elif (rec[0] > 0.0) != bit_on_n:
+                    run[R_REJ_BIT] += 1
+                else:
+                    run[R_REJ_ERROR] += 1
+            elif reject == 3:
+                run[R_REJ_ENERGY] += 1
+            else:
+                run[R_REJ_ITERATION] += 1
+            tangent_ok = False
+            if control.adaptive:
+                factor = 0.25 if reject != 1 else max(0.1, 0.9 * err ** (-1.0 / 3.0))
+                dt = step * factor
+                if dt < control.min_time_step:
+                    run[R_FAILURE] = (FAIL_ERROR if reject == 1 else FAIL_ENERGY if reject == 3
+                                      else FAIL_NONFINITE if reject == 4 else FAIL_ITERATION)
+                    break
+            else:
+                halvings += 1
+                dt = 0.5 * step
+                if halvings > control.max_halvings:
+                    run[R_FAILURE] = (FAIL_ENERGY if reject == 3 else FAIL_NONFINITE
+                                      if reject == 4 else FAIL_ITERATION)
+                    break
+            continue
+        # Accept the step.
+        run[R_STEPS] += 1
+        run[R_MIN_STEP] = min(run[R_MIN_STEP], step)
+        run[R_MAX_STEP] = max(run[R_MAX_STEP], step)
+        interval_min_dt = min(interval_min_dt, step)
+        half = 0.5 * step
+        for k in range(len(INTEGRALS)):
+            integrals[k] += half * (rates_n[k] + rates[k])
+        # Contact events: a contact patch (run of adjacent nodes) that touches no node in
+        # contact before the step is a new impact.
+        impacts = 0
+        nd = 0
+        while nd < n_nodes:
+            if normal[nd] < 0.0:
+                start = nd
+                while nd + 1 < n_nodes and normal[nd + 1] < 0.0:
+                    nd += 1
+                stop = nd
+                fresh = True
+                for k in range(max(start - 1, 0), min(stop + 2, n_nodes)):
+                    if contact_n[k]:
+                        fresh = False
+                        break
+                if fresh:
+                    impacts += 1
+            nd += 1
+        run[R_IMPACTS] += impacts
+        for st in range(n_st):
+            node = system.station_nodes[st]
+            now = normal[node] < 0.0
+            if now and not contact_n[node]:
+                station_scalars[SS_IMPACTS, st] += 1
+            if now or contact_n[node]:
+                # Trapezoid of the contact indicator.
+                station_scalars[SS_CONTACT_TIME, st] += half * ((1.0 if now else 0.0)
+                                                               + (1.0 if contact_n[node] else 0.0))
+            station_scalars[SS_MAX_FORCE, st] = max(station_scalars[SS_MAX_FORCE, st],
+                                                    -normal[node])
+        for nd in range(n_nodes):
+            contact_n[nd] = normal[nd] < 0.0
+            run[R_MAX_CONTACT_FORCE] = max(run[R_MAX_CONTACT_FORCE], -normal[nd])
+        # Shift the state: Φq of the accepted iterate and the Newmark rates in physical
+        # coordinates (the evaluation above saw the iterate before its last correction).
+        for j in range(m):
+            q_n[j] = q[j]
+            qd_n[j] = qd[j]
+            qdd_n[j] = qdd[j]
+        expand(system, q, qp)
+        for k in range(n):
+            dq = qp[k] - qp_n[k]
+            qddp_n[k] = a2 * dq - a3 * qdp_n[k] - qddp_n[k]
+            qdp_n[k] = a1 * dq - qdp_n[k]
+            qp_n[k] = qp[k]
+            q_total[k] = system.base0[k] + sched[0] * system.rigid_velocity[k] + qp[k]
+        for k in range(N_RECORD):
+            rec_n[k] = rec[k]
+        for k in range(len(INTEGRALS)):
+            rates_n[k] = rates[k]
+        bit_on_n = rec[0] > 0.0
+        t = t_new
+        steps_since_tangent += 1
+        stress, element = running_max_von_mises(q_total, system.element_length,
+                                                system.stress_constants[0],
+                                                system.stress_constants[1],
+                                                system.stress_constants[2:4], run[R_STRESS])
+        if stress > run[R_STRESS]:
+            run[R_STRESS] = stress
+            run[R_STRESS_ELEMENT] = element
+            run[R_STRESS_TIME] = t
+        if abs(t - target) <= eps_time:
+            t = target
+            if abs(target - next_out_time) <= eps_time or target >= control.t_final:
+                i_out += 1
+                if i_out < control.n_out:
+                    _store(system, series, station_series, i_out, rec, normal, qp, sched[0],
+                           interval_min_dt)
+                interval_min_dt = np.inf
+                next_out_time = (i_out + 1) * control.output_interval
+        # Next step size.
+        if control.adaptive:
+            # Δt_new = Δt (0.9/ε)^(1/3), at most twice the step proposed before (a step cut
+            # short to land on the output grid does not shrink the next one) and at least
+            # a fifth of the step taken; kept as it is within [1, 1.2] × the proposal.
+            raw = 2.0 * dt if err <= 0.0 else step * 0.9 * err ** (-1.0 / 3.0)
+            proposal = min(max(raw, 0.2 * step), 2.0 * dt)
+            if dt <= proposal <= 1.2 * dt:
+                proposal = dt
+            dt = min(max(proposal, control.min_time_step), control.max_time_step)
+        else:
+            # Back to the fixed step once the fixed grid point is reached.
+            if abs(t - target) <= eps_time:
+                dt = control.time_step
+                halvings = 0
+            else:
+                dt = step
+    run[R_T_REACHED] = t
+    run[R_LAST_ENERGY] = rec_n[7]
+    if run[R_FAILURE] != 0.0:
+        run[R_STATUS] = 1.0
+        run[R_FAILURE_TIME] = t
+        run[R_FAILURE_STEP] = dt
+    return 0
 
-    def _accept(self, dt, state, rows):
-        q, qd, qdd, q_phys = state
-        a1, a2, a3 = 2.0 / dt, 4.0 / (dt * dt), 4.0 / dt
-        dq_phys = q_phys - self.q_phys
-        qd_phys = a1 * dq_phys - self.qd_phys
-        qdd_phys = a2 * dq_phys - a3 * self.qd_phys - self.qdd_phys
-        for name, new in (("q", q), ("qd", qd), ("qdd", qdd), ("q_phys", q_phys),
-                          ("qd_phys", qd_phys), ("qdd_phys", qdd_phys)):
-            getattr(self, name)[rows] = new[rows]
-        self.time[rows] += dt
 
-    def advance(self, dt, on_substep, rows=None, depth=0):
-        """Advance the active realisations by dt, halving where a step does not converge.
-
-        Calls ``on_substep(self, dt, rows)`` after every accepted (sub-)step with the mask of
-        the realisations it moved. Realisations that converge take the whole step; only
-        the others are split in two halves, recursively up to ``max_halvings`` times, and
-        still failing are deactivated with a reason. Every decision is per realisation,
-        so realisation i gives the same numbers whatever batch it is in.
-        """
-        top = rows is None
-        if top:
-            rows = self.active.copy()
-            if self.tangent_refresh and (self._tangent is None
-                                         or self.steps_since_tangent >= self.tangent_refresh):
-                self._build_tangent()
-                self.steps_since_tangent = 0
-        converged, iterations, state = self._try_step(dt, rows)
-        self.total_iterations += iterations
-        retry = rows & ~converged
-        accepted = rows & converged
-        if retry.any() and depth >= self.max_halvings:
-            for b in np.flatnonzero(retry):
-                self.failure[b] = (
-                    "non-finite state" if not np.isfinite(state[0][b]).all() else
-                    f"fixed-point iteration did not converge at t = {self.time[b] + dt:.6g} s "
-                    f"with dt = {dt:.3g} s after {self.max_halvings} halvings")
-                self.active[b] = False
-            retry[:] = False
-        self._accept(dt, state, accepted)
-        if accepted.any():
-            on_substep(self, dt, accepted)
-        if retry.any():
-            self.halvings += 1
-            if self.tangent_refresh:
-                self._build_tangent(retry)
-            self.advance(0.5 * dt, on_substep, retry, depth + 1)
-            self.advance(0.5 * dt, on_substep, retry & self.active, depth + 1)
-        if top:
-            self.steps_since_tangent += 1
-
-    # ------------------------------------------------------------------------------
-    def record(self) -> StepRecord:
-        """Observables of the current (accepted) state."""
-        scalars = self._scalars
-        n_nodes = self.q_phys.shape[1] // DOFS_PER_NODE
-        bit = DOFS_PER_NODE * (n_nodes - 1)
-        qd_total = self.rigid_velocity + self.qd_phys
-        # Drive reactions e_uᵀR, e_θᵀR: momentum rate + damping − applied generalised force.
-        force_u = self._force[:, U::DOFS_PER_NODE].sum(axis=1)
-        force_t = self._force[:, THETA_X::DOFS_PER_NODE].sum(axis=1)
-        v0 = self.rigid_velocity[U]
-        omega = self.rigid_velocity[THETA_X]
-        c = self.damping
-        # Row-wise products (einsum), so that each realisation's numbers do not depend on
-        # the batch size through BLAS blocking.
-        qd_u = np.einsum("ij,j->i", self.qd, self.lift_u)
-        qd_t = np.einsum("ij,j->i", self.qd, self.lift_theta)
-        drive_force = (np.einsum("ij,j->i", self.qdd, self.lift_u)
-                       + c * (self.mass_u * v0 + qd_u) - force_u)
-        drive_torque = (np.einsum("ij,j->i", self.qdd, self.lift_theta)
-                        + c * (self.mass_theta * omega + qd_t) - force_t)
-        # Q̇ᵀMQ̇ with Q̇ = V_rb + Φq̇ and ΦᵀMΦ = I.
-        twice_kinetic = (2.0 * self.rigid_kinetic + 2.0 * (v0 * qd_u + omega * qd_t)
-                         + np.einsum("ij,ij->i", self.qd, self.qd))
-        # V_gravity = −F_gᵀQ; the rigid motion does no work against gravity (F_g is along
-        # −z, V_rb along u and θx), so Q0 + Φq suffices.
-        gravity_load = self.kernel_args[3]
-        return StepRecord(
-            time=self.time.copy(),
-            bit_velocity=qd_total[:, bit].copy(),
-            bit_speed=qd_total[:, bit + THETA_X].copy(),
-            bit_force=scalars[:, 4].copy(),
-            bit_torque=scalars[:, 5].copy(),
-            drive_force=drive_force,
-            drive_torque=drive_torque,
-            kinetic_energy=0.5 * twice_kinetic + scalars[:, 6],
-            strain_energy=scalars[:, 0].copy(),
-            gravity_energy=-(self.base0 @ gravity_load
-                             + np.einsum("ij,j->i", self.q_phys, gravity_load)),
-            contact_energy=scalars[:, 1].copy(),
-            damping_power=c * twice_kinetic,
-            contact_dissipation=scalars[:, 2].copy(),
-            n_contacts=scalars[:, 3].copy(),
-        )
-
-    def total_state(self):
-        """Total Q and Q̇ of every realisation, shape (B, n_dofs)."""
-        q_total = self.base0 + self.time[:, None] * self.rigid_velocity + self.q_phys
-        return q_total, self.rigid_velocity + self.qd_phys
+@numba.njit(cache=True)
+def _store(system, series, station_series, i_out, rec, normal, qp, s, dt_min):
+    """Write the time series of output i_out from a record and the physical state."""
+    series[S_BIT_VELOCITY, i_out] = rec[0]
+    series[S_BIT_SPEED, i_out] = rec[1]
+    series[S_BIT_FORCE, i_out] = rec[2]
+    series[S_BIT_TORQUE, i_out] = rec[3]
+    series[S_DRIVE_FORCE, i_out] = rec[4]
+    series[S_DRIVE_TORQUE, i_out] = rec[5]
+    series[S_N_CONTACTS, i_out] = rec[6]
+    series[S_STEP_SIZE, i_out] = dt_min
+    for st in range(system.station_nodes.size):
+        i = DOFS_PER_NODE * system.station_nodes[st]
+        station_series[ST_V, i_out, st] = system.base0[i + V] + qp[i + V]
+        station_series[ST_W, i_out, st] = system.base0[i + W] + qp[i + W]
+        station_series[ST_FORCE, i_out, st] = normal[system.station_nodes[st]]

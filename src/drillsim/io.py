@@ -286,6 +286,26 @@ _SCALARS = {
     "damping_dissipation": ("damping_dissipation", "J", "energy dissipated by the viscous damping"),
     "contact_dissipation": ("contact_dissipation", "J", "energy dissipated by wall impact damping and friction"),
     "energy_residual": ("energy_residual", "J", "energy audit residual: input minus change, dissipation and bit work"),
+    "n_impacts": ("n_impacts", "1", "number of wall impacts (new contact patches along the string)"),
+    "max_contact_force": ("max_contact_force", "N", "largest wall normal force over x and t"),
+    "contact_fraction": ("contact_fraction", "1", "time mean of the fraction of nodes touching the wall"),
+    "min_step": ("min_step", "s", "smallest accepted time step"),
+    "max_step": ("max_step", "s", "largest accepted time step"),
+}
+_STEP_COUNTS = {
+    "n_steps": "accepted time steps",
+    "n_iterations": "iterations of the step equations",
+    "n_tangents": "tangent rebuilds",
+    "rejected_contact": "steps rejected by the local error with a change of the contact set",
+    "rejected_bit": "steps rejected by the local error with the bit leaving or hitting the rock",
+    "rejected_error": "steps rejected by the local error, other",
+    "rejected_iteration": "steps rejected because the iteration did not converge",
+    "rejected_energy": "steps rejected because they created energy",
+}
+_STATION_SCALARS = {
+    "station_impacts": ("station_impacts", "1", "number of wall impacts at the station node"),
+    "station_contact_fraction": ("station_contact_fraction", "1", "fraction of the window with the station node on the wall"),
+    "station_max_contact_force": ("station_max_contact_force", "N", "largest wall normal force at the station"),
 }
 _SERIES = {
     "bit_velocity": ("m s-1", "bit axial velocity"),
@@ -295,9 +315,12 @@ _SERIES = {
     "drive_force": ("N", "axial force applied by the drive at x = 0"),
     "drive_torque": ("N m", "torque applied by the drive at x = 0"),
     "n_contacts": ("1", "number of nodes touching the borehole wall"),
+    "step_size": ("s", "smallest accepted time step since the previous output time"),
 }
 _STATION_SERIES = {
     "lateral_displacement": ("m", "lateral displacement sqrt(v^2 + w^2) at the stations"),
+    "lateral_v": ("m", "lateral displacement v (horizontal, y) at the stations: orbit"),
+    "lateral_w": ("m", "lateral displacement w (vertical, z, up) at the stations: orbit"),
     "contact_force": ("N", "wall normal force at the stations (negative: pushes inwards)"),
 }
 
@@ -328,6 +351,12 @@ def simulation_dataset(result, attrs: Mapping[str, Any] | None = None,
                        "flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "ok failed"})
     data["failure_reason"] = ("realization", np.array([str(r) for r in result.failure_reason], dtype=object),
                               {"long_name": "why a failed run failed (empty when ok)"})
+    for name, long_name in _STEP_COUNTS.items():
+        data[name] = ("realization", np.asarray(result.step_counts[name], dtype=np.int64),
+                      {"units": "1", "long_name": long_name})
+    for name, (attribute, units, long_name) in _STATION_SCALARS.items():
+        data[name] = (("realization", "station"), np.asarray(getattr(result, attribute), dtype=float),
+                      {"units": units, "long_name": long_name})
     for name, (units, long_name) in _SERIES.items():
         data[name] = (("realization", "time"), result.series[name], {"units": units, "long_name": long_name})
     for name, (units, long_name) in _STATION_SERIES.items():
@@ -345,7 +374,7 @@ def simulation_dataset(result, attrs: Mapping[str, Any] | None = None,
         "title": "drillsim simulation of one operating point",
         "t_final_s": result.t_final, "time_step_s": result.time_step,
         "n_steps": result.n_steps, "n_iterations": result.n_iterations,
-        "n_halvings": result.n_halvings,
+        "n_rejected_steps": result.n_rejected,
         "drillsim_version": __version__,
     })
     ds.attrs.update(dict(attrs or {}))

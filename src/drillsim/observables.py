@@ -25,7 +25,7 @@ GOLDEN = 0.6180339887498949
 
 
 @numba.njit(cache=True)
-def _element_strains(q, e, h):
+def element_strain_measures(q, e, h):
     """Strain measures of element e for the stress: a, κ, θy', θz', γy, γz."""
     _, _, _, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h)
     return stretch, kappa, dthy, dthz, gam_y, gam_z
@@ -44,7 +44,23 @@ def _von_mises_squared(c, s, radius, strains, e2, g2):
 
 
 @numba.njit(cache=True)
-def _sampled_section_max(strains, radii, e2, g2, cosines, sines):
+def section_stress_bound(strains, outer_radius, young_modulus, shear_modulus):
+    """Upper bound of σ_VM over the section (Pa), from the triangle inequality.
+
+    With b = √(θy'² + θz'²) and |γ| = √(γy² + γz²), at any point of radius r ≤ R:
+    |ε_xx| ≤ |a| + ½R²κ² + R b and |(γxy, γxz)| ≤ |γ| + R|κ|, so
+    σ_VM ≤ √(E²(|a| + ½R²κ² + R b)² + 3G²(|γ| + R|κ|)²).
+    """
+    stretch, kappa, dthy, dthz, gam_y, gam_z = strains
+    r = outer_radius
+    axial = abs(stretch) + 0.5 * r * r * kappa * kappa + r * np.sqrt(dthy * dthy + dthz * dthz)
+    shear = np.sqrt(gam_y * gam_y + gam_z * gam_z) + r * abs(kappa)
+    return np.sqrt(young_modulus * young_modulus * axial * axial
+                   + 3.0 * shear_modulus * shear_modulus * shear * shear)
+
+
+@numba.njit(cache=True)
+def sampled_section_max(strains, radii, e2, g2, cosines, sines):
     """Best (σ², φ, R) over N_ANGLES angles and the two bending-peak angles per radius."""
     stretch, kappa, dthy, dthz, gam_y, gam_z = strains
     # The bending strain −y θz' + z θy' peaks along ±(−θz', θy').
@@ -70,7 +86,7 @@ def _sampled_section_max(strains, radii, e2, g2, cosines, sines):
 
 
 @numba.njit(cache=True)
-def _refined_section_max(strains, best, phi, radius, e2, g2):
+def refined_section_max(strains, best, phi, radius, e2, g2):
     """Golden-section refinement of σ² in [φ − 2π/N, φ + 2π/N] (to 1e-4 rad)."""
     half = 2.0 * np.pi / N_ANGLES
     a, b = phi - half, phi + half
@@ -129,7 +145,7 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress):
     angles = np.empty(n_el)
     radius_of = np.empty(n_el)
     for e in range(n_el):
-        value, angles[e], radius_of[e] = _sampled_section_max(_element_strains(q, e, h), radii,
+        value, angles[e], radius_of[e] = sampled_section_max(element_strain_measures(q, e, h), radii,
                                                               e2, g2, cosines, sines)
         element_stress[e] = value
         sampled_best = max(sampled_best, value)
@@ -139,7 +155,7 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress):
     for e in range(n_el):
         value = element_stress[e]
         if value >= threshold:
-            value = _refined_section_max(_element_strains(q, e, h), value, angles[e],
+            value = refined_section_max(element_strain_measures(q, e, h), value, angles[e],
                                          radius_of[e], e2, g2)
         value = np.sqrt(value)
         element_stress[e] = value

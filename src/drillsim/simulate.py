@@ -18,9 +18,16 @@ import numpy as np
 
 from .config import SimulationSettings
 from .element import DOFS_PER_NODE, THETA_X, U, V, W
-from .integrator import NewmarkSolver, StepRecord
+from .contact import wall_constants
+from .integrator import (FAILURES, INTEGRALS, R_FAILURE, R_FAILURE_STEP, R_FAILURE_TIME,
+                         R_FIRST_ENERGY, R_IMPACTS, R_ITERATIONS, R_LAST_ENERGY,
+                         R_MAX_CONTACT_FORCE, R_MAX_STEP, R_MIN_STEP, R_REJ_BIT,
+                         R_REJ_CONTACT, R_REJ_ENERGY, R_REJ_ERROR, R_REJ_ITERATION, R_STATUS,
+                         R_STEPS, R_STRESS, R_STRESS_ELEMENT, R_STRESS_TIME, R_TANGENTS, RUN,
+                         SERIES, SS_CONTACT_TIME, SS_IMPACTS, SS_MAX_FORCE, ST_FORCE, ST_V,
+                         ST_W, STATION_SCALARS, STATION_SERIES, ReducedSystem, StepControl,
+                         integrate_realisation)
 from .model import DrillstringModel
-from .observables import input_power, max_von_mises, output_power, positive_part
 
 STATUS_OK, STATUS_FAILED = 0, 1
 
@@ -53,6 +60,15 @@ class SimulationResult:
     damping_dissipation: np.ndarray
     contact_dissipation: np.ndarray
     energy_residual: np.ndarray
+    n_impacts: np.ndarray
+    max_contact_force: np.ndarray
+    contact_fraction: np.ndarray
+    station_impacts: np.ndarray
+    station_contact_fraction: np.ndarray
+    station_max_contact_force: np.ndarray
+    min_step: np.ndarray
+    max_step: np.ndarray
+    step_counts: dict
     times: np.ndarray
     series: dict
     station_positions: np.ndarray
@@ -61,7 +77,7 @@ class SimulationResult:
     time_step: float
     n_steps: int
     n_iterations: int
-    n_halvings: int
+    n_rejected: int
     wall_time: float
 
     @property
@@ -89,64 +105,89 @@ class SimulationResult:
         return simulation_dataset(self, attrs, realizations)
 
 
-class _Accumulator:
-    """Trapezoidal integrals over accepted sub-steps, and the running stress maximum."""
+def reduced_system(model: DrillstringModel, drive_velocity: float, drive_speed: float,
+                   settings: SimulationSettings) -> ReducedSystem:
+    """The constants of the lifted reduced model at (V0, Ω), for the compiled integrator.
 
-    def __init__(self, solver: NewmarkSolver, first: StepRecord, model: DrillstringModel):
-        self.drive = (solver.rigid_velocity[U], solver.rigid_velocity[THETA_X])  # V0, Ω
-        self.previous = first
-        # Own copies: some rates are the record's arrays themselves.
-        self.previous_rates = {k: np.array(v, dtype=float) for k, v in self._rates(first).items()}
-        n_batch = first.bit_velocity.size
-        self.integrals = {name: np.zeros_like(rate) for name, rate in self.previous_rates.items()}
-        self.first_energy = self._energy(first)
-        self.stress = np.zeros(n_batch)
-        self.stress_node = np.zeros(n_batch)
-        self.stress_time = np.zeros(n_batch)
-        p = model.parameters
-        self._stress_args = (model.fe.element_length, p.young_modulus, p.shear_modulus,
-                             np.array([p.inner_radius, p.outer_radius]))
-        self._element_stress = np.zeros(p.n_elements)
-        self.update_stress(solver, solver.active)
+    Parameters
+    ----------
+    model : DrillstringModel
+    drive_velocity, drive_speed : float
+        V0 (m/s) and Ω (rad/s).
+    settings : SimulationSettings
+        For the stations.
+    """
+    fe, p = model.fe, model.parameters
+    phi = np.ascontiguousarray(model.basis.vectors)
+    n, m = phi.shape
+    e_u, e_theta = fe.rigid_translation(), fe.rigid_spin()
+    rigid_velocity = drive_velocity * e_u + drive_speed * e_theta
+    m_e_u, m_e_theta = fe.mass @ e_u, fe.mass @ e_theta
+    weights = np.full(fe.n_nodes, fe.element_length)
+    weights[[0, -1]] *= 0.5
+    # Φ as dense blocks over the DOFs each group of columns spans.
+    nonzero_fields = [tuple(k for k in range(DOFS_PER_NODE)
+                            if np.any(phi[k::DOFS_PER_NODE, j] != 0.0)) for j in range(m)]
+    rows, cols, data = [], [], []
+    for signature in sorted(set(nonzero_fields)):
+        columns = np.array([j for j in range(m) if nonzero_fields[j] == signature])
+        dofs = np.sort(np.concatenate([np.arange(k, n, DOFS_PER_NODE) for k in signature]))
+        rows.append(dofs)
+        cols.append(columns)
+        data.append(np.ascontiguousarray(phi[np.ix_(dofs, columns)]).ravel())
+    pointer = lambda parts: np.concatenate([[0], np.cumsum([a.size for a in parts])]).astype(np.int64)  # noqa: E731
+    field_basis = np.stack([phi[f::DOFS_PER_NODE] for f in (U, V, W, THETA_X)])
+    field_cols = np.zeros((4, m), dtype=np.int64)
+    field_ncols = np.zeros(4, dtype=np.int64)
+    for k in range(4):
+        nonzero = np.flatnonzero(np.any(field_basis[k] != 0.0, axis=0))
+        field_cols[k, :nonzero.size] = nonzero
+        field_ncols[k] = nonzero.size
+    base0 = np.ascontiguousarray(model.initial_displacement, dtype=float)
+    station_nodes = np.unique(np.rint(np.asarray(settings.stations) * p.n_elements).astype(np.int64))
+    return ReducedSystem(
+        rows=np.concatenate(rows).astype(np.int64), cols=np.concatenate(cols).astype(np.int64),
+        data=np.concatenate(data), row_ptr=pointer(rows), col_ptr=pointer(cols),
+        data_ptr=pointer(data), n_dofs=n,
+        omega_squared=np.ascontiguousarray(model.basis.omega_squared, dtype=float),
+        damping=float(p.damping), base0=base0, rigid_velocity=rigid_velocity,
+        rigid_load=phi.T @ (fe.mass @ rigid_velocity),
+        lift_u=phi.T @ m_e_u, lift_theta=phi.T @ m_e_theta,
+        mass_u=float(e_u @ m_e_u), mass_theta=float(e_theta @ m_e_theta),
+        rigid_kinetic=0.5 * float(rigid_velocity @ (fe.mass @ rigid_velocity)),
+        gravity_reduced=phi.T @ fe.gravity_load, gravity_base=float(fe.gravity_load @ base0),
+        element_length=float(fe.element_length), section=fe.section.as_array(),
+        wall=wall_constants(p), gravity_load=np.ascontiguousarray(fe.gravity_load, dtype=float),
+        rho_j_nodal=fe.section.rho_j * weights, borehole_radius=float(p.borehole_radius),
+        field_basis=np.ascontiguousarray(field_basis), field_cols=field_cols,
+        field_ncols=field_ncols,
+        stress_constants=np.array([p.young_modulus, p.shear_modulus, p.inner_radius,
+                                   p.outer_radius]),
+        station_nodes=station_nodes,
+        state_scale=float(p.gap * np.sqrt(p.density * p.area * p.length)),
+    )
 
-    @staticmethod
-    def _energy(r: StepRecord) -> np.ndarray:
-        return r.kinetic_energy + r.strain_energy + r.gravity_energy + r.contact_energy
 
-    def _rates(self, r: StepRecord) -> dict:
-        """The integrands of the window integrals at one record."""
-        v0, omega = self.drive
-        return {
-            "rop": positive_part(r.bit_velocity),
-            "p_out": output_power(r.bit_velocity, r.bit_speed, r.bit_force, r.bit_torque),
-            "p_in": input_power(v0, omega, r.drive_force, r.drive_torque),
-            "p_in_full": v0 * r.drive_force + omega * r.drive_torque,
-            "p_bit": -(r.bit_force * r.bit_velocity + r.bit_torque * r.bit_speed),
-            "damping": r.damping_power,
-            "contact": r.contact_dissipation,
-            "bit_velocity": r.bit_velocity,
-            "off_rock": (r.bit_velocity <= 0.0).astype(float),
-        }
+def step_control(settings: SimulationSettings) -> StepControl:
+    """The integrator's settings, with the output grid of ``output_stride`` × ``time_step``."""
+    interval = settings.output_stride * settings.time_step
+    n_out = int(np.floor(settings.t_final / interval + 1e-9)) + 1
+    return StepControl(
+        t_final=float(settings.t_final), output_interval=float(interval), n_out=n_out,
+        adaptive=settings.step_control == "adaptive", time_step=float(settings.time_step),
+        max_time_step=float(settings.max_time_step), min_time_step=float(settings.min_time_step),
+        tolerance=float(settings.tolerance), step_tolerance=float(settings.step_tolerance),
+        energy_tolerance=float(settings.energy_tolerance),
+        max_iterations=int(settings.max_iterations), max_halvings=int(settings.max_halvings),
+        newton=settings.iteration == "newton", tangent_refresh=int(settings.tangent_refresh),
+        ramp_time=float(settings.drive_ramp_time),
+    )
 
-    def add(self, record: StepRecord, dt: float, rows: np.ndarray):
-        """Integrate over a (sub-)step of ``rows``; the others keep their last record."""
-        after = self._rates(record)
-        for name, total in self.integrals.items():
-            before = self.previous_rates[name]
-            total[rows] += 0.5 * dt * (before[rows] + after[name][rows])
-            before[rows] = after[name][rows]
-        previous = self.previous
-        for name in previous.__dataclass_fields__:
-            getattr(previous, name)[rows] = getattr(record, name)[rows]
 
-    def update_stress(self, solver: NewmarkSolver, rows: np.ndarray):
-        q_total, _ = solver.total_state()
-        for b in np.flatnonzero(rows):
-            value, element = max_von_mises(q_total[b], *self._stress_args, self._element_stress)
-            if value > self.stress[b]:
-                self.stress[b] = value
-                self.stress_node[b] = element
-                self.stress_time[b] = solver.time[b]
+def _failure_message(code: int, time: float, step: float) -> str:
+    if code == 0:
+        return ""
+    return f"{FAILURES[int(code)]} at t = {time:.6g} s (step {step:.3g} s)"
 
 
 def _validate_operating_point(drive_velocity, drive_speed, settings):
@@ -158,10 +199,15 @@ def _validate_operating_point(drive_velocity, drive_speed, settings):
             raise ValueError(f"{name}: must be > 0, got {value}")
 
 
+
 def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
              settings: SimulationSettings, alpha=None, gamma=None, mu=None,
              progress: bool | None = None) -> SimulationResult:
     """Integrate the drillstring dynamics at (V0, Ω) for one or several realisations.
+
+    Each realisation is integrated alone by the compiled
+    :func:`drillsim.integrator.integrate_realisation`, with its own steps, so realisation
+    i gives the same numbers, bit for bit, whatever batch it is in.
 
     Parameters
     ----------
@@ -175,7 +221,7 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
         Bit-rock parameters per realisation: α_BR (s/m), Γ_BR (N), μ_BR. Default: the
         nominal values of the model parameters (one realisation).
     progress : bool, optional
-        Show a progress bar on stderr; default: when stderr is a terminal.
+        Show a progress bar (per realisation) on stderr; default: when stderr is a terminal.
 
     Returns
     -------
@@ -199,75 +245,63 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     if progress is None:
         progress = sys.stderr.isatty()
     started = wallclock.perf_counter()
-    solver = NewmarkSolver.from_model(model, drive_velocity, drive_speed, alpha, gamma, mu,
-                                      settings)
-    n_steps = int(round(settings.t_final / settings.time_step))
-    dt = settings.t_final / n_steps
-    stride = settings.output_stride
-    n_out = n_steps // stride + 1
-    n_batch = alpha.size
-    fe = model.fe
-    station_nodes = np.unique(np.rint(np.asarray(settings.stations) * model.parameters.n_elements)
-                              .astype(int))
-    series_names = ("bit_velocity", "bit_speed", "bit_force", "bit_torque", "drive_force",
-                    "drive_torque", "n_contacts")
-    series = {name: np.full((n_batch, n_out), np.nan) for name in series_names}
-    stations = {name: np.full((n_batch, n_out, station_nodes.size), np.nan)
-                for name in ("lateral_displacement", "contact_force")}
-    times = np.arange(n_out) * stride * dt
-
-    def store(k: int, record: StepRecord):
-        # A failed realisation's series stay NaN from its failure on, as when run alone.
-        rows = solver.active
-        for name in series_names:
-            series[name][rows, k] = getattr(record, name)[rows]
-        q_total, _ = solver.total_state()
-        v = q_total[:, DOFS_PER_NODE * station_nodes + V]
-        w = q_total[:, DOFS_PER_NODE * station_nodes + W]
-        stations["lateral_displacement"][rows, k] = np.hypot(v, w)[rows]
-        stations["contact_force"][rows, k] = solver._normal[:, station_nodes][rows]
-
-    first = solver.record()
-    # At t = 0 the evaluated force is that of the initial state.
-    accumulator = _Accumulator(solver, first, model)
-    store(0, first)
-
-    def on_substep(s: NewmarkSolver, sub_dt: float, rows: np.ndarray):
-        accumulator.add(s.record(), sub_dt, rows)
-        accumulator.update_stress(s, rows)
-
-    bar = _ProgressBar(n_steps) if progress else None
-    for step in range(1, n_steps + 1):
-        solver.advance(dt, on_substep)
-        if step % stride == 0:
-            store(step // stride, accumulator.previous)
+    system = reduced_system(model, drive_velocity, drive_speed, settings)
+    control = step_control(settings)
+    n_batch, n_out, n_st = alpha.size, control.n_out, system.station_nodes.size
+    series = np.full((n_batch, len(SERIES), n_out), np.nan)
+    station_series = np.full((n_batch, len(STATION_SERIES), n_out, n_st), np.nan)
+    station_scalars = np.zeros((n_batch, len(STATION_SCALARS), n_st))
+    integrals = np.zeros((n_batch, len(INTEGRALS)))
+    run = np.zeros((n_batch, len(RUN)))
+    q0 = np.zeros(model.basis.size)
+    bar = _ProgressBar(n_batch) if progress else None
+    for b in range(n_batch):
+        integrate_realisation(system, control, float(alpha[b]), float(gamma[b]), float(mu[b]),
+                              q0, q0, series[b], station_series[b], station_scalars[b],
+                              integrals[b], run[b])
         if bar is not None:
-            bar.update(step)
-        if not solver.active.any():
-            break
+            bar.update(b + 1)
     if bar is not None:
         bar.close()
 
-    total = accumulator.integrals
     duration = settings.t_final
-    energy_change = accumulator._energy(accumulator.previous) - accumulator.first_energy
-    failed = ~solver.active
+    failed = run[:, R_STATUS] != 0
     nan_if_failed = lambda a: np.where(failed, np.nan, a)  # noqa: E731
-    residual = total["p_in_full"] - energy_change - total["damping"] - total["contact"] - total["p_bit"]
+    energy_change = run[:, R_LAST_ENERGY] - run[:, R_FIRST_ENERGY]
+    total = {name: integrals[:, k] for k, name in enumerate(INTEGRALS)}
+    residual = (total["p_in_full"] - energy_change - total["damping"] - total["contact"]
+                - total["p_bit"])
     with np.errstate(invalid="ignore", divide="ignore"):
         efficiency = total["p_out"] / total["p_in"]
+    fe = model.fe
+    lateral_v = station_series[:, ST_V]
+    lateral_w = station_series[:, ST_W]
+    stations = {
+        "lateral_displacement": np.hypot(lateral_v, lateral_w),
+        "lateral_v": lateral_v,
+        "lateral_w": lateral_w,
+        "contact_force": station_series[:, ST_FORCE],
+    }
+    reasons = [_failure_message(run[b, R_FAILURE], run[b, R_FAILURE_TIME], run[b, R_FAILURE_STEP])
+               for b in range(n_batch)]
+    step_counts = {name: run[:, k].astype(np.int64) for name, k in (
+        ("n_steps", R_STEPS), ("n_iterations", R_ITERATIONS), ("n_tangents", R_TANGENTS),
+        ("rejected_contact", R_REJ_CONTACT), ("rejected_bit", R_REJ_BIT),
+        ("rejected_error", R_REJ_ERROR), ("rejected_iteration", R_REJ_ITERATION),
+        ("rejected_energy", R_REJ_ENERGY))}
+    station_values = lambda k: np.where(failed[:, None], np.nan, station_scalars[:, k])  # noqa: E731
     return SimulationResult(
         drive_velocity=float(drive_velocity),
         drive_speed=float(drive_speed),
         alpha=alpha, gamma=gamma, mu=mu,
         status=np.where(failed, STATUS_FAILED, STATUS_OK).astype(np.int8),
-        failure_reason=list(solver.failure),
+        failure_reason=reasons,
         rop=nan_if_failed(total["rop"] / duration),
         efficiency=nan_if_failed(efficiency),
-        max_von_mises=nan_if_failed(accumulator.stress),
-        max_von_mises_position=nan_if_failed(fe.x[accumulator.stress_node.astype(int)]
+        max_von_mises=nan_if_failed(run[:, R_STRESS]),
+        max_von_mises_position=nan_if_failed(fe.x[run[:, R_STRESS_ELEMENT].astype(int)]
                                              + 0.5 * fe.element_length),
-        max_von_mises_time=nan_if_failed(accumulator.stress_time),
+        max_von_mises_time=nan_if_failed(run[:, R_STRESS_TIME]),
         mean_bit_velocity=nan_if_failed(total["bit_velocity"] / duration),
         off_rock_fraction=nan_if_failed(total["off_rock"] / duration),
         work_input=nan_if_failed(total["p_in_full"]),
@@ -276,15 +310,24 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
         damping_dissipation=nan_if_failed(total["damping"]),
         contact_dissipation=nan_if_failed(total["contact"]),
         energy_residual=nan_if_failed(residual),
-        times=times,
-        series=series,
-        station_positions=fe.x[station_nodes],
+        n_impacts=nan_if_failed(run[:, R_IMPACTS]),
+        max_contact_force=nan_if_failed(run[:, R_MAX_CONTACT_FORCE]),
+        contact_fraction=nan_if_failed(total["contact_nodes"] / (duration * fe.n_nodes)),
+        station_impacts=station_values(SS_IMPACTS),
+        station_contact_fraction=station_values(SS_CONTACT_TIME) / duration,
+        station_max_contact_force=station_values(SS_MAX_FORCE),
+        min_step=run[:, R_MIN_STEP].copy(),
+        max_step=run[:, R_MAX_STEP].copy(),
+        step_counts=step_counts,
+        times=np.arange(n_out) * control.output_interval,
+        series={name: series[:, k] for k, name in enumerate(SERIES)},
+        station_positions=fe.x[system.station_nodes],
         station_series=stations,
         t_final=duration,
-        time_step=dt,
-        n_steps=n_steps,
-        n_iterations=solver.total_iterations,
-        n_halvings=solver.halvings,
+        time_step=settings.time_step,
+        n_steps=int(step_counts["n_steps"].sum()),
+        n_iterations=int(step_counts["n_iterations"].sum()),
+        n_rejected=int(sum(v.sum() for k, v in step_counts.items() if k.startswith("rejected"))),
         wall_time=wallclock.perf_counter() - started,
     )
 

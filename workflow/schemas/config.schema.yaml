@@ -122,12 +122,20 @@ properties:
     additionalProperties: false
     properties:
       t_final: {description: "end of the analysis window t_f, s", $ref: "#/$defs/positive_number", default: 2.0}
-      time_step: {description: "Newmark time step, s (<= t_final)", $ref: "#/$defs/positive_number", default: 2.0e-4}
-      tolerance: {description: "relative tolerance of the fixed-point iteration", $ref: "#/$defs/positive_number", default: 1.0e-6}
-      max_iterations: {description: "iterations per step before the step is halved", type: integer, minimum: 1, default: 30}
-      max_halvings: {description: "halvings of a step before the run fails", type: integer, minimum: 0, default: 4}
-      tangent_refresh: {description: "steps between rebuilds of the contact tangent (0: none)", type: integer, minimum: 0, default: 20}
-      output_stride: {description: "keep every n-th step in the time series", type: integer, minimum: 1, default: 25}
+      time_step: {description: "Newmark time step of step_control fixed, first step of adaptive, s (<= t_final); the output grid is output_stride x time_step", $ref: "#/$defs/positive_number", default: 2.0e-4}
+      step_control: {description: "adaptive (local error of the Newmark displacement) or fixed", enum: [adaptive, fixed], default: adaptive}
+      max_time_step: {description: "largest adaptive step, s", $ref: "#/$defs/positive_number", default: 1.0e-3}
+      min_time_step: {description: "smallest adaptive step, s; below it the run fails", $ref: "#/$defs/positive_number", default: 1.0e-8}
+      step_tolerance: {description: "adaptive control: local displacement error per step over the state scale gap sqrt(rho A L)", $ref: "#/$defs/positive_number", default: 1.0e-7}
+      energy_tolerance: {description: "a step creating more energy than this fraction of the energy that flowed in it is rejected", $ref: "#/$defs/positive_number", default: 0.05}
+      iteration: {description: "newton (consistent wall, friction and bit tangent) or fixed_point (the paper's)", enum: [newton, fixed_point], default: newton}
+      tolerance: {description: "convergence of the iteration, relative to the step increment", $ref: "#/$defs/positive_number", default: 1.0e-6}
+      max_iterations: {description: "iterations per step before the step is retried smaller", type: integer, minimum: 1, default: 30}
+      max_halvings: {description: "step_control fixed: halvings of a step before the run fails", type: integer, minimum: 0, default: 4}
+      tangent_refresh: {description: "newton: most steps between tangent rebuilds (also rebuilt when the contact set changes)", type: integer, minimum: 0, default: 200}
+      output_stride: {description: "time series every output_stride x time_step seconds", type: integer, minimum: 1, default: 25}
+      initial_velocity: {description: "rigid (moving with the drive at t = 0) or rest (the drive ramps up over drive_ramp_time)", enum: [rigid, rest], default: rigid}
+      drive_ramp_time: {description: "s; with initial_velocity rest the drive speeds follow (1 - cos(pi t / tau)) / 2 up to tau; 0 with rigid", type: number, minimum: 0, default: 0.0}
       stations:
         description: positions x/L in [0, 1] where lateral displacement and contact force are recorded
         type: array
