@@ -1,86 +1,187 @@
-"""Benchmark of the nonlinear dynamics: wall time per simulated second, memory, scaling.
+"""Benchmark of the nonlinear dynamics: wall time per simulated second, steps, profile.
 
-    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_simulate.py [--tf 0.5] [--profile]
+    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_simulate.py [--tf 1.0] [--quick]
 
-Reports, at the paper's fidelity (500 elements, 49 modes + 4 static corrections, default
-Δt) and the nominal operating point (20 m/h, 60 rpm):
-- wall time per simulated second for one realisation, and per realisation in batches;
-- peak memory (resident set);
-- how the cost grows with the number of elements, of modes and the batch size;
-- with ``--profile``, the top functions of a cProfile run.
-Numba kernels are compiled (or loaded from the cache) by a warm-up run first.
+At the paper's fidelity (500 elements, 49 modes + 4 static corrections) and the default
+step control, reports for one realisation:
+- the static start (resting on the wall) at (20 m/h, 60 rpm) and (35 m/h, 60 rpm);
+- the straight start (released centred, the impact regime) at (35 m/h, 60 rpm);
+wall time per simulated second, accepted steps, smallest and largest step, iterations
+per step, tangent rebuilds and rejected steps by reason; then a block of 16 realisations
+(per realisation); then the cost of the pieces of one iteration measured inside compiled
+loops (expand Φq, forces, project Φᵀ F, tangent, iteration matrix, stress), and the
+scaling with the number of elements. Kernels are compiled (or loaded from the cache) by a
+warm-up run first; its time is printed.
 """
 
 from __future__ import annotations
 
 import argparse
-import cProfile
 import dataclasses
-import io
-import pstats
 import resource
 import time
 
+import numba
 import numpy as np
 
 from drillsim.config import ModelParameters, SimulationSettings
+from drillsim.forces import N_SCALARS
+from drillsim.integrator import (_evaluate, _iteration_matrix, build_tangent, expand, project,
+                                 running_max_von_mises)
 from drillsim.model import build_model
-from drillsim.simulate import simulate
+from drillsim.simulate import reduced_system, simulate, warm_up
 from drillsim.units import M_PER_H, RPM
 
-V0, OMEGA = 20 * M_PER_H, 60 * RPM
 
-
-def seconds_per_simulated_second(model, settings, batch=1, repeats=1):
+def run_case(model, v0_m_per_h, omega_rpm, settings, batch=1, alpha=None, gamma=None, mu=None):
     nominal = model.parameters.bit_rock
-    best = np.inf
-    for _ in range(repeats):
-        started = time.perf_counter()
-        simulate(model, V0, OMEGA, settings, alpha=[nominal.alpha] * batch,
-                 gamma=[nominal.gamma] * batch, mu=[nominal.mu] * batch, progress=False)
-        best = min(best, time.perf_counter() - started)
-    return best / settings.t_final
+    alpha = [nominal.alpha] * batch if alpha is None else alpha
+    gamma = [nominal.gamma] * batch if gamma is None else gamma
+    mu = [nominal.mu] * batch if mu is None else mu
+    started = time.perf_counter()
+    result = simulate(model, v0_m_per_h * M_PER_H, omega_rpm * RPM, settings, alpha=alpha,
+                      gamma=gamma, mu=mu, progress=False)
+    return result, time.perf_counter() - started
+
+
+def describe(result, wall, batch=1):
+    counts = {k: int(v.sum()) for k, v in result.step_counts.items()}
+    steps = counts["n_steps"]
+    rejected = ", ".join(f"{k.removeprefix('rejected_')} {v}" for k, v in counts.items()
+                         if k.startswith("rejected"))
+    return (f"{wall / result.t_final / batch:.3f} s/s per realisation; {steps / batch:.0f} steps "
+            f"({np.nanmin(result.min_step):.2g}-{np.nanmax(result.max_step):.2g} s), "
+            f"{counts['n_iterations'] / steps:.2f} iterations/step, "
+            f"{counts['n_tangents'] / batch:.0f} tangents; rejected: {rejected}; "
+            f"rop {np.nanmean(result.rop) / M_PER_H:.2f} m/h, impacts {np.nanmean(result.n_impacts):.0f}, "
+            f"audit {np.nanmax(np.abs(result.relative_energy_residual)):.1e}")
+
+
+@numba.njit
+def _loop_evaluate(system, q, k):
+    n, m = system.n_dofs, q.size
+    qp, a, b, c = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    qt, qdt, qddt, force = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    normal, scalars, reduced = np.zeros(n // 6), np.zeros(N_SCALARS), np.zeros(m)
+    for _ in range(k):
+        _evaluate(system, q, q, q, q, a, b, c, 1e-4, (0.1, 1.0, 0.0), 400.0, 3e4, 0.4, qp, qt,
+                  qdt, qddt, force, normal, scalars, reduced)
+    return reduced[0]
+
+
+@numba.njit
+def _loop_expand(system, q, k):
+    out = np.zeros(system.n_dofs)
+    for _ in range(k):
+        expand(system, q, out)
+    return out[0]
+
+
+@numba.njit
+def _loop_project(system, force, k, m):
+    out = np.zeros(m)
+    for _ in range(k):
+        project(system, force, out)
+    return out[0]
+
+
+@numba.njit
+def _loop_tangent(system, q, qd, k, m):
+    stiff, damp = np.zeros((m, m)), np.zeros((m, m))
+    for _ in range(k):
+        build_tangent(system, q, qd, 400.0, 3e4, 0.4, stiff, damp)
+    return stiff[0, 0]
+
+
+@numba.njit
+def _loop_matrix(system, k, m):
+    stiff, damp, inverse, diagonal = np.zeros((m, m)), np.zeros((m, m)), np.zeros((m, m)), np.zeros(m)
+    for i in range(k):
+        _iteration_matrix(system, stiff, damp, 1e-4 * (1 + i % 2), True, inverse, diagonal)
+    return inverse[0, 0]
+
+
+@numba.njit
+def _loop_stress(q, k, running):
+    best = 0.0
+    for _ in range(k):
+        best, _ = running_max_von_mises(q, 0.2, 2.03e11, 7.8e10, np.array([0.05, 0.08]), running)
+    return best
+
+
+def microseconds(function, *args, repeats=2000):
+    start = time.perf_counter()
+    function(*args)
+    return (time.perf_counter() - start) / repeats * 1e6
+
+
+def profile(model):
+    settings = SimulationSettings()
+    system = reduced_system(model, 35 * M_PER_H, 60 * RPM, settings)
+    m = model.basis.size
+    q = np.random.default_rng(0).normal(size=m) * 1e-3
+    state = model.initial_displacement
+    velocity = system.rigid_velocity
+    for f, args in ((_loop_evaluate, (system, q, 1)), (_loop_expand, (system, q, 1)),
+                    (_loop_project, (system, state, 1, m)), (_loop_tangent, (system, state, velocity, 1, m)),
+                    (_loop_matrix, (system, 1, m)), (_loop_stress, (state, 1, 0.0))):
+        f(*args)  # compile
+    k = 2000
+    rows = {
+        "one iteration: expand + forces + project": microseconds(_loop_evaluate, system, q, k, repeats=k),
+        "  expand Φq": microseconds(_loop_expand, system, q, k, repeats=k),
+        "  project Φᵀ F": microseconds(_loop_project, system, state, k, m, repeats=k),
+        "tangent, resting pipe (≈ 425 nodes on the wall)": microseconds(_loop_tangent, system, state, velocity, 100, m, repeats=100),
+        "iteration matrix S⁻¹ (53 × 53)": microseconds(_loop_matrix, system, 500, m, repeats=500),
+        "stress, full evaluation": microseconds(_loop_stress, state, 500, 0.0, repeats=500),
+        "stress, skipped by the bound": microseconds(_loop_stress, state, 500, 1e9, repeats=500),
+    }
+    for name, value in rows.items():
+        print(f"  {name:48s} {value:8.1f} µs")
+    forces = rows["one iteration: expand + forces + project"] - rows["  expand Φq"] - rows["  project Φᵀ F"]
+    print(f"  {'  forces F(Q, Q̇, Q̈) (by difference)':48s} {forces:8.1f} µs")
+    # Flops of one iteration: 2 per multiply-add of Φq and ΦᵀF over the nonzero blocks.
+    blocks = np.diff(system.row_ptr) * np.diff(system.col_ptr)
+    flops = 4.0 * blocks.sum()
+    print(f"  expand + project: {flops / 1e6:.2f} Mflop per iteration, "
+          f"{flops / 1e3 / (rows['  expand Φq'] + rows['  project Φᵀ F']):.2f} Gflop/s")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tf", type=float, default=0.5, help="simulated time per run, s")
-    parser.add_argument("--profile", action="store_true")
+    parser.add_argument("--tf", type=float, default=1.0, help="simulated time per run, s")
+    parser.add_argument("--quick", action="store_true", help="skip the scaling runs")
     args = parser.parse_args()
-    settings = SimulationSettings(t_final=args.tf, output_stride=100)
-    base = ModelParameters()
-    model = build_model(base)
-    simulate(model, V0, OMEGA, dataclasses.replace(settings, t_final=0.01), progress=False)
-
-    print(f"paper fidelity: {base.n_elements} elements, {model.basis.size} basis vectors, "
-          f"dt = {settings.time_step:g} s, {args.tf:g} s simulated")
-    single = seconds_per_simulated_second(model, settings, repeats=2)
-    print(f"  one realisation: {single:.2f} s of wall time per simulated second")
-    for batch in (4, 16):
-        per = seconds_per_simulated_second(model, settings, batch=batch) / batch
-        print(f"  batch of {batch:2d}: {per:.2f} s per realisation per simulated second "
-              f"({single / per:.2f}x)")
+    print(f"warm-up (compile or load the kernels): {warm_up():.1f} s")
+    settings = SimulationSettings(t_final=args.tf, output_stride=25)
+    resting = build_model(ModelParameters())
+    straight = build_model(ModelParameters.from_dict({"initial_state": "straight"}))
+    print(f"paper fidelity: {resting.parameters.n_elements} elements, {resting.basis.size} "
+          f"basis vectors, default step control, {args.tf:g} s simulated")
+    for label, model, v0, omega in (("static start, 20 m/h, 60 rpm", resting, 20, 60),
+                                    ("static start, 35 m/h, 60 rpm", resting, 35, 60),
+                                    ("straight start, 35 m/h, 60 rpm", straight, 35, 60)):
+        result, wall = run_case(model, v0, omega, settings)
+        print(f"  {label}: {describe(result, wall)}")
+    rng = np.random.default_rng(1)
+    batch = 16
+    alpha = 400.0 * (1 + 0.005 * rng.standard_normal(batch))
+    gamma = 30e3 * (1 + 0.01 * rng.standard_normal(batch))
+    mu = 0.4 * (1 + 0.005 * rng.standard_normal(batch))
+    for label, model in (("static", resting), ("straight", straight)):
+        result, wall = run_case(model, 35, 60, settings, batch=batch, alpha=alpha, gamma=gamma, mu=mu)
+        print(f"  block of {batch}, {label} start, 35 m/h, 60 rpm: {describe(result, wall, batch)}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"  peak resident memory of this process: {peak:.0f} MiB")
-
-    print("scaling with elements (49 modes + 4 corrections):")
-    for n_elements in (125, 250, 500, 1000):
-        m = build_model(dataclasses.replace(base, n_elements=n_elements))
-        print(f"  {n_elements:5d} elements: {seconds_per_simulated_second(m, settings):.2f} s/s")
-    print("scaling with modes (500 elements):")
-    for n_modes in (20, 49, 100, 150):
-        m = build_model(dataclasses.replace(
-            base, reduced_basis=dataclasses.replace(base.reduced_basis, n_modes=n_modes)))
-        print(f"  {n_modes:5d} modes: {seconds_per_simulated_second(m, settings):.2f} s/s")
-
-    if args.profile:
-        profiler = cProfile.Profile()
-        profiler.enable()
-        simulate(model, V0, OMEGA, settings, progress=False)
-        profiler.disable()
-        out = io.StringIO()
-        pstats.Stats(profiler, stream=out).sort_stats("tottime").print_stats(12)
-        print(out.getvalue())
+    print("cost of the pieces (inside compiled loops, 500 elements, 53 vectors):")
+    profile(resting)
+    if not args.quick:
+        print("scaling with elements (static start, 35 m/h, 60 rpm):")
+        for n_elements in (125, 250, 500, 1000):
+            model = build_model(dataclasses.replace(ModelParameters(), n_elements=n_elements))
+            result, wall = run_case(model, 35, 60, settings)
+            print(f"  {n_elements:5d} elements: {wall / args.tf:.3f} s/s, "
+                  f"{result.n_steps} steps, {result.n_iterations / result.n_steps:.2f} it/step")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ def main() -> None:
             row = dict(V0_m_per_h=v0, Omega_rpm=rpm, dt=dt, rop_m_per_h=float(r.rop_m_per_h[0]),
                        efficiency=float(r.efficiency[0]),
                        max_von_mises_MPa=float(r.max_von_mises[0] / 1e6),
-                       iterations_per_step=r.n_iterations / r.n_steps, halvings=r.n_halvings,
+                       iterations_per_step=r.n_iterations / r.n_steps, rejected=r.n_rejected,
                        status=int(r.status[0]), wall_s=round(r.wall_time, 2))
             rows.append(row)
             print(json.dumps(row), flush=True)

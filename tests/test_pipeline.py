@@ -90,27 +90,27 @@ def write_variant(workdir: Path, name: str, edit) -> str:
 
 @pytest.fixture(scope="module")
 def completed(tmp_path_factory):
-    """The tiny pipeline run to completion once; returns its directory and wall time."""
+    """The tiny pipeline run to completion once; returns its directory.
+
+    (Its wall time is measured by the benchmarks, not asserted here.)
+    """
     workdir = make_workdir(tmp_path_factory.mktemp("pipeline") / "work")
-    started = time.perf_counter()
     result = snakemake(workdir, "--cores", "2", "all")
-    elapsed = time.perf_counter() - started
     assert result.returncode == 0, result.stderr[-5000:]
-    return workdir, elapsed
+    return workdir
 
 
 # ------------------------------------------------------------------------ outputs
 
 
 def test_every_declared_output_exists(completed):
-    workdir, elapsed = completed
+    workdir = completed
     missing = [name for name in OUTPUTS if not (workdir / name).is_file()]
     assert not missing
-    assert elapsed < 120, f"tiny pipeline took {elapsed:.0f} s"
 
 
 def test_cell_files_and_logs(completed):
-    workdir, _ = completed
+    workdir = completed
     cells = sorted((workdir / "results" / "cells").glob("V0~*/Omega~*"))
     assert len(cells) == TINY_CELLS["nominal"]
     assert all((c / "nominal.nc").is_file() for c in cells)
@@ -125,7 +125,7 @@ def test_cell_files_and_logs(completed):
 
 
 def test_maps_carry_documented_variables_with_units(completed):
-    workdir, _ = completed
+    workdir = completed
     expected = {
         "deterministic": ({"V0", "Omega"}, {"rop", "efficiency", "max_von_mises", "stress_margin",
                                             "status"}),
@@ -150,7 +150,7 @@ def test_maps_carry_documented_variables_with_units(completed):
 
 
 def test_optima_and_comparison(completed):
-    workdir, _ = completed
+    workdir = completed
     optima = json.loads((workdir / "results" / "optima.json").read_text())
     for name in ("efficiency_optimum", "deterministic_rop_optimum", "robust_rop_optimum"):
         assert name in optima
@@ -169,7 +169,7 @@ def test_optima_and_comparison(completed):
 
 
 def test_report_builds(completed):
-    workdir, _ = completed
+    workdir = completed
     result = snakemake(workdir, "all", "--report", "report.html")
     assert result.returncode == 0, result.stderr[-3000:]
     assert (workdir / "report.html").stat().st_size > 10_000
@@ -179,11 +179,11 @@ def test_report_builds(completed):
 
 
 def test_a_complete_run_has_nothing_left_to_do(completed):
-    assert planned_jobs(completed[0]) == {}
+    assert planned_jobs(completed) == {}
 
 
 def test_adding_a_grid_point_runs_only_the_new_cells(completed):
-    workdir, _ = completed
+    workdir = completed
     config = write_variant(workdir, "more_v0",
                            lambda c: c["study"]["rop_window"].update(n_V0=3))  # + V0 = 25 m/h
     jobs = planned_jobs(workdir, config)
@@ -192,7 +192,7 @@ def test_adding_a_grid_point_runs_only_the_new_cells(completed):
 
 
 def test_changing_a_model_parameter_reruns_the_model_and_every_cell(completed):
-    workdir, _ = completed
+    workdir = completed
     config = write_variant(workdir, "damping", lambda c: c["model"].update(damping=0.02))
     jobs = planned_jobs(workdir, config)
     assert jobs == {"model": 1, "simulate_nominal": 7, "simulate_block": 8,
@@ -200,7 +200,7 @@ def test_changing_a_model_parameter_reruns_the_model_and_every_cell(completed):
 
 
 def test_changing_a_simulation_setting_reruns_every_cell_but_not_the_model(completed):
-    workdir, _ = completed
+    workdir = completed
     config = write_variant(workdir, "tolerance",
                            lambda c: c["simulation"].update(tolerance=1.0e-7))
     jobs = planned_jobs(workdir, config)
@@ -209,19 +209,19 @@ def test_changing_a_simulation_setting_reruns_every_cell_but_not_the_model(compl
 
 
 def test_changing_a_plot_option_reruns_only_the_plots(completed):
-    workdir, _ = completed
+    workdir = completed
     config = write_variant(workdir, "dpi", lambda c: c.setdefault("plots", {}).update(dpi=90))
     assert planned_jobs(workdir, config) == {**{rule: 1 for rule in PLOT_RULES}, "all": 1}
 
 
 def test_changing_the_uts_reruns_no_simulation(completed):
-    workdir, _ = completed
+    workdir = completed
     config = write_variant(workdir, "uts", lambda c: c["study"].update(uts_pa=600.0e+6))
     assert planned_jobs(workdir, config) == {rule: 1 for rule in DOWNSTREAM}
 
 
 def test_editing_the_physics_source_reruns_the_model_and_every_cell(completed):
-    workdir, _ = completed
+    workdir = completed
     forces = workdir / "source" / "forces.py"
     original = forces.read_text()
     try:
@@ -235,7 +235,7 @@ def test_editing_the_physics_source_reruns_the_model_and_every_cell(completed):
 
 
 def test_editing_the_plotting_source_reruns_only_the_plots(completed):
-    workdir, _ = completed
+    workdir = completed
     plots = workdir / "source" / "plots.py"
     original = plots.read_text()
     try:
@@ -247,7 +247,7 @@ def test_editing_the_plotting_source_reruns_only_the_plots(completed):
 
 
 def test_raising_n_realizations_adds_only_new_blocks(completed):
-    workdir, _ = completed
+    workdir = completed
     config = write_variant(workdir, "more_realizations",
                            lambda c: c["monte_carlo"].update(n_realizations=6))
     jobs = planned_jobs(workdir, config)

@@ -33,7 +33,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from . import __version__
+from . import KERNEL_CACHE_DIR, __version__
 from .config import ConfigError, ModelParameters, SimulationSettings, load_config
 
 
@@ -149,8 +149,13 @@ def _run_model(args: argparse.Namespace) -> int:
     from .io import save_model
     from .model import build_model
 
+    from .simulate import warm_up
+
     model = build_model(read_model_parameters(args.config))
     save_model(model, args.out)
+    # Compile the integrator into the kernel cache once, before the simulation jobs.
+    compile_time = warm_up()
+    print(f"integrator kernels ready in {compile_time:.1f} s (cache: {KERNEL_CACHE_DIR or 'none'})")
     basis = model.basis
     print(f"wrote {args.out}: {basis.size} basis vectors "
           f"({basis.frequencies_hz.min():.4g}-{basis.frequencies_hz.max():.4g} Hz), "

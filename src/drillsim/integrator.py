@@ -141,11 +141,11 @@ RUN = ("status", "failure", "failure_time", "failure_step", "first_energy", "las
        "max_von_mises", "max_von_mises_element", "max_von_mises_time", "n_impacts",
        "max_contact_force", "n_steps", "n_iterations", "n_tangents",
        "rejected_contact", "rejected_bit", "rejected_error", "rejected_iteration",
-       "rejected_energy", "min_step", "max_step", "t_reached")
+       "rejected_energy", "min_step", "max_step", "t_reached", "n_factorisations")
 (R_STATUS, R_FAILURE, R_FAILURE_TIME, R_FAILURE_STEP, R_FIRST_ENERGY, R_LAST_ENERGY,
  R_STRESS, R_STRESS_ELEMENT, R_STRESS_TIME, R_IMPACTS, R_MAX_CONTACT_FORCE, R_STEPS,
  R_ITERATIONS, R_TANGENTS, R_REJ_CONTACT, R_REJ_BIT, R_REJ_ERROR, R_REJ_ITERATION,
- R_REJ_ENERGY, R_MIN_STEP, R_MAX_STEP, R_T_REACHED) = range(len(RUN))
+ R_REJ_ENERGY, R_MIN_STEP, R_MAX_STEP, R_T_REACHED, R_FACTORISATIONS) = range(len(RUN))
 
 #: Failure codes (run[R_FAILURE]) and their messages.
 FAILURES = {
@@ -518,11 +518,16 @@ def running_max_von_mises(q, h, young, shear, radii, running):
 # The integration of one realisation.
 
 @numba.njit(cache=True)
-def _norm(x):
-    total = 0.0
-    for i in range(x.size):
-        total += x[i] * x[i]
-    return np.sqrt(total)
+def _on_ladder(dt, max_time_step):
+    """The largest step max_time_step × 2^(−k/4) (k = 0, 1, …) not above dt.
+
+    Adaptive steps take values on this ladder (ratio 1.19), so the iteration matrix is
+    refactorised only when the step moves by a rung, not at every step.
+    """
+    if dt >= max_time_step:
+        return max_time_step
+    rung = np.ceil(-4.0 * np.log2(dt / max_time_step) - 1e-9)
+    return max_time_step * 2.0 ** (-rung / 4.0)
 
 
 @numba.njit(cache=True)
@@ -708,6 +713,7 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
         if step != matrix_dt:
             _iteration_matrix(system, stiff, damp, step, control.newton, inverse, diagonal)
             matrix_dt = step
+            run[R_FACTORISATIONS] += 1
         # Newmark predictor (q̈ₙ₊₁ = q̈ₙ) and iteration.
         for j in range(m):
             q[j] = q_n[j] + step * qd_n[j] + 0.5 * step * step * qdd_n[j]
@@ -767,6 +773,7 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
             if control.newton and iteration == 5 and not rebuilt_inside:
                 build_tangent(system, q_total, qd_total, alpha, gamma, mu, stiff, damp)
                 _iteration_matrix(system, stiff, damp, step, True, inverse, diagonal)
+                run[R_FACTORISATIONS] += 1
                 for nd in range(n_nodes):
                     tangent_contact[nd] = normal[nd] < 0.0
                 tangent_bit = qd_total[n - DOFS_PER_NODE + U] > 0.0
@@ -832,10 +839,11 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
                 run[R_REJ_ENERGY] += 1
             else:
                 run[R_REJ_ITERATION] += 1
-            tangent_ok = False
+            if reject != 1:
+                tangent_ok = False  # the tangent may be what failed: rebuild it
             if control.adaptive:
                 factor = 0.25 if reject != 1 else max(0.1, 0.9 * err ** (-1.0 / 3.0))
-                dt = step * factor
+                dt = _on_ladder(step * factor, control.max_time_step)
                 if dt < control.min_time_step:
                     run[R_FAILURE] = (FAIL_ERROR if reject == 1 else FAIL_ENERGY if reject == 3
                                       else FAIL_NONFINITE if reject == 4 else FAIL_ITERATION)
@@ -930,12 +938,14 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
         if control.adaptive:
             # Δt_new = Δt (0.9/ε)^(1/3), at most twice the step proposed before (a step cut
             # short to land on the output grid does not shrink the next one) and at least
-            # a fifth of the step taken; kept as it is within [1, 1.2] × the proposal.
+            # a fifth of the step taken; Δt (and its factorised iteration matrix) is kept
+            # while the proposal is within [1, 1.25] × Δt.
             raw = 2.0 * dt if err <= 0.0 else step * 0.9 * err ** (-1.0 / 3.0)
             proposal = min(max(raw, 0.2 * step), 2.0 * dt)
-            if dt <= proposal <= 1.2 * dt:
+            if dt <= proposal <= 1.25 * dt:
                 proposal = dt
-            dt = min(max(proposal, control.min_time_step), control.max_time_step)
+            dt = _on_ladder(min(max(proposal, control.min_time_step), control.max_time_step),
+                            control.max_time_step)
         else:
             # Back to the fixed step once the fixed grid point is reached.
             if abs(t - target) <= eps_time:

@@ -257,7 +257,11 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
         ("bit_force", 1e-3, "bit-rock force (kN)", None, None),
         ("bit_torque", 1e-3, "bit-rock torque (kN m)", None, None),
     ]
-    figure, axes = plt.subplots(len(panels), 1, figsize=(8, 9), sharex=True)
+    figure = plt.figure(figsize=(12, 9))
+    grid = figure.add_gridspec(len(panels), 2, width_ratios=(2.2, 1.0))
+    axes = [figure.add_subplot(grid[0, 0])]
+    axes += [figure.add_subplot(grid[k, 0], sharex=axes[0]) for k in range(1, len(panels))]
+    _orbit_panels(figure, grid, ds, len(panels))
     for ax, (name, factor, label, reference, reference_label) in zip(axes, panels):
         ax.plot(time, ds[name].values * factor, linewidth=0.8)
         if reference is not None:
@@ -272,6 +276,32 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
     axes[0].set_title(f"Nominal dynamics at V0 = {cell.V0_label} m/h, Ω = {cell.Omega_label} rpm "
                       f"(rop = {rop:.1f} m/h, {status})")
     _save(figure, out, options)
+
+
+def _orbit_panels(figure, grid, ds, n_rows: int) -> None:
+    """Cross-section orbits (v, w) at the stations, with the borehole wall (gap circle)."""
+    if "lateral_v" not in ds:
+        return
+    gap = float(ds.attrs.get("gap_m", np.nan))
+    stations = ds["station_x"].values[:n_rows]
+    for k, x in enumerate(stations):
+        ax = figure.add_subplot(grid[k, 1])
+        v = ds["lateral_v"].values[:, k] * 1e3
+        w = ds["lateral_w"].values[:, k] * 1e3
+        ax.plot(v, w, linewidth=0.6)
+        ax.plot(v[:1], w[:1], "o", color="green", markersize=3, label="start")
+        if np.isfinite(gap):
+            angle = np.linspace(0.0, 2.0 * np.pi, 200)
+            ax.plot(1e3 * gap * np.cos(angle), 1e3 * gap * np.sin(angle), color="black",
+                    linewidth=0.8, label="wall (gap)")
+        impacts = ds["station_impacts"].values[k] if "station_impacts" in ds else np.nan
+        ax.set_title(f"orbit at x = {x:.1f} m ({impacts:.0f} impacts)", fontsize=9)
+        ax.set_xlabel("v (mm)", fontsize=8)
+        ax.set_ylabel("w (mm)", fontsize=8)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+        if k == 0:
+            ax.legend(loc="upper right", fontsize=7)
 
 
 def convergence_figure(dataset, verdicts: Sequence[Mapping[str, Any]], options: PlotOptions,

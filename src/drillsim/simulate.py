@@ -19,7 +19,7 @@ import numpy as np
 from .config import SimulationSettings
 from .element import DOFS_PER_NODE, THETA_X, U, V, W
 from .contact import wall_constants
-from .integrator import (FAILURES, INTEGRALS, R_FAILURE, R_FAILURE_STEP, R_FAILURE_TIME,
+from .integrator import (FAILURES, INTEGRALS, R_FACTORISATIONS, R_FAILURE, R_FAILURE_STEP, R_FAILURE_TIME,
                          R_FIRST_ENERGY, R_IMPACTS, R_ITERATIONS, R_LAST_ENERGY,
                          R_MAX_CONTACT_FORCE, R_MAX_STEP, R_MIN_STEP, R_REJ_BIT,
                          R_REJ_CONTACT, R_REJ_ENERGY, R_REJ_ERROR, R_REJ_ITERATION, R_STATUS,
@@ -69,6 +69,7 @@ class SimulationResult:
     min_step: np.ndarray
     max_step: np.ndarray
     step_counts: dict
+    gap: float
     times: np.ndarray
     series: dict
     station_positions: np.ndarray
@@ -184,6 +185,23 @@ def step_control(settings: SimulationSettings) -> StepControl:
     )
 
 
+def warm_up() -> float:
+    """Compile (or load from the kernel cache) the integrator on a 4-element model; s taken.
+
+    The kernels' types do not depend on the model size, so this is the compilation every
+    later run reuses (``drillsim model`` calls it, so pipeline jobs find the cache ready).
+    """
+    from .config import ModelParameters
+    from .model import build_model
+
+    started = wallclock.perf_counter()
+    model = build_model(ModelParameters.from_dict({"n_elements": 4,
+                                                   "reduced_basis": {"n_modes": 4}}))
+    simulate(model, 0.01, 6.0, SimulationSettings(t_final=1e-3, time_step=1e-4, output_stride=5),
+             progress=False)
+    return wallclock.perf_counter() - started
+
+
 def _failure_message(code: int, time: float, step: float) -> str:
     if code == 0:
         return ""
@@ -286,6 +304,7 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
                for b in range(n_batch)]
     step_counts = {name: run[:, k].astype(np.int64) for name, k in (
         ("n_steps", R_STEPS), ("n_iterations", R_ITERATIONS), ("n_tangents", R_TANGENTS),
+        ("n_factorisations", R_FACTORISATIONS),
         ("rejected_contact", R_REJ_CONTACT), ("rejected_bit", R_REJ_BIT),
         ("rejected_error", R_REJ_ERROR), ("rejected_iteration", R_REJ_ITERATION),
         ("rejected_energy", R_REJ_ENERGY))}
@@ -319,6 +338,7 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
         min_step=run[:, R_MIN_STEP].copy(),
         max_step=run[:, R_MAX_STEP].copy(),
         step_counts=step_counts,
+        gap=float(model.parameters.gap),
         times=np.arange(n_out) * control.output_interval,
         series={name: series[:, k] for k, name in enumerate(SERIES)},
         station_positions=fe.x[system.station_nodes],

@@ -1,0 +1,104 @@
+"""The compiled step loop against the same code interpreted, and the kernel cache.
+
+``NUMBA_DISABLE_JIT=1`` runs every kernel as plain Python (with numpy), the reference
+path: the compiled loop must give the same observables to 1e-9 on a small model, static
+and straight starts. The kernel cache is keyed by a hash of every source file, so
+editing a kernel called from another module (the stale-cache trap of numba) gets a new
+cache directory.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SCRIPT = """
+import json, sys
+from drillsim.config import ModelParameters, SimulationSettings
+from drillsim.model import build_model
+from drillsim.simulate import simulate
+state = sys.argv[1]
+model = build_model(ModelParameters.from_dict({"n_elements": 12, "initial_state": state,
+    "reduced_basis": {"n_modes": 10}}))
+r = simulate(model, 35 / 3600, 6.283185307179586, SimulationSettings(t_final=0.08, output_stride=10))
+print(json.dumps({k: float(getattr(r, k)[0]) for k in
+    ("rop", "efficiency", "max_von_mises", "energy_residual", "work_input", "n_impacts")}
+    | {"steps": int(r.step_counts["n_steps"][0])}))
+"""
+
+
+def _run(state: str, disable_jit: bool) -> dict:
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1" if disable_jit else "0")
+    out = subprocess.run([sys.executable, "-c", SCRIPT, state], env=env, capture_output=True,
+                         text=True, check=True, timeout=900)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("state", ["static", "straight"])
+def test_compiled_loop_matches_interpreted_reference(state):
+    compiled, reference = _run(state, False), _run(state, True)
+    assert compiled["steps"] == reference["steps"]
+    if state == "straight":
+        assert compiled["n_impacts"] > 0
+    for name in ("rop", "efficiency", "max_von_mises", "work_input"):
+        assert compiled[name] == pytest.approx(reference[name], rel=1e-9), name
+    # The residual is a small difference of the audit's terms: compared on their scale.
+    assert abs(compiled["energy_residual"] - reference["energy_residual"]) \
+        <= 1e-9 * abs(reference["work_input"])
+
+
+def test_kernel_cache_directory_follows_every_source_file(tmp_path):
+    from drillsim import _kernel_cache
+
+    package = Path(_kernel_cache.__file__).parent
+    copy = tmp_path / "drillsim"
+    shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    before = _kernel_cache.source_hash(copy)
+    assert before == _kernel_cache.source_hash(package)
+    # Edit a callee of the integrator's kernels in another module (contact.py).
+    contact = copy / "contact.py"
+    contact.write_text(contact.read_text().replace("n_contacts += 1", "n_contacts += 2"))
+    assert _kernel_cache.source_hash(copy) != before
+
+
+def test_package_import_sets_the_keyed_cache_directory():
+    import numba
+
+    import drillsim
+    from drillsim import _kernel_cache
+
+    if drillsim.KERNEL_CACHE_DIR:
+        assert numba.config.CACHE_DIR == drillsim.KERNEL_CACHE_DIR
+        assert Path(drillsim.KERNEL_CACHE_DIR).name == _kernel_cache.source_hash()[:16]
+
+
+def test_edited_callee_is_recompiled_not_loaded_stale(tmp_path):
+    """An edited callee in another file changes the result of an imported copy at once."""
+    from drillsim import _kernel_cache
+
+    package = Path(_kernel_cache.__file__).parent
+    root = tmp_path / "src"
+    shutil.copytree(package, root / "drillsim", ignore=shutil.ignore_patterns("__pycache__"))
+    env = dict(os.environ, PYTHONPATH=str(root), DRILLSIM_KERNEL_CACHE=str(tmp_path / "cache"))
+    probe = ("import numpy as np; from drillsim.forces import total_force, N_SCALARS;"
+             "from drillsim.contact import wall_constants; from drillsim.config import ModelParameters;"
+             "p = ModelParameters.from_dict({'n_elements': 4}); n = 30;"
+             "q = np.zeros(n); q[2::6] = -0.02; f = np.zeros(n); nn = np.zeros(5); s = np.zeros(N_SCALARS);"
+             "total_force(q, np.zeros(n), np.zeros(n), 0.25, np.ones(6), wall_constants(p), np.zeros(n),"
+             " np.zeros(5), 400.0, 0.0, 0.4, 0.095, f, nn, s); print(s[3])")
+    first = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
+                           text=True, check=True, timeout=600).stdout.split()[-1]
+    contact = root / "drillsim" / "contact.py"
+    contact.write_text(contact.read_text().replace("n_contacts += 1", "n_contacts += 2"))
+    second = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
+                            text=True, check=True, timeout=600).stdout.split()[-1]
+    assert float(second) == 2 * float(first) > 0
+    assert len(list((tmp_path / "cache").iterdir())) == 2
