@@ -20,6 +20,8 @@ model:
   n_elements: 500                # two-node Timoshenko elements, 6 DOF per node (3006 DOF)
   # --- initial state [choice] ---
   initial_state: static          # static (resting on the wall under gravity) | straight
+  # --- strain measure [choice] (docs/model.md: strain energy) ---
+  strain_measure: objective      # objective (invariant under rigid spin) | literal (paper eq. 1 as printed)
   # --- wall shock and friction, paper eqs. 2-4 [choice: values] ---
   wall:
     stiffness_linear: 1.0e+10    # k_FS1, N/m

@@ -186,3 +186,75 @@ def test_rigid_translation_and_spin_are_strain_free():
     spun_force, spun_energy = force_and_energy(fe, q + 40.0 * fe.rigid_spin())
     np.testing.assert_allclose(spun_force, force, rtol=1e-9, atol=1e-9 * np.abs(force).max())
     assert spun_energy == pytest.approx(energy, rel=1e-9)
+
+
+# --------------------------------------------------------------------------------------
+# Strain measure switch (model.strain_measure, issue 10).
+
+def _bent_pipe(measure):
+    from drillsim.assembly import build_finite_element_model
+
+    p = ModelParameters.from_dict({"n_elements": 50, "length": 10.0, "strain_measure": measure})
+    fe = build_finite_element_model(p)
+    q = np.zeros(fe.n_dofs)
+    amplitude = 0.01
+    q[1::6] = amplitude * np.sin(np.pi * fe.x / p.length)                   # v
+    q[5::6] = amplitude * np.pi / p.length * np.cos(np.pi * fe.x / p.length)  # θz ≈ v'
+    return fe, q
+
+
+@pytest.mark.parametrize("spin", [0.3, 1.0, 2.5])
+def test_objective_strains_keep_the_energy_of_a_spun_bent_pipe(spin):
+    fe, q = _bent_pipe("objective")
+    force = np.zeros(fe.n_dofs)
+    before = internal_force(q, fe.element_length, fe.section.as_array(), force)
+    spun = q.copy()
+    spun[3::6] = spin
+    after = internal_force(spun, fe.element_length, fe.section.as_array(), force)
+    assert after == pytest.approx(before, rel=1e-12)
+
+
+@pytest.mark.parametrize("spin", [0.3, 1.0, 2.5])
+def test_literal_strains_change_the_shear_energy_as_eq1_predicts(spin):
+    fe, q = _bent_pipe("literal")
+    force = np.zeros(fe.n_dofs)
+    before = internal_force(q, fe.element_length, fe.section.as_array(), force)
+    spun = q.copy()
+    spun[3::6] = spin
+    after = internal_force(spun, fe.element_length, fe.section.as_array(), force)
+    # γy = v' cos φ − θz, γz = −v' sin φ at every element midpoint (eq. 1 literally).
+    h = fe.element_length
+    dv = np.diff(q[1::6]) / h
+    theta_z = 0.5 * (q[5::6][1:] + q[5::6][:-1])
+    literal = (dv * np.cos(spin) - theta_z) ** 2 + (dv * np.sin(spin)) ** 2
+    objective = (dv - theta_z) ** 2
+    expected = 0.5 * fe.section.kga * h * np.sum(literal - objective)
+    assert after - before == pytest.approx(expected, rel=1e-9)
+    assert after - before > 100.0  # J: spinning pumps energy into shear
+
+
+def test_literal_internal_force_is_the_gradient_of_its_energy():
+    fe, q = _bent_pipe("literal")
+    rng = np.random.default_rng(3)
+    q[3::6] = 0.7 + 0.01 * rng.standard_normal(fe.n_nodes)
+    q[2::6] = 0.003 * np.cos(np.pi * fe.x / fe.x[-1])
+    force = np.zeros(fe.n_dofs)
+    internal_force(q, fe.element_length, fe.section.as_array(), force)
+    scratch = np.zeros(fe.n_dofs)
+    for dof in (6 * 10 + 1, 6 * 10 + 2, 6 * 10 + 3, 6 * 20 + 4, 6 * 20 + 5):
+        step = 1e-7
+        plus, minus = q.copy(), q.copy()
+        plus[dof] += step
+        minus[dof] -= step
+        numeric = (internal_force(plus, fe.element_length, fe.section.as_array(), scratch)
+                   - internal_force(minus, fe.element_length, fe.section.as_array(), scratch)) / (2 * step)
+        assert force[dof] == pytest.approx(numeric, rel=1e-5, abs=1e-3), dof
+
+
+def test_strain_measures_agree_without_spin():
+    fe_o, q = _bent_pipe("objective")
+    fe_l, _ = _bent_pipe("literal")
+    f_o, f_l = np.zeros(fe_o.n_dofs), np.zeros(fe_l.n_dofs)
+    assert internal_force(q, fe_o.element_length, fe_o.section.as_array(), f_o) == \
+        internal_force(q, fe_l.element_length, fe_l.section.as_array(), f_l)
+    np.testing.assert_array_equal(f_o, f_l)

@@ -140,6 +140,11 @@ class ModelParameters:
     initial_state : str
         ``"static"``: static equilibrium under gravity with wall contact;
         ``"straight"``: straight and centred.
+    strain_measure : str
+        ``"objective"`` (default): the shear strains γy = v' − θz, γz = w' + θy, invariant
+        under a rigid spin; ``"literal"``: eq. 1 taken literally, γy = v' cos θx + w' sin θx
+        − θz, γz = −v' sin θx + w' cos θx + θy with fixed-frame θy, θz (spinning a bent
+        pipe changes its shear energy). model.md §3.
     wall, bit_rock, reduced_basis
         See :class:`WallContact`, :class:`BitRock`, :class:`ReducedBasisSettings`.
     """
@@ -157,6 +162,7 @@ class ModelParameters:
     n_elements: int = 500
     ultimate_tensile_strength: float = 650.0e6
     initial_state: str = "static"
+    strain_measure: str = "objective"
     wall: WallContact = field(default_factory=WallContact)
     bit_rock: BitRock = field(default_factory=BitRock)
     reduced_basis: ReducedBasisSettings = field(default_factory=ReducedBasisSettings)
@@ -445,6 +451,8 @@ def _check_model(p: ModelParameters, prefix: str) -> None:
     for name in ("gravity", "damping"):
         if getattr(p, name) < 0:
             raise ConfigError(f"{prefix}.{name}: must be >= 0, got {getattr(p, name)}")
+    if p.strain_measure not in ("objective", "literal"):
+        raise ConfigError(f"{prefix}.strain_measure: must be 'objective' or 'literal', got {p.strain_measure!r}")
     if p.initial_state not in ("static", "straight"):
         raise ConfigError(f"{prefix}.initial_state: must be 'static' or 'straight', got {p.initial_state!r}")
     w = p.wall

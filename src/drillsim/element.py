@@ -64,6 +64,7 @@ class Section:
     kga: float
     ej: float
     e_ir4: float
+    literal_shear: bool = False
 
     @classmethod
     def from_parameters(cls, p: ModelParameters) -> "Section":
@@ -78,11 +79,17 @@ class Section:
             kga=p.shear_factor * g * p.area,
             ej=e * p.polar_moment,
             e_ir4=e * p.sixth_moment,
+            literal_shear=p.strain_measure == "literal",
         )
 
     def as_array(self) -> np.ndarray:
-        """Constants packed for the compiled kernels: (EA, EI, GJ, κsGA, EJ, E I_r4)."""
-        return np.array([self.ea, self.ei, self.gj, self.kga, self.ej, self.e_ir4])
+        """Constants packed for the compiled kernels: (EA, EI, GJ, κsGA, EJ, E I_r4, literal).
+
+        The last entry is 1.0 for the literal shear strains of eq. 1 (see
+        :func:`element_strains`), 0.0 for the objective set.
+        """
+        return np.array([self.ea, self.ei, self.gj, self.kga, self.ej, self.e_ir4,
+                         1.0 if self.literal_shear else 0.0])
 
 
 def _pair(value: float) -> np.ndarray:
@@ -134,13 +141,19 @@ def element_mass(section: Section, h: float) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def element_strains(q, e, h):
+def element_strains(q, e, h, literal=False):
     """Strain measures of element ``e`` (constant in the element; shear at the midpoint).
+
+    With ``literal`` False (the objective set of model.md §3) γy = v' − θz and
+    γz = w' + θy. With ``literal`` True, eq. 1 taken literally (the Green–Lagrange shear
+    strains of its kinematics, θy and θz fixed-frame angles, small): with c, s the cosine
+    and sine of θx at the midpoint, γy = v' c + w' s − θz and γz = −v' s + w' c + θy, so
+    spinning a bent pipe changes its shear strain (model.md §3).
 
     Returns
     -------
     tuple of float
-        u', v', w', κ = θx', θy', θz', γy = v' − θz, γz = w' + θy, and the stretch
+        u', v', w', κ = θx', θy', θz', γy, γz, and the stretch
         a = u' + (u'² + v'² + w'²)/2 (dimensionless, 1/m for the rotation gradients).
     """
     i = 6 * e
@@ -151,8 +164,14 @@ def element_strains(q, e, h):
     kappa = (q[j + 3] - q[i + 3]) / h
     dthy = (q[j + 4] - q[i + 4]) / h
     dthz = (q[j + 5] - q[i + 5]) / h
-    gam_y = dv - 0.5 * (q[i + 5] + q[j + 5])
-    gam_z = dw + 0.5 * (q[i + 4] + q[j + 4])
+    if literal:
+        spin = 0.5 * (q[i + 3] + q[j + 3])
+        c, s = np.cos(spin), np.sin(spin)
+        gam_y = dv * c + dw * s - 0.5 * (q[i + 5] + q[j + 5])
+        gam_z = -dv * s + dw * c + 0.5 * (q[i + 4] + q[j + 4])
+    else:
+        gam_y = dv - 0.5 * (q[i + 5] + q[j + 5])
+        gam_z = dw + 0.5 * (q[i + 4] + q[j + 4])
     stretch = du + 0.5 * (du * du + dv * dv + dw * dw)
     return du, dv, dw, kappa, dthy, dthz, gam_y, gam_z, stretch
 
@@ -179,20 +198,33 @@ def internal_force(q, h, constants, force):
     """
     ea, ei, gj, kga, ej, e_ir4 = (constants[0], constants[1], constants[2],
                                   constants[3], constants[4], constants[5])
+    literal = constants.size > 6 and constants[6] != 0.0
     n_el = q.shape[0] // 6 - 1
     force[:] = 0.0
     energy = 0.0
     for e in range(n_el):
         i = 6 * e
         j = i + 6
-        du, dv, dw, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h)
+        du, dv, dw, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h, literal)
         axial = ea * stretch + 0.5 * ej * kappa * kappa          # ∂W/∂a
         torque = ej * stretch * kappa + 0.5 * e_ir4 * kappa ** 3 + gj * kappa  # ∂W/∂κ
         shear_y = kga * gam_y
         shear_z = kga * gam_z
         fu = axial * (1.0 + du)
-        fv = axial * dv + shear_y
-        fw = axial * dw + shear_z
+        if literal:
+            # γ depends on θx at the midpoint: ∂γy/∂θx = γz − θy, ∂γz/∂θx = −(γy + θz).
+            spin = 0.5 * (q[i + 3] + q[j + 3])
+            c, s = np.cos(spin), np.sin(spin)
+            fv = axial * dv + shear_y * c - shear_z * s
+            fw = axial * dw + shear_y * s + shear_z * c
+            thy_mid = 0.5 * (q[i + 4] + q[j + 4])
+            thz_mid = 0.5 * (q[i + 5] + q[j + 5])
+            spin_force = 0.5 * h * (shear_y * (gam_z - thy_mid) - shear_z * (gam_y + thz_mid))
+            force[i + 3] += spin_force
+            force[j + 3] += spin_force
+        else:
+            fv = axial * dv + shear_y
+            fw = axial * dw + shear_z
         my = ei * dthy
         mz = ei * dthz
         force[i] -= fu

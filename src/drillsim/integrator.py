@@ -465,7 +465,7 @@ def _rates(rec, out):
 
 
 @numba.njit(cache=True)
-def running_max_von_mises(q, h, young, shear, radii, running):
+def running_max_von_mises(q, h, young, shear, radii, running, literal=False):
     """Largest section von Mises stress over the elements that can beat ``running`` (Pa).
 
     Elements whose upper bound (:func:`drillsim.observables.section_stress_bound`) is
@@ -488,7 +488,7 @@ def running_max_von_mises(q, h, young, shear, radii, running):
     radius = np.empty(n_el)
     n_cand = 0
     for e in range(n_el):
-        strains = element_strain_measures(q, e, h)
+        strains = element_strain_measures(q, e, h, literal)
         if section_stress_bound(strains, radii[1], young, shear) ** 2 < running2:
             continue
         value, phi, rad = sampled_section_max(strains, radii, e2, g2, cosines, sines)
@@ -506,7 +506,7 @@ def running_max_von_mises(q, h, young, shear, radii, running):
         if value < threshold:
             continue
         e = candidates[k]
-        value = np.sqrt(refined_section_max(element_strain_measures(q, e, h), value, angle[k],
+        value = np.sqrt(refined_section_max(element_strain_measures(q, e, h, literal), value, angle[k],
                                             radius[k], e2, g2))
         if value > best:
             best = value
@@ -648,7 +648,8 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
     stress, element = running_max_von_mises(q_total, system.element_length,
                                             system.stress_constants[0],
                                             system.stress_constants[1],
-                                            system.stress_constants[2:4], 0.0)
+                                            system.stress_constants[2:4], 0.0,
+                                            system.section[6] != 0.0)
     run[R_STRESS] = max(stress, 0.0)
     run[R_STRESS_ELEMENT] = max(element, 0)
     max_force = 0.0
@@ -920,7 +921,8 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
         stress, element = running_max_von_mises(q_total, system.element_length,
                                                 system.stress_constants[0],
                                                 system.stress_constants[1],
-                                                system.stress_constants[2:4], run[R_STRESS])
+                                                system.stress_constants[2:4], run[R_STRESS],
+                                                system.section[6] != 0.0)
         if stress > run[R_STRESS]:
             run[R_STRESS] = stress
             run[R_STRESS_ELEMENT] = element

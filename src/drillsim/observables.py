@@ -25,9 +25,9 @@ GOLDEN = 0.6180339887498949
 
 
 @numba.njit(cache=True)
-def element_strain_measures(q, e, h):
+def element_strain_measures(q, e, h, literal=False):
     """Strain measures of element e for the stress: a, κ, θy', θz', γy, γz."""
-    _, _, _, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h)
+    _, _, _, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h, literal)
     return stretch, kappa, dthy, dthz, gam_y, gam_z
 
 
@@ -107,7 +107,7 @@ def refined_section_max(strains, best, phi, radius, e2, g2):
 
 
 @numba.njit(cache=True)
-def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress):
+def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress, literal=False):
     """Maximum von Mises stress over every element section (Pa).
 
     Each section is sampled at the inner and outer radius (the stress is largest on the
@@ -145,7 +145,7 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress):
     angles = np.empty(n_el)
     radius_of = np.empty(n_el)
     for e in range(n_el):
-        value, angles[e], radius_of[e] = sampled_section_max(element_strain_measures(q, e, h), radii,
+        value, angles[e], radius_of[e] = sampled_section_max(element_strain_measures(q, e, h, literal), radii,
                                                               e2, g2, cosines, sines)
         element_stress[e] = value
         sampled_best = max(sampled_best, value)
@@ -155,7 +155,7 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress):
     for e in range(n_el):
         value = element_stress[e]
         if value >= threshold:
-            value = refined_section_max(element_strain_measures(q, e, h), value, angles[e],
+            value = refined_section_max(element_strain_measures(q, e, h, literal), value, angles[e],
                                          radius_of[e], e2, g2)
         value = np.sqrt(value)
         element_stress[e] = value

@@ -257,7 +257,7 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
         ("bit_force", 1e-3, "bit-rock force (kN)", None, None),
         ("bit_torque", 1e-3, "bit-rock torque (kN m)", None, None),
     ]
-    figure = plt.figure(figsize=(12, 9))
+    figure = plt.figure(figsize=(12, 9), layout="constrained")
     grid = figure.add_gridspec(len(panels), 2, width_ratios=(2.2, 1.0))
     axes = [figure.add_subplot(grid[0, 0])]
     axes += [figure.add_subplot(grid[k, 0], sharex=axes[0]) for k in range(1, len(panels))]

@@ -78,6 +78,7 @@ properties:
       ultimate_tensile_strength: {description: "UTS, Pa", $ref: "#/$defs/positive_number", default: 650.0e+6}
       n_elements: {description: "number of two-node Timoshenko elements", type: integer, minimum: 4, default: 500}
       initial_state: {description: "static (resting on the wall) or straight", enum: [static, straight], default: static}
+      strain_measure: {description: "objective (shear strains invariant under a rigid spin) or literal (eq. 1 taken literally, fixed-frame theta_y, theta_z)", enum: [objective, literal], default: objective}
       wall:
         description: wall shock (Hunt-Crossley) and friction, paper eqs. 2-4
         type: object
