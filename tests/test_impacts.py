@@ -256,3 +256,16 @@ def test_rest_start_is_at_rest_and_ramps_the_drive(straight_model):
     assert abs(result.relative_energy_residual[0]) < 0.01
     # The drive torque rises from the start: the drive does work from t = 0.
     assert result.work_input[0] > 0
+
+
+def test_threads_do_not_change_the_numbers(straight_model):
+    settings = SimulationSettings(t_final=0.08, output_stride=5)
+    alpha, gamma, mu = [390.0, 410.0, 400.0], [29e3, 31e3, 30e3], [0.39, 0.41, 0.4]
+    serial = simulate(straight_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu)
+    threaded = simulate(straight_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu,
+                        threads=2)
+    for name in ("rop", "efficiency", "max_von_mises", "energy_residual", "n_impacts"):
+        np.testing.assert_array_equal(getattr(serial, name), getattr(threaded, name), name)
+    np.testing.assert_array_equal(serial.series["bit_velocity"], threaded.series["bit_velocity"])
+    with pytest.raises(ValueError, match="^threads: "):
+        simulate(straight_model, V0, OMEGA, settings, threads=0)

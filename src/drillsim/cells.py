@@ -36,6 +36,8 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
         (``model.bit_rock``) as realisation 0.
     progress : bool
         Progress bar on stderr.
+    threads : int
+        Realisations integrated at once (the numbers do not depend on it).
 
     Returns
     -------
@@ -52,7 +54,7 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
              "simulation_settings": canonical_json(settings.to_dict()),
              "source_fingerprint": source_fingerprint()}
     if realizations is None:
-        result = simulate(model, V0, Omega, settings, progress=progress)
+        result = simulate(model, V0, Omega, settings, progress=progress, threads=threads)
         attrs["bit_rock"] = "nominal (model.bit_rock)"
         return result.to_dataset(attrs=attrs, realizations=np.array([0]))
     from .uncertainty import UncertaintyStudy, sample_realisations
@@ -63,7 +65,7 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
     design_size = monte_carlo.get("n_realizations") if study.design == "lhs" else None
     draws = sample_realisations(study.laws, indices, study.seed, study.design, design_size)
     result = simulate(model, V0, Omega, settings, alpha=draws["alpha"], gamma=draws["gamma"],
-                      mu=draws["mu"], progress=progress)
+                      mu=draws["mu"], progress=progress, threads=threads)
     attrs.update({"bit_rock": "random realisations",
                   "uncertainty": canonical_json(uncertainty_section(config)),
                   "realization_range": f"{int(indices.min())}:{int(indices.max()) + 1}"})
@@ -76,7 +78,7 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
 
 def cell_command(config_path: str, model_path: str, V0: str, Omega: str, out: str,
                  block: int | None = None, realizations: str | None = None,
-                 progress: bool = False) -> str:
+                 progress: bool = False, threads: int = 1) -> str:
     """``drillsim cell``: run one cell from a config file and write it atomically.
 
     Parameters
@@ -96,6 +98,8 @@ def cell_command(config_path: str, model_path: str, V0: str, Omega: str, out: st
         ``START:STOP`` realisation range (exclusive of ``block``); neither: nominal.
     progress : bool
         Progress bar on stderr.
+    threads : int
+        Realisations integrated at once.
 
     Returns
     -------
@@ -125,7 +129,8 @@ def cell_command(config_path: str, model_path: str, V0: str, Omega: str, out: st
         indices = None
     model = load_model(model_path)
     simulation_started = time.perf_counter()
-    dataset = run_cell(model, config, drive_velocity, drive_speed, indices, progress=progress)
+    dataset = run_cell(model, config, drive_velocity, drive_speed, indices, progress=progress,
+                       threads=threads)
     simulation_time = time.perf_counter() - simulation_started
     write_dataset_atomic(dataset, out)
     status = dataset["status"].values

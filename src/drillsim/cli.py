@@ -276,6 +276,9 @@ def _configure_cell(parser: argparse.ArgumentParser) -> None:
                             "the nominal bit-rock parameters")
     _add_out_argument(parser)
     parser.add_argument("--progress", action="store_true", help="progress bar on stderr")
+    parser.add_argument("--threads", type=int, default=1, metavar="N",
+                        help="realisations integrated at once (default 1; the numbers do not "
+                             "depend on it)")
 
 
 def _run_cell(args: argparse.Namespace) -> int:
@@ -283,7 +286,7 @@ def _run_cell(args: argparse.Namespace) -> int:
 
     print(cell_command(args.config, args.model, args.V0, args.Omega, out=args.out,
                        block=args.block, realizations=args.realizations,
-                       progress=args.progress))
+                       progress=args.progress, threads=args.threads))
     return 0
 
 

@@ -564,7 +564,7 @@ def initial_acceleration(system, q, qd, alpha, gamma, mu, ramp_time, qdd):
                       - (system.damping * sd + sdd) * system.rigid_load[j])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
                           station_series, station_scalars, integrals, run):
     """Integrate one realisation over [0, t_f]; fill the output arrays in place.

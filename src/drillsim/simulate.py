@@ -220,12 +220,13 @@ def _validate_operating_point(drive_velocity, drive_speed, settings):
 
 def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
              settings: SimulationSettings, alpha=None, gamma=None, mu=None,
-             progress: bool | None = None) -> SimulationResult:
+             progress: bool | None = None, threads: int = 1) -> SimulationResult:
     """Integrate the drillstring dynamics at (V0, Ω) for one or several realisations.
 
     Each realisation is integrated alone by the compiled
     :func:`drillsim.integrator.integrate_realisation`, with its own steps, so realisation
-    i gives the same numbers, bit for bit, whatever batch it is in.
+    i gives the same numbers, bit for bit, whatever batch it is in (and whatever the
+    number of threads).
 
     Parameters
     ----------
@@ -240,6 +241,9 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
         nominal values of the model parameters (one realisation).
     progress : bool, optional
         Show a progress bar (per realisation) on stderr; default: when stderr is a terminal.
+    threads : int
+        Realisations integrated at the same time (the compiled loop releases the GIL);
+        1 (default) runs them one after the other.
 
     Returns
     -------
@@ -272,13 +276,27 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     integrals = np.zeros((n_batch, len(INTEGRALS)))
     run = np.zeros((n_batch, len(RUN)))
     q0 = np.zeros(model.basis.size)
+    if threads < 1:
+        raise ValueError(f"threads: must be >= 1, got {threads}")
     bar = _ProgressBar(n_batch) if progress else None
-    for b in range(n_batch):
+
+    def integrate(b: int) -> None:
         integrate_realisation(system, control, float(alpha[b]), float(gamma[b]), float(mu[b]),
                               q0, q0, series[b], station_series[b], station_scalars[b],
                               integrals[b], run[b])
-        if bar is not None:
-            bar.update(b + 1)
+
+    if threads == 1 or n_batch == 1:
+        for b in range(n_batch):
+            integrate(b)
+            if bar is not None:
+                bar.update(b + 1)
+    else:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            for done, _ in enumerate(pool.map(integrate, range(n_batch)), start=1):
+                if bar is not None:
+                    bar.update(done)
     if bar is not None:
         bar.close()
 
