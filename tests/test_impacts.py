@@ -269,3 +269,21 @@ def test_threads_do_not_change_the_numbers(straight_model):
     np.testing.assert_array_equal(serial.series["bit_velocity"], threaded.series["bit_velocity"])
     with pytest.raises(ValueError, match="^threads: "):
         simulate(straight_model, V0, OMEGA, settings, threads=0)
+
+
+@pytest.mark.parametrize("state", ["static", "straight"])
+def test_initial_states_start_where_documented(state):
+    model = build_model(ModelParameters.from_dict({"initial_state": state, "n_elements": 40}))
+    result = simulate(model, V0, OMEGA, SimulationSettings(t_final=0.01, output_stride=5))
+    v0 = result.station_series["lateral_v"][0, 0]
+    w0 = result.station_series["lateral_w"][0, 0]
+    nodes = np.rint(np.asarray(SimulationSettings().stations) * 40).astype(int)
+    if state == "static":
+        np.testing.assert_allclose(w0, model.static.displacement[6 * nodes + 2], rtol=1e-12)
+        assert np.all(w0 < -model.parameters.gap)  # resting on the bottom of the hole
+    else:
+        np.testing.assert_array_equal(w0, 0.0)
+        np.testing.assert_array_equal(v0, 0.0)
+    # Moving rigidly with the drive at t = 0.
+    assert result.series["bit_velocity"][0, 0] == pytest.approx(V0, rel=1e-12)
+    assert result.series["bit_speed"][0, 0] == pytest.approx(OMEGA, rel=1e-12)
