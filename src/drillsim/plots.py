@@ -291,21 +291,52 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
         ("bit_force", 1e-3, "bit-rock force (kN)", None, None),
         ("bit_torque", 1e-3, "bit-rock torque (kN m)", None, None),
     ]
-    figure, axes = plt.subplots(len(panels), 1, figsize=(8, 9), sharex=True)
+    figure = plt.figure(figsize=(12, 9), layout="constrained")
+    grid = figure.add_gridspec(len(panels), 2, width_ratios=(2.2, 1.0))
+    axes = [figure.add_subplot(grid[0, 0])]
+    axes += [figure.add_subplot(grid[k, 0], sharex=axes[0]) for k in range(1, len(panels))]
+    _orbit_panels(figure, grid, ds, len(panels))
     for ax, (name, factor, label, reference, reference_label) in zip(axes, panels):
         ax.plot(time, ds[name].values * factor, linewidth=0.8)
-        if reference is not None:
-            ax.axhline(reference, color="red", linestyle="--", linewidth=0.8,
-                       label=f"imposed {reference_label}")
-            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+        if reference is not None:  # the key in a small title, off the data
+            ax.axhline(reference, color="red", linestyle="--", linewidth=0.8)
+            ax.set_title(f"red dashed: imposed {reference_label} = {reference:g}", fontsize=8,
+                         loc="right")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
     rop = float(ds["rop"].values) / M_PER_H
     status = "ok" if int(ds["status"].values) == 0 else f"failed: {ds['failure_reason'].values}"
-    axes[0].set_title(f"Nominal dynamics at V0 = {cell.V0_m_per_h:g} m/h, "
-                      f"Ω = {cell.Omega_rpm:g} rpm (rop = {rop:.3g} m/h, {status})")
+    figure.suptitle(f"Nominal dynamics at V0 = {cell.V0_m_per_h:g} m/h, "
+                    f"Ω = {cell.Omega_rpm:g} rpm (rop = {rop:.3g} m/h, {status})")
     _save(figure, out, options)
+
+
+def _orbit_panels(figure, grid, ds, n_rows: int) -> None:
+    """Cross-section orbits (v, w) at the stations, with the borehole wall (gap circle)."""
+    if "lateral_v" not in ds:
+        return
+    gap = float(ds.attrs.get("gap_m", np.nan))
+    stations = ds["station_x"].values[:n_rows]
+    for k, x in enumerate(stations):
+        ax = figure.add_subplot(grid[k, 1])
+        v = ds["lateral_v"].values[:, k] * 1e3
+        w = ds["lateral_w"].values[:, k] * 1e3
+        ax.plot(v, w, linewidth=0.6)
+        ax.plot(v[:1], w[:1], "o", color="green", markersize=3, label="start")
+        if np.isfinite(gap):
+            angle = np.linspace(0.0, 2.0 * np.pi, 200)
+            ax.plot(1e3 * gap * np.cos(angle), 1e3 * gap * np.sin(angle), color="black",
+                    linewidth=0.8, label="wall (gap)")
+        impacts = ds["station_impacts"].values[k] if "station_impacts" in ds else np.nan
+        ax.set_title(f"orbit at x = {x:.1f} m ({impacts:.0f} impacts)", fontsize=9)
+        ax.set_xlabel("v (mm)", fontsize=8)
+        ax.set_ylabel("w (mm)", fontsize=8)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+        if k == 0:  # the key in the title, off the data
+            ax.set_title(f"orbit at x = {x:.1f} m ({impacts:.0f} impacts)\n"
+                         "black: wall (gap), green dot: start", fontsize=9)
 
 
 _ROLE_TITLES = {"robust_optimum": "Robust optimum",
