@@ -226,9 +226,11 @@ def test_report_front_page_holds_the_tables(completed):
     description, results = report_parts(workdir / "report.html")
     parser = _Tables()
     parser.feed(description)
+    robust = json.loads((workdir / "results" / "optima.json").read_text())["robust_rop_optimum"]
+    at = f"Sobol' indices at {robust['optimum']['V0_m_per_h']:g} m/h, " \
+         f"{robust['optimum']['Omega_rpm']:g} rpm (the robust optimum)"
     prefixes = ("Optima", "Comparison with Cunha Jr, Soize & Sampaio",
-                "Monte Carlo convergence", "Sobol' indices at 40 m/h, 45 rpm",
-                "Dominant parameter", "Provenance")
+                "Monte Carlo convergence", at, "Dominant parameter", "Provenance")
     tables = {prefix: [t for t in parser.tables if t["caption"].startswith(prefix)]
               for prefix in prefixes}
     assert all(len(found) == 1 for found in tables.values()), parser.tables
@@ -238,7 +240,7 @@ def test_report_front_page_holds_the_tables(completed):
     assert tables["Optima"]["rows"] == 4              # header + 3 optima
     assert tables["Comparison with Cunha Jr, Soize & Sampaio"]["rows"] == 10
     assert "verdict" in tables["Monte Carlo convergence"]["header"]
-    sobol = tables["Sobol' indices at 40 m/h, 45 rpm"]
+    sobol = tables[at]
     assert sobol["header"][:4] == ["observable", "S α_BR", "S Γ_BR", "S μ_BR"]
     assert sobol["rows"] == 4                         # header + rop, efficiency, max σ_VM
     assert "robust rop optimum" in description and "not fitted: 4 samples" in description
