@@ -300,8 +300,9 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
         ax.plot(time, ds[name].values * factor, linewidth=0.8)
         if reference is not None:  # the key in a small title, off the data
             ax.axhline(reference, color="red", linestyle="--", linewidth=0.8)
-            ax.set_title(f"red dashed: imposed {reference_label} = {reference:g}", fontsize=8,
-                         loc="right")
+            unit = "m/h" if reference_label == "V0" else "rpm"
+            ax.set_title(f"red dashed: imposed {reference_label} = {reference:g} {unit}",
+                         fontsize=8, loc="right")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
