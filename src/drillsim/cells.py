@@ -19,7 +19,8 @@ from .units import M_PER_H, RPM
 
 
 def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
-             realizations: Iterable[int] | None = None, progress: bool = False):
+             realizations: Iterable[int] | None = None, progress: bool = False,
+             threads: int = 1):
     """Simulate one cell, nominal or a block of realisations, as a Dataset.
 
     Parameters
