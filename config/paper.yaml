@@ -5,12 +5,15 @@
 
 model:
   n_elements: 500                # the paper's mesh
+  # The closest reading of the paper (docs/reproduction.md): eq. 1's shear strains taken
+  # literally. Not the default (not objective: a rigidly spun bent pipe stores strain energy).
+  strain_measure: literal
   reduced_basis:
     n_modes: 49                  # the paper's 49 modes (+ the static corrections of config.yaml)
 
 simulation:
   t_final: 10.0                  # the paper's analysis window, s
-  time_step: 2.0e-4              # as the default config (time-step study: docs/model.md)
+  time_step: 2.0e-4              # first step of the adaptive control, unit of the output grid
   output_stride: 25              # 5 ms (200 Hz: the stick-slip and its harmonics)
 
 study:

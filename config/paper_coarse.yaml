@@ -1,5 +1,8 @@
 # The paper's windows and 10 s analysis window on coarse grids (4 × 3 rop, 3 × 3 efficiency),
-# 2 realisations per cell: the whole pipeline in ≈ 10 min on 2 cores (measured 9 min 42 s).
+# 2 realisations per cell (measured 9 min 42 s on 2 cores with the first wave's objective
+# strains; the literal strains of the paper's reading cost 3-6x more per run).
+model:
+  strain_measure: literal        # as config/paper.yaml (docs/reproduction.md)
 simulation:
   t_final: 10.0
 study:
