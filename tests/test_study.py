@@ -183,7 +183,7 @@ def test_repository_configs_pass_the_schema_and_the_checks():
     schema = yaml.safe_load(SCHEMA.read_text())
     validator = jsonschema.Draft202012Validator(schema)
     base = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
-    for name in ("config", "tiny", "paper", "paper_coarse"):
+    for name in ("config", "tiny", "paper", "paper_coarse", "wide"):
         merged = json.loads(json.dumps(base))
         _update(merged, yaml.safe_load((REPO / "config" / f"{name}.yaml").read_text()))
         validator.validate(merged)
