@@ -6,10 +6,14 @@
 model:
   n_elements: 500                # the paper's mesh
   # The closest reading of the paper (docs/reproduction.md): eq. 1's shear strains taken
-  # literally. Not the default (not objective: a rigidly spun bent pipe stores strain energy).
+  # literally, the pipe released straight and centred, the paper's 49 modes alone. Not the
+  # defaults (the literal strains are not objective: a rigidly spun bent pipe stores
+  # strain energy).
   strain_measure: literal
+  initial_state: straight
   reduced_basis:
-    n_modes: 49                  # the paper's 49 modes (+ the static corrections of config.yaml)
+    n_modes: 49                  # the paper's 49 modes
+    static_corrections: []       # without the static corrections of config.yaml
 
 simulation:
   t_final: 10.0                  # the paper's analysis window, s

@@ -1,8 +1,10 @@
 # The paper's windows and 10 s analysis window on coarse grids (4 × 3 rop, 3 × 3 efficiency),
 # 2 realisations per cell (measured 9 min 42 s on 2 cores with the first wave's objective
 # strains; the literal strains of the paper's reading cost 3-6x more per run).
-model:
-  strain_measure: literal        # as config/paper.yaml (docs/reproduction.md)
+model:                           # as config/paper.yaml (docs/reproduction.md)
+  strain_measure: literal
+  initial_state: straight
+  reduced_basis: {static_corrections: []}
 simulation:
   t_final: 10.0
 study:
