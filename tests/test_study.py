@@ -421,3 +421,80 @@ def test_cell_command_rejects_a_block_beyond_the_study(tiny_run):
         cells.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
                            "25m/h", "50rpm", out=str(tiny_run / "x.nc"), block=2)
     assert not (tiny_run / "x.nc").exists()
+
+
+# ------------------------------------------------------------------------ damaged cell files
+
+
+@pytest.fixture(scope="module")
+def real_cells(tiny_run):
+    """A nominal file and block 0 (realisations 0, 1) written by `drillsim cell`."""
+    config, model = str(tiny_run / "config.yaml"), str(tiny_run / "model.nc")
+    cells.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "n.nc"))
+    cells.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b0.nc"), block=0)
+    return tiny_run / "n.nc", tiny_run / "b0.nc"
+
+
+def test_a_finished_cell_file_passes_the_check(real_cells):
+    nominal, block = real_cells
+    cell = Cell(25, 50)
+    assert study.check_cell_file(nominal, cell) is None
+    assert study.check_cell_file(block, cell, range(0, 2)) is None
+
+
+def test_a_truncated_cell_file_is_unreadable(real_cells, tmp_path):
+    nominal, _ = real_cells
+    cut = tmp_path / "cut.nc"
+    cut.write_bytes(nominal.read_bytes()[: nominal.stat().st_size // 2])
+    reason = study.check_cell_file(cut, Cell(25, 50))
+    assert reason.startswith("unreadable (") and "\n" not in reason
+    empty = tmp_path / "empty.nc"
+    empty.write_bytes(b"")
+    assert study.check_cell_file(empty, Cell(25, 50)).startswith("unreadable (")
+    assert study.check_cell_file(tmp_path / "absent.nc", Cell(25, 50)) == "missing"
+
+
+def test_a_cell_file_of_another_cell_or_block_is_named(real_cells, tmp_path):
+    nominal, block = real_cells
+    assert "not the" in study.check_cell_file(nominal, Cell(25, 60))
+    assert study.check_cell_file(block, Cell(25, 50), range(2, 4)) == \
+        "holds realisations [0, 1], expected [2, 3]"
+    with xr.open_dataset(nominal) as ds:
+        stripped = ds.load()
+    del stripped.attrs["source_fingerprint"]
+    stripped.to_netcdf(tmp_path / "stripped.nc")
+    assert study.check_cell_file(tmp_path / "stripped.nc", Cell(25, 50)) == (
+        "provenance attribute source_fingerprint missing (not a finished drillsim cell file)")
+
+
+def test_check_cell_files_lists_every_damaged_file_of_the_plan(tmp_path):
+    plan = StudyPlan.from_config(config(rop_window=window(n_v0=2, n_omega=2),
+                                        efficiency_window=window((10, 30), (45, 60), 2, 2)))
+    root = str(tmp_path)
+    problems = study.check_cell_files(plan, root=root)
+    assert len(problems) == len(plan.nominal_cells) + len(plan.stochastic_cells) * plan.n_blocks
+    assert {reason for _, reason in problems} == {"missing"}
+    assert problems[0][0] == study.nominal_path(plan.nominal_cells[0], root)
+
+
+# ------------------------------------------------------------------------ job resources
+
+
+def test_simulation_estimates_follow_the_measured_costs():
+    paper = {"simulation": {"t_final": 10.0, "time_step": 2.0e-4}, "model": {}}
+    # Measured (BENCHMARKS.md): 35 s per nominal cell, 254 s per block of 16; the estimate
+    # may be conservative, never below.
+    assert 33 <= study.simulation_seconds(paper, batch=1) <= 60
+    assert 254 <= study.simulation_seconds(paper, batch=16) <= 400
+    finer = {"simulation": {"t_final": 10.0, "time_step": 1.0e-4},
+             "model": {"n_elements": 1000}}
+    assert study.simulation_seconds(finer, 1) == pytest.approx(
+        4 * study.simulation_seconds(paper, 1))
+
+
+def test_runtime_has_a_start_up_budget_and_grows_with_the_attempt():
+    assert study.runtime_minutes(0.0) == 1
+    assert study.runtime_minutes(300.0) == 16  # (60 + 3 x 300) s
+    assert study.runtime_minutes(300.0, attempt=2) == 32
+    with pytest.raises(ValueError, match="attempt"):
+        study.runtime_minutes(1.0, attempt=0)

@@ -515,7 +515,9 @@ class job_log:
     """Context manager sending stdout and stderr of a script job to its log file.
 
     An exception is written to the log with its traceback, then re-raised so that the job
-    fails (Snakemake names the log in its error message).
+    fails (Snakemake names the log in its error message). :meth:`notice` writes a line to
+    the log and to the job's own stderr (the terminal of a local run), for what the user
+    must see without opening the log.
     """
 
     def __init__(self, path: str | os.PathLike):
@@ -529,6 +531,12 @@ class job_log:
         self._saved = sys.stdout, sys.stderr
         sys.stdout = sys.stderr = self._handle
         return self
+
+    def notice(self, message: str) -> None:
+        """``drillsim: <message>`` in the log and on the job's stderr."""
+        line = f"drillsim: {message}"
+        print(line, file=self._handle)
+        print(line, file=self._saved[1], flush=True)
 
     def __exit__(self, kind, value, tb):
         import sys
@@ -606,6 +614,54 @@ def _plain(value):
     return value
 
 
+# ------------------------------------------------------------------------ job resources
+
+#: Wall time of one Newmark step on one core, s: a fixed part plus a part per realisation of
+#: the batch (500 elements, 53 basis vectors, measured: BENCHMARKS.md "Pipeline": 35 s per
+#: nominal 10 s window, 254 s per block of 16; 0.7 ms and 0.32 ms per realisation per step).
+STEP_SECONDS = (3.0e-4, 4.0e-4)
+
+#: Start-up budget of every job, s: interpreter, imports, numba cache load or compile (≈ 5 s
+#: cold), and on a cluster the job's own Snakemake start (≈ 5–10 s, BENCHMARKS.md "Cluster").
+JOB_STARTUP_SECONDS = 60.0
+
+#: Safety factor on the estimated simulation time (step halvings, a busy node).
+RUNTIME_MARGIN = 3.0
+
+#: Memory per job at the first attempt, MB (measured peak RSS ≈ 250 MB for the model job,
+#: ≈ 230–285 MB for a cell job of up to 16 realisations with time series, 500 elements;
+#: the post-processing of the paper-size study: BENCHMARKS.md "Cluster"). Retries double it.
+JOB_MEMORY_MB = {"model": 1000, "cell": 1000, "aggregate": 2000, "post": 1000}
+
+#: Time limit of the jobs that do not simulate, at the first attempt, minutes (measured:
+#: model ≈ 2 s at 500 elements; post-processing of the paper-size study: BENCHMARKS.md).
+FIXED_RUNTIME_MINUTES = {"model": 5, "aggregate": 10, "post": 5}
+
+
+def simulation_seconds(config: Mapping[str, Any], batch: int) -> float:
+    """Estimated wall time (s) of simulating ``batch`` realisations of one cell, one core.
+
+    Steps ``t_final / time_step`` times :data:`STEP_SECONDS`, scaled up (never down) with
+    the element count over 500 and the number of modes over 49: conservative for both
+    (BENCHMARKS.md: 1000 elements cost 1.4x, 150 modes 2.6x).
+    """
+    settings = SimulationSettings.from_dict(config.get("simulation"))
+    parameters = ModelParameters.from_dict(config.get("model"))
+    steps = settings.t_final / settings.time_step
+    scale = (max(1.0, parameters.n_elements / 500)
+             * max(1.0, parameters.reduced_basis.n_modes / 49))
+    fixed, per_realisation = STEP_SECONDS
+    return steps * (fixed + per_realisation * batch) * scale
+
+
+def runtime_minutes(seconds: float, attempt: int = 1) -> int:
+    """A job's time limit in whole minutes: start-up plus a margin on ``seconds``, times the
+    attempt number (a job killed at its limit gets twice as long on its second attempt)."""
+    if attempt < 1:
+        raise ValueError(f"attempt: must be >= 1, got {attempt}")
+    return int(math.ceil((JOB_STARTUP_SECONDS + RUNTIME_MARGIN * seconds) / 60.0)) * attempt
+
+
 # ------------------------------------------------------------------------ aggregation
 
 
@@ -614,6 +670,85 @@ def _open(path) -> "xr.Dataset":
 
     with xr.open_dataset(path, engine="netcdf4") as opened:
         return opened.load()
+
+
+#: Global attributes of every cell file (:func:`drillsim.cells.run_cell`); blocks also
+#: carry :data:`BLOCK_ATTRIBUTES`. A file without them is not a finished drillsim cell file.
+CELL_ATTRIBUTES: tuple[str, ...] = ("Conventions", "drillsim_version", "config_fingerprint",
+                                    "simulation_settings", "source_fingerprint", "bit_rock")
+BLOCK_ATTRIBUTES: tuple[str, ...] = ("uncertainty", "realization_range")
+
+#: Variables the maps need from every cell file.
+REQUIRED_VARIABLES: tuple[str, ...] = ("rop", "efficiency", "max_von_mises", "status")
+
+
+def check_cell_file(path: str | os.PathLike, cell: Cell,
+                    realizations: range | None = None) -> str | None:
+    """Why the cell file ``path`` cannot be aggregated, or None when it can.
+
+    Opens the file and reads every variable (a truncated or overwritten HDF5 file fails
+    here), then checks the provenance attributes (:data:`CELL_ATTRIBUTES`, and
+    :data:`BLOCK_ATTRIBUTES` for a block), the variables the maps need, and that the file
+    holds the cell of its path and the realisations of its block (``realizations``; None:
+    the nominal run, realisation 0).
+
+    Returns
+    -------
+    str or None
+        A short reason, e.g. ``unreadable (NetCDF: HDF error)``.
+    """
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as opened:
+            dataset = opened.load()
+    except FileNotFoundError:
+        return "missing"
+    except Exception as exc:  # netCDF4/HDF5 raise OSError, RuntimeError, ValueError, ...
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        return f"unreadable ({text})"
+    expected = CELL_ATTRIBUTES + (BLOCK_ATTRIBUTES if realizations is not None else ())
+    missing = [name for name in expected if name not in dataset.attrs]
+    if missing:
+        return (f"provenance attribute {missing[0]} missing (not a finished drillsim cell "
+                "file)")
+    absent = [name for name in REQUIRED_VARIABLES if name not in dataset.data_vars]
+    if absent:
+        return f"variable {absent[0]} missing"
+    for name, value, unit in (("V0", cell.V0, "m s-1"), ("Omega", cell.Omega, "rad s-1")):
+        stored = float(dataset[name]) if name in dataset.coords else math.nan
+        if not math.isclose(stored, value, rel_tol=1e-12):
+            return f"holds {name} = {stored!r} {unit}, not the {value!r} {unit} of its cell {cell}"
+    held = [int(i) for i in dataset["realization"].values] if "realization" in dataset.coords else []
+    wanted = [0] if realizations is None else list(realizations)
+    if held != wanted:
+        return f"holds realisations {held}, expected {wanted}"
+    if realizations is not None and (dataset.attrs["realization_range"]
+                                     != f"{realizations.start}:{realizations.stop}"):
+        return (f"realization_range {dataset.attrs['realization_range']!r}, expected "
+                f"'{realizations.start}:{realizations.stop}'")
+    return None
+
+
+def check_cell_files(plan: StudyPlan, root: str = CELLS_DIR) -> list[tuple[str, str]]:
+    """``(path, reason)`` of every cell file of ``plan`` that cannot be aggregated.
+
+    Every nominal file of both grids and every block file of the rop grid, checked by
+    :func:`check_cell_file`; an empty list when all are sound.
+    """
+    problems = []
+    for cell in plan.nominal_cells:
+        path = nominal_path(cell, root)
+        reason = check_cell_file(path, cell)
+        if reason:
+            problems.append((path, reason))
+    for cell in plan.stochastic_cells:
+        for block in range(plan.n_blocks):
+            path = block_path(cell, block, root)
+            reason = check_cell_file(path, cell, plan.block_realizations(block))
+            if reason:
+                problems.append((path, reason))
+    return problems
 
 
 def cell_scalars(dataset) -> "xr.Dataset":

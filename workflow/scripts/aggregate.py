@@ -1,11 +1,27 @@
 """Snakemake script of rule `aggregate`: cell files -> deterministic, stochastic and
-statistics maps (drillsim.study)."""
+statistics maps (drillsim.study).
+
+Every cell file is checked first (opened, read, provenance attributes and contents
+checked: drillsim.study.check_cell_file). A damaged one (a full disk, a copy cut short) is
+named on one line and removed, and the job fails before writing any map: the next run of
+the same command redoes the removed cells, then aggregates.
+"""
+
+import os
 
 from drillsim import study
 from drillsim.io import write_dataset_atomic
 
-with study.job_log(snakemake.log[0]):
+with study.job_log(snakemake.log[0]) as log:
     plan = study.StudyPlan.from_config(snakemake.config)
+    problems = study.check_cell_files(plan)
+    for path, reason in problems:
+        if os.path.exists(path):
+            os.remove(path)
+        log.notice(f"{path}: {reason}; removed, the next run redoes it")
+    if problems:
+        raise SystemExit(f"drillsim: {len(problems)} damaged cell file(s) removed, no map "
+                         "written: run the same snakemake command again to redo them")
     nominal = {cell: study.nominal_path(cell) for cell in plan.nominal_cells}
     deterministic = study.deterministic_map(nominal, plan.efficiency_window.cells,
                                             plan.rop_window.cells, plan.uts)
