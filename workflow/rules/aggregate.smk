@@ -14,5 +14,13 @@ rule aggregate:
         source=ANALYSIS_SOURCE,
     log:
         "logs/aggregate.log",
+    benchmark:
+        "results/benchmarks/aggregate.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("aggregate"),
+        runtime=fixed_runtime("aggregate"),
+    conda:
+        CONDA_ENV
     script:
         "../scripts/aggregate.py"

@@ -6,11 +6,12 @@
 # a job starts, with one line naming the key; nothing is written.
 
 import os
-import shlex
+import shutil
 import sys
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
+from snakemake_interface_executor_plugins.settings import DeploymentMethod
 
 from drillsim import study
 from drillsim.config import ConfigError
@@ -41,8 +42,25 @@ shell.prefix("export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 
 for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
 
-# The drillsim command of the interpreter running Snakemake (same environment).
-DRILLSIM = f"{shlex.quote(sys.executable)} -m drillsim"
+# Jobs call the `drillsim` command found on PATH: the installed entry point of the job's
+# environment (the active venv, or with --sdm conda the rules' workflow/envs/drillsim.yaml),
+# not the interpreter of this Snakemake process, so that a node with another layout, or a
+# conda environment, runs them. Without conda it must be on PATH here (jobs inherit PATH,
+# SLURM jobs too: the executor submits with --export=ALL).
+USES_CONDA = DeploymentMethod.CONDA in workflow.deployment_settings.deployment_method
+
+
+onstart:
+    # Before the first job of a real run (not a dry run, not inside a job).
+    if not USES_CONDA and shutil.which("drillsim") is None:
+        raise WorkflowError("drillsim: command not found on PATH: activate the environment "
+                            "drillsim is installed in (e.g. `. .venv/bin/activate`, or run "
+                            "through make) or use --sdm conda")
+
+
+# The conda environment's post-deploy script installs drillsim from this checkout.
+os.environ.setdefault("DRILLSIM_REPO", workflow.basedir)
+CONDA_ENV = "../envs/drillsim.yaml"
 
 # Snakemake's `code` trigger sees only a rule's own text, not the library it calls: the
 # rules declare fingerprints of the library sources as params instead.
@@ -75,6 +93,15 @@ def block_files():
     return [study.block_path(c, k) for c in STOCHASTIC_CELLS for k in range(PLAN.n_blocks)]
 
 
+def time_history_inputs(wildcards):
+    """Input of plot_time_histories: the nominal file of the chosen cell; for the optimum (known only after `optimize`)
+    every nominal file of the rop grid."""
+    choice = config["plots"]["time_history_cell"]
+    if choice == "deterministic_optimum":
+        return nominal_files(STOCHASTIC_CELLS)
+    return nominal_files([study.Cell(*choice)])
+
+
 def block_range(wildcards):
     """START:STOP of the realisations of a block (depends on n_realizations only for the last)."""
     indices = PLAN.block_realizations(int(wildcards.block))
@@ -94,3 +121,28 @@ def analysis_params():
 
 FIGURES = ["efficiency", "stress_margin", "rop", "mean_rop", "p_constraint", "optima",
            "time_histories", "convergence"]
+
+
+# ------------------------------------------------------------------------ resources
+# Every job is single-threaded (BLAS/numba threads are set to 1 above): `threads: 1` on every
+# rule, and memory and a time limit from drillsim.study (measured costs, BENCHMARKS.md),
+# doubled on each retry. Local runs use the same numbers (`--resources mem_mb=...` caps
+# them), SLURM gets them as --cpus-per-task, --mem and --time.
+
+NOMINAL_SECONDS = study.simulation_seconds(config, batch=1)
+BLOCK_SECONDS = study.simulation_seconds(config, batch=PLAN.block_size)
+
+
+def memory_mb(kind):
+    """mem_mb of a job kind (drillsim.study.JOB_MEMORY_MB), times the attempt."""
+    return lambda wildcards, attempt: study.JOB_MEMORY_MB[kind] * attempt
+
+
+def simulation_runtime(seconds):
+    """runtime (minutes) of a simulation job of the estimated ``seconds``, per attempt."""
+    return lambda wildcards, attempt: study.runtime_minutes(seconds, attempt)
+
+
+def fixed_runtime(kind):
+    """runtime (minutes) of a job that does not simulate (model, post-processing), per attempt."""
+    return lambda wildcards, attempt: study.FIXED_RUNTIME_MINUTES[kind] * attempt

@@ -17,5 +17,13 @@ rule convergence:
         source=ANALYSIS_SOURCE,
     log:
         "logs/convergence.log",
+    benchmark:
+        "results/benchmarks/convergence.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
+    conda:
+        CONDA_ENV
     script:
         "../scripts/convergence.py"

@@ -11,5 +11,13 @@ rule model:
         source=PHYSICS_SOURCE,
     log:
         "logs/model.log",
+    benchmark:
+        "results/benchmarks/model.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("model"),
+        runtime=fixed_runtime("model"),
+    conda:
+        CONDA_ENV
     shell:
-        "echo {params.config:q} | {DRILLSIM} model /dev/stdin --out {output} > {log} 2>&1"
+        "echo {params.config:q} | drillsim model /dev/stdin --out {output} > {log} 2>&1"

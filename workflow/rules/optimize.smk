@@ -18,5 +18,13 @@ rule optimize:
         source=ANALYSIS_SOURCE,
     log:
         "logs/optimize.log",
+    benchmark:
+        "results/benchmarks/optimize.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
+    conda:
+        CONDA_ENV
     script:
         "../scripts/optimize.py"

@@ -5,15 +5,6 @@
 PLOTS_PARAMS = study.canonical_json(config["plots"])
 
 
-def time_history_inputs(wildcards):
-    """The nominal file of the chosen cell; for the optimum (known only after `optimize`)
-    every nominal file of the rop grid."""
-    choice = config["plots"]["time_history_cell"]
-    if choice == "deterministic_optimum":
-        return nominal_files(STOCHASTIC_CELLS)
-    return nominal_files([study.Cell(*choice)])
-
-
 rule plot_maps:
     input:
         deterministic=rules.aggregate.output.deterministic,
@@ -32,6 +23,14 @@ rule plot_maps:
         source=PLOTS_SOURCE,
     log:
         "logs/plots/maps.log",
+    benchmark:
+        "results/benchmarks/plots/maps.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot_maps.py"
 
@@ -47,6 +46,14 @@ rule plot_time_histories:
         source=PLOTS_SOURCE,
     log:
         "logs/plots/time_histories.log",
+    benchmark:
+        "results/benchmarks/plots/time_histories.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot_time_histories.py"
 
@@ -62,6 +69,14 @@ rule plot_convergence:
         source=PLOTS_SOURCE,
     log:
         "logs/plots/convergence.log",
+    benchmark:
+        "results/benchmarks/plots/convergence.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot_convergence.py"
 

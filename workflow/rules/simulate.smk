@@ -18,8 +18,14 @@ rule simulate_nominal:
         f"logs/cells/{CELL}/nominal.log",
     benchmark:
         f"results/benchmarks/cells/{CELL}/nominal.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("cell"),
+        runtime=simulation_runtime(NOMINAL_SECONDS),
+    conda:
+        CONDA_ENV
     shell:
-        "echo {params.config:q} | {DRILLSIM} cell /dev/stdin --model {input.model}"
+        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm --out {output} > {log} 2>&1"
 
 
@@ -36,7 +42,13 @@ rule simulate_block:
         f"logs/cells/{CELL}/block~{{block}}.log",
     benchmark:
         f"results/benchmarks/cells/{CELL}/block~{{block}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("cell"),
+        runtime=simulation_runtime(BLOCK_SECONDS),
+    conda:
+        CONDA_ENV
     shell:
-        "echo {params.config:q} | {DRILLSIM} cell /dev/stdin --model {input.model}"
+        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
         " --realizations {params.realizations} --out {output} > {log} 2>&1"
