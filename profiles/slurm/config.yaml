@@ -1,35 +1,27 @@
-# SLURM execution profile for the drillsim pipeline -- UNTESTED (no SLURM cluster was
-# available when it was written; check it against your site before a long run).
+# SLURM execution profile of the drillsim pipeline (snakemake-executor-plugin-slurm, pinned
+# in pyproject.toml's [cluster] extra; `make install` brings it). Run from the checkout,
+# with drillsim's environment active (jobs call the `drillsim` command on PATH, exported
+# to the jobs) or with --sdm conda:
 #
-#   pip install snakemake-executor-plugin-slurm
 #   snakemake --profile profiles/slurm all --configfile config/paper.yaml
 #
-# Syntax of snakemake-executor-plugin-slurm (Snakemake >= 8). Replace the account and
-# partition. Runtimes are minutes and assume the paper config (t_final 10 s, 500 elements,
-# dt 2e-4: ~35 s per nominal cell, ~5 min per block of 16 realisations on one core,
-# README.md "Pipeline"); the shared file system must hold the package's numba cache.
+# Tested on a single-node SLURM 22.05 cluster on the development machine (no accounting
+# database): `make cluster-test`, README "Cluster (SLURM)". Per-job resources come from the
+# rules (threads: 1, mem_mb and runtime from the measured costs, doubled on a retry), not
+# from here. Site-specific settings to add:
+#
+#   default-resources:
+#     slurm_account: "my_account"     # without one the plugin guesses it (sacct) or omits it
+#     slurm_partition: "my_partition" # without one, the cluster's default partition
 executor: slurm
-jobs: 200                       # jobs in the queue at once
-latency-wait: 60                # s to wait for outputs to appear on the shared file system
-rerun-incomplete: true
-printshellcmds: true
+jobs: 200                       # jobs queued or running at once
+latency-wait: 30                # s to wait for a finished job's outputs on the shared file system
 keep-going: true                # a failed cell does not stop the others
-restart-times: 1
+restart-times: 1                # one retry, with twice the memory and time limit
+printshellcmds: true
 
-default-resources:
-  slurm_account: "CHANGE_ME"
-  slurm_partition: "CHANGE_ME"
-  runtime: 15                   # min
-  mem_mb: 2000
-  cpus_per_task: 1
-
-set-resources:
-  simulate_nominal:
-    runtime: 15
-    mem_mb: 1500
-  simulate_block:
-    runtime: 45                 # 16 realisations x 10 s, with margin for step halvings
-    mem_mb: 3000
-  aggregate:
-    runtime: 30
-    mem_mb: 8000                # opens ~1460 cell files
+# Job states from squeue: works without slurmdbd (sacct needs accounting) as long as
+# finished jobs stay visible (MinJobAge >= 3 x the first status-check delay: 300 s by
+# default). A site with accounting may prefer `sacct` (it also reports why a job failed).
+slurm-status-command: squeue
+slurm-init-seconds-before-status-checks: 5
