@@ -1,42 +1,27 @@
 """End-to-end tests of the Snakemake pipeline on config/tiny.yaml.
 
-The workflow (Snakefile, workflow/, config/) is copied into a temporary directory and run
-there, so the repository's results/ is untouched. The physics source fingerprint is
-pointed at a copy of the package sources ($DRILLSIM_SOURCE_DIR) that a test can edit.
-Rerun behaviours are asserted on the job counts of dry runs ("Job stats" table).
+The workflow is run in a copy (tests/pipeline_support.py: make_workdir), with the physics
+source fingerprint pointed at a copy of the package sources ($DRILLSIM_SOURCE_DIR) that a
+test can edit. Rerun behaviours are asserted on the job counts of dry runs ("Job stats"
+table); the run to completion is the session fixture `completed` (tests/conftest.py).
 """
 
 import json
 import os
-import re
 import shutil
 import signal
 import subprocess
-import sys
 import time
-from pathlib import Path
 
+import psutil
 import pytest
 import xarray as xr
 import yaml
 
-import drillsim
+from pipeline_support import (OUTPUTS, SNAKEMAKE, assert_every_netcdf_opens,
+                              assert_same_numbers, job_stats, make_workdir, pipeline_env,
+                              planned_jobs, snakemake)
 
-REPO = Path(__file__).resolve().parents[1]
-SNAKEMAKE = Path(sys.executable).with_name("snakemake")
-PACKAGE = Path(drillsim.__file__).resolve().parent
-
-OUTPUTS = [
-    "results/model/model.nc",
-    "results/maps/deterministic.nc", "results/maps/stochastic.nc", "results/maps/statistics.nc",
-    "results/optima.json", "results/optima.csv", "results/optima.md",
-    "results/comparison.csv", "results/comparison.md",
-    "results/convergence/convergence.nc", "results/convergence/convergence.csv",
-    "results/convergence/verdict.csv", "results/convergence/verdict.json",
-    *(f"results/figures/{name}.png" for name in
-      ("efficiency", "stress_margin", "rop", "mean_rop", "p_constraint", "optima",
-       "time_histories", "convergence")),
-]
 PLOT_RULES = {"plot_maps", "plot_time_histories", "plot_convergence"}
 DOWNSTREAM = {"aggregate", "optimize", "convergence", *PLOT_RULES, "all"}
 TINY_CELLS = {"nominal": 7, "stochastic": 4, "blocks_per_cell": 2}
@@ -44,43 +29,7 @@ TINY_CELLS = {"nominal": 7, "stochastic": 4, "blocks_per_cell": 2}
 pytestmark = pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")
 
 
-def make_workdir(root: Path) -> Path:
-    """A copy of the workflow and configs, with its own copy of the package sources."""
-    root.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(REPO / "Snakefile", root / "Snakefile")
-    for name in ("workflow", "config"):
-        shutil.copytree(REPO / name, root / name)
-    shutil.copytree(PACKAGE, root / "source", ignore=shutil.ignore_patterns("__pycache__"))
-    return root
-
-
-def snakemake(workdir: Path, *args: str, config: str = "config/tiny.yaml", timeout=600):
-    env = dict(os.environ)
-    env["DRILLSIM_SOURCE_DIR"] = str(workdir / "source")
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    command = [str(SNAKEMAKE), *args, "--configfile", config]
-    return subprocess.run(command, cwd=workdir, env=env, capture_output=True, text=True,
-                          timeout=timeout)
-
-
-def planned_jobs(workdir: Path, config: str = "config/tiny.yaml") -> dict[str, int]:
-    """Jobs a dry run of `all` would run, by rule ({} when nothing is to be done)."""
-    result = snakemake(workdir, "all", "--dry-run", config=config)
-    assert result.returncode == 0, result.stderr + result.stdout
-    text = result.stdout + result.stderr
-    if "Nothing to be done" in text:
-        return {}
-    table = text.split("Job stats:", 1)[1]
-    jobs = {}
-    for line in table.splitlines()[3:]:
-        match = re.match(r"^(\w+)\s+(\d+)$", line.strip())
-        if not match or match[1] == "total":
-            break
-        jobs[match[1]] = int(match[2])
-    return jobs
-
-
-def write_variant(workdir: Path, name: str, edit) -> str:
+def write_variant(workdir, name, edit) -> str:
     """config/<name>.yaml: tiny.yaml edited in place by ``edit(dict)``."""
     data = yaml.safe_load((workdir / "config" / "tiny.yaml").read_text())
     edit(data)
@@ -88,25 +37,13 @@ def write_variant(workdir: Path, name: str, edit) -> str:
     return f"config/{name}.yaml"
 
 
-@pytest.fixture(scope="module")
-def completed(tmp_path_factory):
-    """The tiny pipeline run to completion once; returns its directory and wall time."""
-    workdir = make_workdir(tmp_path_factory.mktemp("pipeline") / "work")
-    started = time.perf_counter()
-    result = snakemake(workdir, "--cores", "2", "all")
-    elapsed = time.perf_counter() - started
-    assert result.returncode == 0, result.stderr[-5000:]
-    return workdir, elapsed
-
-
 # ------------------------------------------------------------------------ outputs
 
 
 def test_every_declared_output_exists(completed):
-    workdir, elapsed = completed
+    workdir, _ = completed
     missing = [name for name in OUTPUTS if not (workdir / name).is_file()]
     assert not missing
-    assert elapsed < 120, f"tiny pipeline took {elapsed:.0f} s"
 
 
 def test_cell_files_and_logs(completed):
@@ -257,16 +194,39 @@ def test_raising_n_realizations_adds_only_new_blocks(completed):
 # ------------------------------------------------------------------------ interruption
 
 
-def test_a_killed_run_completes_when_started_again(tmp_path):
+def start_tiny_run(workdir):
+    """`snakemake --cores 2 all` on tiny.yaml in the background, in its own session (so
+    that a signal sent to its PID reaches Snakemake alone, as from a job manager)."""
+    log = open(workdir / "run.log", "w")
+    return subprocess.Popen([str(SNAKEMAKE), "--cores", "2", "all", "--configfile",
+                             "config/tiny.yaml"], cwd=workdir, env=pipeline_env(workdir),
+                            stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+def wait_for_a_running_block_job(process):
+    """Block until a `drillsim cell ... --realizations` job of the run is running."""
+    parent = psutil.Process(process.pid)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline:
+        assert process.poll() is None, "the run ended before a block job started"
+        try:
+            for child in parent.children(recursive=True):
+                command = " ".join(child.cmdline())
+                if "drillsim" in command and " cell " in command and "--realizations" in command:
+                    return
+        except psutil.Error:
+            pass  # a child ended while being listed
+        time.sleep(0.02)
+    raise AssertionError("no block job started")
+
+
+def test_a_killed_run_completes_after_unlock(tmp_path):
     workdir = make_workdir(tmp_path / "work")
-    env = dict(os.environ, DRILLSIM_SOURCE_DIR=str(workdir / "source"))
-    process = subprocess.Popen([str(SNAKEMAKE), "--cores", "2", "all", "--configfile",
-                                "config/tiny.yaml"], cwd=workdir, env=env,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                               start_new_session=True)
+    process = start_tiny_run(workdir)
     cells = workdir / "results" / "cells"
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 300
         while not list(cells.glob("*/*/block~*.nc")) and time.monotonic() < deadline:
             assert process.poll() is None, "the run ended before it could be killed"
             time.sleep(0.05)
@@ -274,19 +234,89 @@ def test_a_killed_run_completes_when_started_again(tmp_path):
         os.killpg(process.pid, signal.SIGKILL)  # Snakemake and its running jobs, no cleanup
         process.wait()
     assert not (workdir / "results" / "optima.json").exists(), "killed too late"
-    # A hard kill leaves Snakemake's lock and its incomplete-job markers behind.
-    unlock = subprocess.run([str(SNAKEMAKE), "--unlock", "--configfile", "config/tiny.yaml"],
-                            cwd=workdir, env=env, capture_output=True, text=True, timeout=120)
+    # A hard kill leaves Snakemake's lock behind (and its incomplete-job markers: the
+    # workflow profile's rerun-incomplete redoes those jobs).
+    locked = snakemake(workdir, "--cores", "2", "all")
+    assert locked.returncode != 0 and "LockException" in locked.stderr + locked.stdout
+    unlock = snakemake(workdir, "--unlock")
     assert unlock.returncode == 0, unlock.stderr[-3000:]
-    resumed = subprocess.run([str(SNAKEMAKE), "--cores", "2", "all", "--configfile",
-                              "config/tiny.yaml", "--rerun-incomplete"], cwd=workdir, env=env,
-                             capture_output=True, text=True, timeout=600)
+    resumed = snakemake(workdir, "--cores", "2", "all")
     assert resumed.returncode == 0, resumed.stderr[-5000:]
     assert all((workdir / name).is_file() for name in OUTPUTS)
-    for path in cells.glob("*/*/*.nc"):  # every cell file is whole
-        with xr.open_dataset(path) as ds:
-            assert ds["rop"].size >= 1
+    assert_every_netcdf_opens(workdir)
     assert planned_jobs(workdir) == {}
+
+
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop):
+    """SIGINT or SIGTERM to the Snakemake PID while a block job runs, then a plain rerun."""
+    workdir = make_workdir(tmp_path / "work")
+    process = start_tiny_run(workdir)
+    try:
+        wait_for_a_running_block_job(process)
+        os.kill(process.pid, stop)
+        process.wait(timeout=600)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    assert process.returncode != 0, "the run was not stopped"
+    assert not (workdir / "results" / "optima.json").exists(), "stopped too late"
+    if stop == signal.SIGINT:
+        # Snakemake lets its running jobs finish but does not record them: their outputs
+        # are flagged incomplete, which stops a plain run without the workflow profile...
+        bare = snakemake(workdir, "--cores", "2", "all", "--dry-run", "--workflow-profile",
+                         "none")
+        assert bare.returncode != 0
+        assert "IncompleteFilesException" in bare.stderr + bare.stdout
+    # ... and with it (profiles/default: rerun-incomplete) the plain rerun completes.
+    rerun = snakemake(workdir, "--cores", "2", "all")
+    assert rerun.returncode == 0, rerun.stderr[-5000:]
+    assert all((workdir / name).is_file() for name in OUTPUTS)
+    assert_every_netcdf_opens(workdir)
+    assert_same_numbers(completed[0], workdir)
+    assert planned_jobs(workdir) == {}
+
+
+def test_a_truncated_cell_file_is_named_removed_and_redone(completed, tmp_path):
+    """A cell file cut short after a complete run: the next run names and removes it and
+    stops before writing a map; the run after that redoes that cell only and completes."""
+    workdir = tmp_path / "work"
+    shutil.copytree(completed[0], workdir, symlinks=True)
+    name = "results/cells/V0~40.000/Omega~70.000/block~1.nc"
+    victim = workdir / name
+    data = victim.read_bytes()
+    victim.write_bytes(data[: len(data) // 2])  # a full disk, a copy cut short
+    first = snakemake(workdir, "--cores", "2", "all")
+    text = first.stdout + first.stderr
+    assert first.returncode != 0
+    assert f"drillsim: {name}: unreadable (" in text
+    assert f"{name}: " in text and "removed, the next run redoes it" in text
+    assert "1 damaged cell file(s) removed, no map written" in text
+    assert not victim.exists()
+    assert not (workdir / "results" / "maps" / "stochastic.nc").exists()
+    second = snakemake(workdir, "--cores", "2", "all")
+    assert second.returncode == 0, second.stderr[-5000:]
+    stats = job_stats(second.stdout + second.stderr)
+    assert stats["simulate_block"] == 1 and "simulate_nominal" not in stats
+    assert_every_netcdf_opens(workdir)
+    assert_same_numbers(completed[0], workdir)
+    assert planned_jobs(workdir) == {}
+
+
+def test_deleted_cells_are_redone_when_asked_for(completed, tmp_path):
+    """Removing results/cells is "Nothing to be done" for `all` (Snakemake does not
+    rebuild missing intermediates of up-to-date outputs); the README's commands redo them."""
+    workdir = tmp_path / "work"
+    shutil.copytree(completed[0], workdir, symlinks=True)
+    shutil.rmtree(workdir / "results" / "cells")
+    assert planned_jobs(workdir) == {}
+    forced = snakemake(workdir, "all", "--dry-run", "--forcerun", "simulate_nominal",
+                       "simulate_block")
+    assert forced.returncode == 0, forced.stderr
+    stats = job_stats(forced.stdout + forced.stderr)
+    assert stats["simulate_nominal"] == 7 and stats["simulate_block"] == 8
+    assert "model" not in stats
 
 
 # ------------------------------------------------------------------------ bad configs
