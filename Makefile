@@ -11,7 +11,10 @@ STAMP  := $(VENV)/.installed
 # environment if wanted.
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: all install test bench clean-venv
+# Pipeline jobs call the `drillsim` command found on PATH (README "Pipeline"): the venv's.
+export PATH := $(CURDIR)/$(BIN):$(PATH)
+
+.PHONY: all install test cluster-test slurm-up slurm-down bench clean-venv
 
 # The whole study with the default config (a few minutes on 2 cores): README "Pipeline".
 all: install
@@ -22,11 +25,28 @@ install: $(STAMP)
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -e '.[test]'
+	$(BIN)/python -m pip install -e '.[test,cluster]'
 	touch $@
 
 test: install
 	$(BIN)/pytest -q
+
+# The tiny study through a single-node SLURM cluster on this machine (README "Cluster"):
+# brings SLURM up (installing it with apt-get, as root) unless one is already up, runs
+# tests/test_cluster.py, and tears down what it brought up, whatever the outcome.
+cluster-test: install
+	@if scripts/slurm-local.sh running; then started=0; else \
+		status=0; scripts/slurm-local.sh up || status=$$?; \
+		if [ $$status -eq 3 ]; then echo "cluster-test: SKIPPED: this machine cannot host SLURM (see above)"; exit 0; fi; \
+		if [ $$status -ne 0 ]; then exit $$status; fi; started=1; fi; \
+	status=0; DRILLSIM_REQUIRE_SLURM=1 $(BIN)/pytest -q -rs tests/test_cluster.py || status=$$?; \
+	if [ $$started -eq 1 ]; then scripts/slurm-local.sh down; fi; exit $$status
+
+slurm-up:
+	scripts/slurm-local.sh up
+
+slurm-down:
+	scripts/slurm-local.sh down
 
 bench: install
 	@for script in benchmarks/bench_*.py; do \

@@ -2,15 +2,18 @@
 # A single-node SLURM cluster on this machine, for testing the pipeline's SLURM profile.
 #
 #   scripts/slurm-local.sh up       install (apt-get, as root) and start munged, slurmctld, slurmd
-#   scripts/slurm-local.sh env      print the export line for the client commands
 #   scripts/slurm-local.sh status   sinfo and the daemons' PIDs
+#   scripts/slurm-local.sh running  exit 0 when a cluster brought up by `up` is running
 #   scripts/slurm-local.sh down     stop the daemons started by `up`, remove the state
 #
 # Everything lives in $DRILLSIM_SLURM_DIR (default /tmp/drillsim-slurm): slurm.conf, the
-# spool and state directories, logs, PID files and a private munge socket. Nothing is
-# written to /etc/slurm and an already running munged or SLURM is left alone (ports can be
-# moved with DRILLSIM_SLURM_PORT, default 6817, slurmd on the next one). The client
-# commands find the cluster through SLURM_CONF=$DRILLSIM_SLURM_DIR/slurm.conf (`env`).
+# spool and state directories, logs, PID files and a private munge socket, plus one
+# symlink /etc/slurm/slurm.conf -> $DRILLSIM_SLURM_DIR/slurm.conf, removed by `down`. The
+# symlink is needed: the Snakemake jobstep plugin clears SLURM_* variables (SLURM_CONF
+# too) before its srun, so the commands inside a job read the default path. An existing
+# /etc/slurm/slurm.conf (a real site's) is never touched: `up` refuses (exit 3). An
+# already running munged is left alone (ours has its own socket); ports can be moved with
+# DRILLSIM_SLURM_PORT (default 6817, slurmd on the next one).
 #
 # Exit status of `up`: 0 when the cluster runs jobs (`srun hostname` answered); 3 when this
 # machine cannot host it (not root, no apt-get, the packages cannot be installed), with one
@@ -35,7 +38,8 @@ cannot_host() {
     exit 3
 }
 
-export SLURM_CONF="$DIR/slurm.conf"
+SLURM_CONF="$DIR/slurm.conf"
+SITE_CONF=/etc/slurm/slurm.conf
 
 install_packages() {
     local missing=()
@@ -145,11 +149,17 @@ up() {
     fi
     install_packages
     [ "$(id -u)" -eq 0 ] || cannot_host "the daemons run as root here, and this is not root"
+    if [ -e "$SITE_CONF" ] || [ -L "$SITE_CONF" ]; then
+        [ "$(readlink "$SITE_CONF" || true)" = "$SLURM_CONF" ] ||
+            cannot_host "$SITE_CONF exists (a configured SLURM?); not touching it"
+    fi
     rm -rf "$DIR"
     write_config
+    mkdir -p "$(dirname "$SITE_CONF")"
+    ln -sfn "$SLURM_CONF" "$SITE_CONF"
     start_munge || fail "munged did not start"
-    slurmctld -f "$SLURM_CONF" -c || fail "slurmctld did not start"
-    slurmd -f "$SLURM_CONF" || fail "slurmd did not start"
+    slurmctld -c || fail "slurmctld did not start"
+    slurmd || fail "slurmd did not start"
     local i state=""
     for i in $(seq 1 60); do
         state=$(sinfo -h -o %T 2>/dev/null | head -n 1 || true)
@@ -158,7 +168,7 @@ up() {
     done
     [ "$state" = idle ] || fail "node not idle after 30 s (state: ${state:-none})"
     timeout 60 srun -N 1 -n 1 --mem=10 -t 1 hostname >/dev/null || fail "srun hostname failed"
-    say "up: $(sinfo -h -o '%P %D nodes, %c CPUs, %m MB, %T'); export SLURM_CONF=$SLURM_CONF"
+    say "up: partition $(sinfo -h -o '%P, %D node, %c CPUs, %m MB, %T') ($SLURM_CONF)"
 }
 
 stop_pid_file() {
@@ -185,6 +195,7 @@ down() {
     stop_pid_file "$DIR/slurmd.pid"
     stop_pid_file "$DIR/slurmctld.pid"
     stop_pid_file "$DIR/munge/munged.pid"
+    [ "$(readlink "$SITE_CONF" 2>/dev/null || true)" = "$SLURM_CONF" ] && rm -f "$SITE_CONF"
     rm -rf "$DIR"
     say "down"
 }
@@ -201,10 +212,14 @@ status() {
     sinfo 2>/dev/null || true
 }
 
+running() {
+    [ -f "$DIR/slurmctld.pid" ] && kill -0 "$(cat "$DIR/slurmctld.pid")" 2>/dev/null
+}
+
 case "${1:-}" in
     up) up ;;
+    running) running ;;
     down) down ;;
     status) status ;;
-    env) echo "export SLURM_CONF=$SLURM_CONF" ;;
-    *) echo "usage: $0 up|down|status|env" >&2; exit 2 ;;
+    *) echo "usage: $0 up|down|status|running" >&2; exit 2 ;;
 esac
