@@ -169,3 +169,28 @@ def test_atomic_write_leaves_no_file_on_error(tmp_path):
         write_dataset_atomic(unwritable, target)
     assert target.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["out.nc"]
+
+
+@pytest.mark.parametrize("stop, status, word", [("SIGTERM", 143, "stopped (SIGTERM)"),
+                                                ("SIGINT", 130, "interrupted (SIGINT)")])
+def test_a_signalled_cell_command_writes_nothing_and_says_so(tmp_path, small_model, stop,
+                                                             status, word):
+    """`scancel` (SIGTERM) or Ctrl-C (SIGINT) during a run: one line, no file."""
+    import signal
+
+    save_model(small_model, tmp_path / "model.nc")
+    (tmp_path / "run.yaml").write_text("simulation: {t_final: 20.0}\n")
+    process = subprocess.Popen(
+        [sys.executable, "-m", "drillsim", "cell", "run.yaml", "--model", "model.nc",
+         "--V0", "20m/h", "--Omega", "60rpm", "--out", "cell.nc", "--progress"],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        process.stderr.read(1)  # the progress bar: the simulation is under way
+        process.send_signal(getattr(signal, stop))
+        out, err = process.communicate(timeout=120)
+    finally:
+        process.kill()
+    assert process.returncode == status
+    assert f"drillsim: error: {word}, nothing written" in err
+    assert "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.nc", "run.yaml"]

@@ -307,17 +307,43 @@ def _error(message: str, status: int) -> int:
     return status
 
 
+class _Stopped(BaseException):
+    """SIGTERM received (a job manager, `scancel`): unwinds like KeyboardInterrupt."""
+
+
+def _raise_stopped(signum, frame):
+    raise _Stopped()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status (0 ok, 1 failure, 2 bad input)."""
+    """Run the command line; returns the exit status (0 ok, 1 failure, 2 bad input,
+    130 interrupted by SIGINT, 143 stopped by SIGTERM).
+
+    SIGINT and SIGTERM unwind the command (an output being written is removed, see
+    :func:`drillsim.io.write_dataset_atomic`) and print one line instead of a traceback.
+    """
+    import signal
+    import threading
+
     args = build_parser().parse_args(argv)
     from .static import StaticSolveError
 
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _raise_stopped)
     try:
         return args.run(args)
     except (ConfigError, ValueError) as exc:
         return _error(str(exc), 2)
     except (StaticSolveError, OSError) as exc:
         return _error(str(exc), 1)
+    except KeyboardInterrupt:
+        return _error("interrupted (SIGINT), nothing written", 128 + signal.SIGINT)
+    except _Stopped:
+        return _error("stopped (SIGTERM), nothing written", 128 + signal.SIGTERM)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":
