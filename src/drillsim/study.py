@@ -628,13 +628,15 @@ JOB_STARTUP_SECONDS = 60.0
 #: Safety factor on the estimated simulation time (step halvings, a busy node).
 RUNTIME_MARGIN = 3.0
 
-#: Memory per job at the first attempt, MB (measured peak RSS ≈ 250 MB for the model job,
-#: ≈ 230–285 MB for a cell job of up to 16 realisations with time series, 500 elements;
-#: the post-processing of the paper-size study: BENCHMARKS.md "Cluster"). Retries double it.
-JOB_MEMORY_MB = {"model": 1000, "cell": 1000, "aggregate": 2000, "post": 1000}
+#: Memory per job at the first attempt, MB (measured peak RSS, BENCHMARKS.md "Cluster":
+#: ≈ 250 MB for the model job and 230–285 MB for a cell job of up to 16 realisations with
+#: time series, 500 elements; 271 MB for aggregating the paper-size study's 1461 cell
+#: files). About 3.5x the peaks; retries double it.
+JOB_MEMORY_MB = {"model": 1000, "cell": 1000, "aggregate": 1000, "post": 1000}
 
 #: Time limit of the jobs that do not simulate, at the first attempt, minutes (measured:
-#: model ≈ 2 s at 500 elements; post-processing of the paper-size study: BENCHMARKS.md).
+#: model ≈ 2 s at 500 elements; aggregate of the paper-size study ≈ 70 s with the check of
+#: every cell file, on a busy node: BENCHMARKS.md "Cluster").
 FIXED_RUNTIME_MINUTES = {"model": 5, "aggregate": 10, "post": 5}
 
 
