@@ -345,3 +345,14 @@ def test_a_bad_config_stops_before_any_job(tmp_path, edit, key):
     assert result.returncode != 0
     assert f"invalid config: {key}" in result.stderr + result.stdout
     assert not (workdir / "results").exists()
+
+
+def test_a_run_without_drillsim_on_path_stops_before_any_job(tmp_path):
+    workdir = make_workdir(tmp_path / "work")
+    env = dict(pipeline_env(workdir), PATH=os.pathsep.join(["/usr/bin", "/bin"]))
+    result = subprocess.run([str(SNAKEMAKE), "--cores", "1", "all", "--configfile",
+                             "config/tiny.yaml"], cwd=workdir, env=env, capture_output=True,
+                            text=True, timeout=300, stdin=subprocess.DEVNULL)
+    assert result.returncode != 0
+    assert "drillsim: command not found on PATH" in result.stderr + result.stdout
+    assert not (workdir / "results").exists()
