@@ -98,8 +98,8 @@ def block_files():
 
 
 def time_history_inputs(wildcards):
-    """Input of plot_time_histories: the nominal file of the chosen cell; for the optimum (known only after `optimize`)
-    every nominal file of the rop grid."""
+    """Input of plot_time_histories: the nominal file of the chosen cell; for the optimum
+    (known only after `optimize`) every nominal file of the rop grid."""
     choice = config["plots"]["time_history_cell"]
     if choice == "deterministic_optimum":
         return nominal_files(STOCHASTIC_CELLS)
