@@ -279,6 +279,8 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     if threads < 1:
         raise ValueError(f"threads: must be >= 1, got {threads}")
     bar = _ProgressBar(n_batch) if progress else None
+    if bar is not None:
+        bar.update(0)  # shown at once: the compiled loop reports per realisation
 
     def integrate(b: int) -> None:
         integrate_realisation(system, control, float(alpha[b]), float(gamma[b]), float(mu[b]),
@@ -379,7 +381,7 @@ class _ProgressBar:
         self.shown = -1
 
     def update(self, done: int):
-        percent = int(100 * done / self.total)
+        percent = int(100 * done / self.total) if self.total else 100
         if percent == self.shown:
             return
         self.shown = percent
