@@ -54,8 +54,8 @@ def test_the_tiny_study_through_slurm_gives_the_local_numbers(completed, tmp_pat
     # Every job but the local `all` and `plots` went to SLURM, as one sbatch job each.
     submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", text)
     jobs = job_stats(text)
-    assert len(submitted) == sum(jobs.values()) - jobs["all"] - jobs.get("plots", 0) == 22
+    assert len(submitted) == sum(jobs.values()) - jobs["all"] - jobs.get("plots", 0) == 25
     assert all((workdir / name).is_file() for name in OUTPUTS)
     assert_every_netcdf_opens(workdir)
-    assert assert_same_numbers(completed, workdir) == 1 + 7 + 8 + 3 + 1
+    assert assert_same_numbers(completed, workdir) == 1 + 7 + 8 + 4 + 1
     assert planned_jobs(workdir) == {}

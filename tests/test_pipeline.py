@@ -8,6 +8,7 @@ table); the run to completion is the session fixture `completed` (tests/conftest
 
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -33,6 +34,10 @@ TINY_CELLS = {"nominal": 7, "stochastic": 4, "blocks_per_cell": 2}
 #: Snakemake's own info line whenever --configfile is given (not an error line).
 SNAKEMAKE_CONFIG_NOTICE = ("Config file config/config.yaml is extended by additional config "
                            "specified via the command line.")
+#: ... and whenever the workflow profile (profiles/default) is picked up.
+SNAKEMAKE_PROFILE_NOTICE = ("Using workflow specific profile profiles/default for setting "
+                            "default command line arguments.")
+SNAKEMAKE_NOTICES = {SNAKEMAKE_CONFIG_NOTICE, SNAKEMAKE_PROFILE_NOTICE}
 
 pytestmark = pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")
 
@@ -494,7 +499,7 @@ def test_a_bad_config_stops_before_any_job(tmp_path, edit, key):
     result = snakemake(workdir, "--cores", "1", "all", config=config)
     assert result.returncode == 1
     # One line, besides Snakemake's own notice that a --configfile was merged.
-    lines = [line for line in result.stderr.splitlines() if line != SNAKEMAKE_CONFIG_NOTICE]
+    lines = [line for line in result.stderr.splitlines() if line not in SNAKEMAKE_NOTICES]
     assert len(lines) == 1 and lines[0].startswith(f"invalid config: {key}:"), result.stderr
     assert not (workdir / "results").exists()
 
@@ -512,7 +517,7 @@ def test_numbers_written_as_strings_are_read_as_numbers(completed, tmp_path):
     (workdir / "config" / "bad_step.yaml").write_text(bad)
     result = snakemake(workdir, "-n", "all", config="config/bad_step.yaml")
     assert result.returncode == 1
-    lines = [line for line in result.stderr.splitlines() if line != SNAKEMAKE_CONFIG_NOTICE]
+    lines = [line for line in result.stderr.splitlines() if line not in SNAKEMAKE_NOTICES]
     assert lines == ["invalid config: simulation.time_step: '2e-4s' is not of type 'number'"]
 
 

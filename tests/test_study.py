@@ -513,12 +513,17 @@ def test_check_cell_files_lists_every_damaged_file_of_the_plan(tmp_path):
 
 
 def test_simulation_estimates_follow_the_measured_costs():
-    paper = {"simulation": {"t_final": 10.0, "time_step": 2.0e-4}, "model": {}}
-    # Measured (BENCHMARKS.md): 35 s per nominal cell, 254 s per block of 16; the estimate
-    # may be conservative, never below.
-    assert 33 <= study.simulation_seconds(paper, batch=1) <= 60
-    assert 254 <= study.simulation_seconds(paper, batch=16) <= 400
-    finer = {"simulation": {"t_final": 10.0, "time_step": 1.0e-4},
+    paper = {"simulation": {"t_final": 10.0}, "model": {}}
+    # Measured (BENCHMARKS.md): 0.59-0.86 s/s per realisation at rest, 2.6 s/s released
+    # straight; the estimate may be conservative, never below.
+    assert 8.6 <= study.simulation_seconds(paper, batch=1) <= 20
+    assert 16 * 8.6 <= study.simulation_seconds(paper, batch=16) <= 16 * 20
+    straight = {"simulation": {"t_final": 10.0}, "model": {"initial_state": "straight"}}
+    assert study.simulation_seconds(straight, 1) >= 26
+    literal = {"simulation": {"t_final": 10.0},
+               "model": {"initial_state": "straight", "strain_measure": "literal"}}
+    assert study.simulation_seconds(literal, 1) >= 300  # 120-300 s measured, loaded machine
+    finer = {"simulation": {"t_final": 10.0, "step_control": "fixed", "time_step": 1.0e-4},
              "model": {"n_elements": 1000}}
     assert study.simulation_seconds(finer, 1) == pytest.approx(
         4 * study.simulation_seconds(paper, 1))

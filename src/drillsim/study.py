@@ -775,10 +775,14 @@ def _plain(value):
 
 # ------------------------------------------------------------------------ job resources
 
-#: Wall time of one Newmark step on one core, s: a fixed part plus a part per realisation of
-#: the batch (500 elements, 53 basis vectors, measured: BENCHMARKS.md "Pipeline": 35 s per
-#: nominal 10 s window, 254 s per block of 16; 0.7 ms and 0.32 ms per realisation per step).
-STEP_SECONDS = (3.0e-4, 4.0e-4)
+#: Wall time per simulated second of one realisation on one core, s/s, by start (500
+#: elements, 53 basis vectors, adaptive integrator; BENCHMARKS.md "Nonlinear dynamics":
+#: 0.59-0.86 s/s resting on the wall, 2.6 s/s released straight, with its impacts), rounded up.
+REGIME_SECONDS = {"static": 1.0, "straight": 3.0}
+
+#: Factor for the literal shear strains of eq. 1 (docs/reproduction.md: 120-300 s per 10 s
+#: run on a loaded machine, against 15-60 s with the objective strains).
+LITERAL_STRAIN_FACTOR = 10.0
 
 #: Start-up budget of every job, s: interpreter, imports, numba cache load or compile (≈ 5 s
 #: cold), and on a cluster the job's own Snakemake start (≈ 5–10 s, BENCHMARKS.md "Cluster").
@@ -802,17 +806,21 @@ FIXED_RUNTIME_MINUTES = {"model": 5, "aggregate": 10, "post": 5}
 def simulation_seconds(config: Mapping[str, Any], batch: int) -> float:
     """Estimated wall time (s) of simulating ``batch`` realisations of one cell, one core.
 
-    Steps ``t_final / time_step`` times :data:`STEP_SECONDS`, scaled up (never down) with
-    the element count over 500 and the number of modes over 49: conservative for both
-    (BENCHMARKS.md: 1000 elements cost 1.4x, 150 modes 2.6x).
+    ``t_final`` × ``batch`` × :data:`REGIME_SECONDS` of the start (× :data:`LITERAL_STRAIN_FACTOR`
+    with the literal strains), scaled up (never down) with the element count over 500 and
+    the number of modes over 49, and with a fixed step (``step_control: fixed``) finer than
+    2e-4 s: conservative for all (BENCHMARKS.md).
     """
     settings = SimulationSettings.from_dict(config.get("simulation"))
     parameters = ModelParameters.from_dict(config.get("model"))
-    steps = settings.t_final / settings.time_step
+    per_second = REGIME_SECONDS[parameters.initial_state]
+    if parameters.strain_measure == "literal":
+        per_second *= LITERAL_STRAIN_FACTOR
     scale = (max(1.0, parameters.n_elements / 500)
              * max(1.0, parameters.reduced_basis.n_modes / 49))
-    fixed, per_realisation = STEP_SECONDS
-    return steps * (fixed + per_realisation * batch) * scale
+    if settings.step_control == "fixed":
+        scale *= max(1.0, 2.0e-4 / settings.time_step)
+    return settings.t_final * per_second * batch * scale
 
 
 def runtime_minutes(seconds: float, attempt: int = 1) -> int:
