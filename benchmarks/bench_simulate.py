@@ -26,8 +26,8 @@ import numpy as np
 
 from drillsim.config import ModelParameters, SimulationSettings
 from drillsim.forces import N_SCALARS
-from drillsim.integrator import (_evaluate, _iteration_matrix, build_tangent, expand, project,
-                                 running_max_von_mises)
+from drillsim.integrator import _evaluate, _iteration_matrix, build_tangent, expand, project
+from drillsim.observables import running_max_von_mises
 from drillsim.model import build_model
 from drillsim.simulate import reduced_system, simulate, warm_up
 from drillsim.units import M_PER_H, RPM

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drillsim.observables import input_power, max_von_mises, output_power
+from drillsim.observables import input_power, max_von_mises, output_power, running_max_von_mises
 
 E, G = 203e9, 78.08e9
 RADII = np.array([0.05, 0.08])
@@ -66,3 +66,17 @@ def test_powers_take_positive_parts():
     assert output_power(0.01, 6.0, -2e4, -1e3) == pytest.approx(0.01 * 2e4 + 6.0 * 1e3)
     assert output_power(-0.01, -6.0, -2e4, -1e3) == 0.0
     assert input_power(0.01, 6.0, 5e4, -10.0) == pytest.approx(0.01 * 5e4)
+
+
+def test_running_maximum_of_the_integrator_is_the_verified_section_maximum():
+    # The step loop uses running_max_von_mises (elements skipped by the bound); from zero it
+    # must give max_von_mises's value and element, and it must skip nothing that matters.
+    rng = np.random.default_rng(7)
+    n_nodes = 41
+    q = 1e-3 * rng.standard_normal(6 * n_nodes)
+    q[3::6] = np.cumsum(2e-3 * rng.standard_normal(n_nodes))
+    value, element = max_von_mises(q, 0.2, E, G, RADII, np.zeros(n_nodes - 1))
+    running, where = running_max_von_mises(q, 0.2, E, G, RADII, 0.0)
+    assert (running, where) == (value, element)
+    assert running_max_von_mises(q, 0.2, E, G, RADII, 0.999 * value) == (value, element)
+    assert running_max_von_mises(q, 0.2, E, G, RADII, 1.001 * value)[0] <= 1.001 * value

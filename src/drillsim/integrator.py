@@ -54,8 +54,7 @@ import numpy as np
 from .element import DOFS_PER_NODE, THETA_X, U, V, W
 from .forces import (BIT_FORCE, BIT_TORQUE, CONTACT_DISSIPATION, CONTACT_ENERGY,
                      GYRO_ENERGY, N_CONTACTS, N_SCALARS, STRAIN_ENERGY, total_force)
-from .observables import section_stress_bound, sampled_section_max, refined_section_max, \
-    element_strain_measures
+from .observables import running_max_von_mises
 
 
 class ReducedSystem(NamedTuple):
@@ -163,25 +162,30 @@ _OK, _NOT_CONVERGED, _NONFINITE = 0, 1, 2
 # Basis products.
 
 @numba.njit(cache=True)
+def _block(system, k):
+    """Block k of Φ: its DOF rows, basis columns and dense entries (a view, rows × cols)."""
+    r0, r1 = system.row_ptr[k], system.row_ptr[k + 1]
+    c0, c1 = system.col_ptr[k], system.col_ptr[k + 1]
+    d0 = system.data_ptr[k]
+    block = system.data[d0:d0 + (r1 - r0) * (c1 - c0)].reshape((r1 - r0, c1 - c0))
+    return system.rows[r0:r1], system.cols[c0:c1], block
+
+
+@numba.njit(cache=True)
 def expand(system, q, out):
     """out = Φ q (physical vector of a reduced one), shape (n_dofs,).
 
     One matrix-vector product (BLAS dgemv) per block of Φ.
     """
     out[:] = 0.0
-    rows, cols, data = system.rows, system.cols, system.data
     for k in range(system.row_ptr.size - 1):
-        r0, r1 = system.row_ptr[k], system.row_ptr[k + 1]
-        c0, c1 = system.col_ptr[k], system.col_ptr[k + 1]
-        nr, nc = r1 - r0, c1 - c0
-        d0 = system.data_ptr[k]
-        block = data[d0:d0 + nr * nc].reshape((nr, nc))
-        gathered = np.empty(nc)
-        for j in range(nc):
-            gathered[j] = q[cols[c0 + j]]
+        rows, cols, block = _block(system, k)
+        gathered = np.empty(cols.size)
+        for j in range(cols.size):
+            gathered[j] = q[cols[j]]
         values = np.dot(block, gathered)
-        for i in range(nr):
-            out[rows[r0 + i]] += values[i]
+        for i in range(rows.size):
+            out[rows[i]] += values[i]
 
 
 @numba.njit(cache=True)
@@ -191,19 +195,14 @@ def project(system, force, out):
     One transposed matrix-vector product (BLAS dgemv) per block of Φ.
     """
     out[:] = 0.0
-    rows, cols, data = system.rows, system.cols, system.data
     for k in range(system.row_ptr.size - 1):
-        r0, r1 = system.row_ptr[k], system.row_ptr[k + 1]
-        c0, c1 = system.col_ptr[k], system.col_ptr[k + 1]
-        nr, nc = r1 - r0, c1 - c0
-        d0 = system.data_ptr[k]
-        block = data[d0:d0 + nr * nc].reshape((nr, nc))
-        gathered = np.empty(nr)
-        for i in range(nr):
-            gathered[i] = force[rows[r0 + i]]
+        rows, cols, block = _block(system, k)
+        gathered = np.empty(rows.size)
+        for i in range(rows.size):
+            gathered[i] = force[rows[i]]
         values = np.dot(gathered, block)
-        for j in range(nc):
-            out[cols[c0 + j]] += values[j]
+        for j in range(cols.size):
+            out[cols[j]] += values[j]
 
 
 # ----------------------------------------------------------------------------------------
@@ -464,56 +463,6 @@ def _rates(rec, out):
     out[I_CONTACT_NODES] = rec[6]
 
 
-@numba.njit(cache=True)
-def running_max_von_mises(q, h, young, shear, radii, running, literal=False):
-    """Largest section von Mises stress over the elements that can beat ``running`` (Pa).
-
-    Elements whose upper bound (:func:`drillsim.observables.section_stress_bound`) is
-    below ``running`` are skipped; the others are evaluated as
-    :func:`drillsim.observables.max_von_mises` does (sampled, and refined within 2 % of the
-    best sample), so the running maximum over time is the same. Returns (σ, element), σ ≤ 0
-    when no element can beat ``running``.
-    """
-    n_el = q.size // DOFS_PER_NODE - 1
-    e2 = young * young
-    g2 = 3.0 * shear * shear
-    n_angles = 16
-    cosines = np.cos(2.0 * np.pi * np.arange(n_angles) / n_angles)
-    sines = np.sin(2.0 * np.pi * np.arange(n_angles) / n_angles)
-    running2 = running * running
-    best_sampled = 0.0
-    candidates = np.empty(n_el, dtype=np.int64)
-    sampled = np.empty(n_el)
-    angle = np.empty(n_el)
-    radius = np.empty(n_el)
-    n_cand = 0
-    for e in range(n_el):
-        strains = element_strain_measures(q, e, h, literal)
-        if section_stress_bound(strains, radii[1], young, shear) ** 2 < running2:
-            continue
-        value, phi, rad = sampled_section_max(strains, radii, e2, g2, cosines, sines)
-        candidates[n_cand] = e
-        sampled[n_cand] = value
-        angle[n_cand] = phi
-        radius[n_cand] = rad
-        n_cand += 1
-        best_sampled = max(best_sampled, value)
-    threshold = 0.98 * 0.98 * best_sampled
-    best = -1.0
-    where = -1
-    for k in range(n_cand):
-        value = sampled[k]
-        if value < threshold:
-            continue
-        e = candidates[k]
-        value = np.sqrt(refined_section_max(element_strain_measures(q, e, h, literal), value, angle[k],
-                                            radius[k], e2, g2))
-        if value > best:
-            best = value
-            where = e
-    return best, where
-
-
 # ----------------------------------------------------------------------------------------
 # The integration of one realisation.
 
@@ -659,7 +608,7 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
 
     # Output 0.
     i_out = 0
-    _store(system, series, station_series, 0, rec_n, normal_n, qp_n, sched[0], np.nan)
+    _store(system, series, station_series, 0, rec_n, normal_n, qp_n, np.nan)
     for st in range(n_st):
         if contact_n[system.station_nodes[st]]:
             station_scalars[SS_MAX_FORCE, st] = -normal_n[system.station_nodes[st]]
@@ -932,7 +881,7 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
             if abs(target - next_out_time) <= eps_time or target >= control.t_final:
                 i_out += 1
                 if i_out < control.n_out:
-                    _store(system, series, station_series, i_out, rec, normal, qp, sched[0],
+                    _store(system, series, station_series, i_out, rec, normal, qp,
                            interval_min_dt)
                 interval_min_dt = np.inf
                 next_out_time = (i_out + 1) * control.output_interval
@@ -965,7 +914,7 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
 
 
 @numba.njit(cache=True)
-def _store(system, series, station_series, i_out, rec, normal, qp, s, dt_min):
+def _store(system, series, station_series, i_out, rec, normal, qp, dt_min):
     """Write the time series of output i_out from a record and the physical state."""
     series[S_BIT_VELOCITY, i_out] = rec[0]
     series[S_BIT_SPEED, i_out] = rec[1]

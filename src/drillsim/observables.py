@@ -16,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .element import element_strains
+from .element import DOFS_PER_NODE, element_strains
 
 N_ANGLES = 16
 #: Elements whose sampled maximum is within this fraction of the best are refined.
@@ -159,6 +159,55 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress, lit
                                          radius_of[e], e2, g2)
         value = np.sqrt(value)
         element_stress[e] = value
+        if value > best:
+            best = value
+            where = e
+    return best, where
+
+
+@numba.njit(cache=True)
+def running_max_von_mises(q, h, young, shear, radii, running, literal=False):
+    """Largest section von Mises stress over the elements that can beat ``running`` (Pa).
+
+    Elements whose upper bound (:func:`section_stress_bound`) is
+    below ``running`` are skipped; the others are evaluated as
+    :func:`max_von_mises` does (sampled, and refined within 2 % of the
+    best sample), so the running maximum over time is the same. Returns (σ, element), σ ≤ 0
+    when no element can beat ``running``.
+    """
+    n_el = q.size // DOFS_PER_NODE - 1
+    e2 = young * young
+    g2 = 3.0 * shear * shear
+    cosines = np.cos(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
+    sines = np.sin(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
+    running2 = running * running
+    best_sampled = 0.0
+    candidates = np.empty(n_el, dtype=np.int64)
+    sampled = np.empty(n_el)
+    angle = np.empty(n_el)
+    radius = np.empty(n_el)
+    n_cand = 0
+    for e in range(n_el):
+        strains = element_strain_measures(q, e, h, literal)
+        if section_stress_bound(strains, radii[1], young, shear) ** 2 < running2:
+            continue
+        value, phi, rad = sampled_section_max(strains, radii, e2, g2, cosines, sines)
+        candidates[n_cand] = e
+        sampled[n_cand] = value
+        angle[n_cand] = phi
+        radius[n_cand] = rad
+        n_cand += 1
+        best_sampled = max(best_sampled, value)
+    threshold = (REFINE_WITHIN ** 2) * best_sampled
+    best = -1.0
+    where = -1
+    for k in range(n_cand):
+        value = sampled[k]
+        if value < threshold:
+            continue
+        e = candidates[k]
+        value = np.sqrt(refined_section_max(element_strain_measures(q, e, h, literal), value, angle[k],
+                                            radius[k], e2, g2))
         if value > best:
             best = value
             where = e
