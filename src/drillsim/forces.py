@@ -21,9 +21,8 @@ Only [C]Q̇ and [M]Q̈ are left out: the integrator handles them in reduced coor
 from __future__ import annotations
 
 import numba
-import numpy as np
 
-from .bitrock import bit_damping, bit_force, bit_torque
+from .bitrock import bit_force, bit_torque
 from .contact import wall_forces
 from .element import internal_force
 
@@ -91,46 +90,3 @@ def total_force(q, qd, qdd, h, section, wall, gravity_load, rho_j_nodal, alpha, 
     scalars[BIT_FORCE] = f_br
     scalars[BIT_TORQUE] = t_br
     scalars[GYRO_ENERGY] = gyro
-
-
-@numba.njit(cache=True)
-def tangent_coefficients(q, qd, wall, alpha, gamma, mu, borehole_radius, normal_stiffness,
-                         normal_damping, axial_damping, torsion_damping, normal_y, normal_z):
-    """Per-node slopes of the wall and bit forces, for the frozen iteration matrix.
-
-    Fills, for every node: the normal stiffness ∂|F_n|/∂δ (N/m) and damping ∂|F_n|/∂δ̇
-    (N s/m) with the unit normal (normal_y, normal_z); the friction slopes
-    μ|F_n|/ε sech²(u̇/ε) (N s/m) and μ|F_n| R_bh²/ε sech²(R_bh θ̇x/ε) (N m s/rad).
-    Returns the bit slopes (−∂F_BR/∂u̇, −∂T_BR/∂ω).
-    """
-    gap, k1, k2, c_fs, mu_fs, r_bh, eps = (wall[0], wall[1], wall[2], wall[3], wall[4],
-                                           wall[5], wall[6])
-    n_nodes = q.shape[0] // 6
-    for n in range(n_nodes):
-        i = 6 * n
-        v, w = q[i + 1], q[i + 2]
-        r = np.sqrt(v * v + w * w)
-        delta = r - gap
-        if delta <= 0.0:
-            normal_stiffness[n] = 0.0
-            normal_damping[n] = 0.0
-            axial_damping[n] = 0.0
-            torsion_damping[n] = 0.0
-            normal_y[n] = 0.0
-            normal_z[n] = 0.0
-            continue
-        ny, nz = v / r, w / r
-        rate = ny * qd[i + 1] + nz * qd[i + 2]
-        fn = k1 * delta + k2 * delta ** 3 + c_fs * delta ** 3 * rate
-        if fn < 0.0:
-            fn = 0.0
-        normal_stiffness[n] = max(k1 + 3.0 * k2 * delta * delta + 3.0 * c_fs * delta * delta * rate, 0.0)
-        normal_damping[n] = c_fs * delta ** 3
-        su = np.tanh(qd[i] / eps)
-        st = np.tanh(r_bh * qd[i + 3] / eps)
-        axial_damping[n] = mu_fs * fn / eps * (1.0 - su * su)
-        torsion_damping[n] = mu_fs * fn * r_bh * r_bh / eps * (1.0 - st * st)
-        normal_y[n] = ny
-        normal_z[n] = nz
-    bit = 6 * (n_nodes - 1)
-    return bit_damping(qd[bit], qd[bit + 3], alpha, gamma, mu, borehole_radius)

@@ -51,6 +51,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from .bitrock import bit_damping, xi
 from .element import DOFS_PER_NODE, THETA_X, U, V, W
 from .forces import (BIT_FORCE, BIT_TORQUE, CONTACT_DISSIPATION, CONTACT_ENERGY,
                      GYRO_ENERGY, N_CONTACTS, N_SCALARS, STRAIN_ENERGY, total_force)
@@ -329,19 +330,15 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
     bit = n_nodes - 1
     ub, wb = qd[DOFS_PER_NODE * bit + U], qd[DOFS_PER_NODE * bit + THETA_X]
     if ub > 0.0:
-        decay = np.exp(-alpha * ub)
-        force = gamma * (1.0 - decay)
-        t = np.tanh(wb)
-        w2 = wb * wb
-        xi = t + 2.0 * wb / (1.0 + w2)
-        dxi = 1.0 - t * t + 2.0 * (1.0 - w2) / (1.0 + w2) ** 2
+        slope_u, slope_w = bit_damping(ub, wb, alpha, gamma, mu, system.borehole_radius)
         nodes[0] = bit
         one = np.empty(1)
-        one[0] = gamma * alpha * decay
+        one[0] = slope_u
         _add_weighted_gram(damp, system, 0, 0, nodes, one, 1)
-        one[0] = mu * force * system.borehole_radius * dxi
+        one[0] = slope_w
         _add_weighted_gram(damp, system, 3, 3, nodes, one, 1)
-        one[0] = mu * gamma * alpha * decay * system.borehole_radius * xi
+        # −∂T_BR/∂u̇ = μ R_bh ξ(ω) ∂|F_BR|/∂u̇.
+        one[0] = mu * system.borehole_radius * xi(wb) * slope_u
         _add_weighted_gram(damp, system, 3, 0, nodes, one, 1)
 
 
