@@ -4,7 +4,7 @@ Writes synthetic cell files laid out as config/paper.yaml's study (317 nominal f
 10 s of time series at 200 Hz, 1144 blocks of 16 realisations), made from one real nominal
 run and one real block of a 40-element model (their variables, attributes and sizes, with
 each file's V0, Omega and realisations set), then times in a fresh process what the
-aggregate job does: the check of every cell file (drillsim.study.check_cell_files) and
+aggregate job does: the check of every cell file (drillsim.pipeline.aggregation.check_cell_files) and
 the three maps. Reports wall times and the process's peak RSS.
 
 Usage::
@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import resource
 import subprocess
 import sys
 import tempfile
@@ -41,15 +40,14 @@ def load_config(path: Path) -> dict:
 
 def write_cells(root: Path, config: dict) -> int:
     """Synthetic cell files of the study of ``config`` under ``root``; returns their count."""
-    import xarray as xr
 
-    from drillsim import study
-    from drillsim.cells import run_cell
     from drillsim.config import ModelParameters
-    from drillsim.io import write_dataset_atomic
-    from drillsim.model import build_model
+    from drillsim.io.atomic import write_dataset_atomic
+    from drillsim.model.build import build_model
+    from drillsim.pipeline import grids
+    from drillsim.uq.montecarlo import run_cell
 
-    plan = study.StudyPlan.from_config(config)
+    plan = grids.StudyPlan.from_config(config)
     model = build_model(ModelParameters.from_dict({"n_elements": 40,
                                                    "reduced_basis": {"n_modes": 12}}))
     short = {**config, "simulation": {**config["simulation"], "t_final": 0.01,
@@ -69,7 +67,7 @@ def write_cells(root: Path, config: dict) -> int:
     count = 0
     for cell in plan.nominal_cells:
         ds = nominal.assign_coords(V0=cell.V0, Omega=cell.Omega)
-        write_dataset_atomic(ds, root / study.nominal_path(cell))
+        write_dataset_atomic(ds, root / grids.nominal_path(cell))
         count += 1
     for cell in plan.stochastic_cells:
         for k in range(plan.n_blocks):
@@ -77,7 +75,7 @@ def write_cells(root: Path, config: dict) -> int:
             ds = block.isel(realization=slice(0, len(indices))).assign_coords(
                 V0=cell.V0, Omega=cell.Omega, realization=np.arange(indices.start, indices.stop))
             ds.attrs["realization_range"] = f"{indices.start}:{indices.stop}"
-            write_dataset_atomic(ds, root / study.block_path(cell, k))
+            write_dataset_atomic(ds, root / grids.block_path(cell, k))
             count += 1
     return count
 
@@ -85,21 +83,21 @@ def write_cells(root: Path, config: dict) -> int:
 AGGREGATE = r"""
 import json, os, resource, sys, time
 import yaml
-from drillsim import study
+from drillsim.pipeline import aggregation, grids
 config = json.loads(sys.argv[1])
 os.chdir(sys.argv[2])
-plan = study.StudyPlan.from_config(config)
+plan = grids.StudyPlan.from_config(config)
 timings = {}
-t = time.perf_counter(); problems = study.check_cell_files(plan)
+t = time.perf_counter(); problems = aggregation.check_cell_files(plan)
 timings["check_s"] = time.perf_counter() - t
 assert not problems, problems[:3]
-nominal = {cell: study.nominal_path(cell) for cell in plan.nominal_cells}
+nominal = {cell: grids.nominal_path(cell) for cell in plan.nominal_cells}
 t = time.perf_counter()
-det = study.deterministic_map(nominal, plan.efficiency_window.cells, plan.rop_window.cells, plan.uts)
+det = aggregation.deterministic_map(nominal, plan.efficiency_window.cells, plan.rop_window.cells, plan.uts)
 timings["deterministic_s"] = time.perf_counter() - t
-blocks = [study.block_path(c, k) for c in plan.stochastic_cells for k in range(plan.n_blocks)]
-t = time.perf_counter(); sto = study.stochastic_map(blocks); timings["stochastic_s"] = time.perf_counter() - t
-t = time.perf_counter(); stats = study.statistics_map(sto, plan.uts, plan.confidence)
+blocks = [grids.block_path(c, k) for c in plan.stochastic_cells for k in range(plan.n_blocks)]
+t = time.perf_counter(); sto = aggregation.stochastic_map(blocks); timings["stochastic_s"] = time.perf_counter() - t
+t = time.perf_counter(); stats = aggregation.statistics_map(sto, plan.uts, plan.confidence)
 timings["statistics_s"] = time.perf_counter() - t
 timings["max_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 timings["stochastic_sizes"] = dict(sto.sizes)

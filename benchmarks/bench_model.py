@@ -42,11 +42,11 @@ STAGES = ("assemble", "modes", "static", "all")
 
 def _stage_function(stage: str):
     """A zero-argument callable running one stage on the default parameters."""
-    from drillsim.assembly import build_finite_element_model
     from drillsim.config import ModelParameters
-    from drillsim.model import build_model
-    from drillsim.reduction import reduced_basis
-    from drillsim.static import static_equilibrium
+    from drillsim.fe.assembly import build_finite_element_model
+    from drillsim.fe.reduction import reduced_basis
+    from drillsim.model.build import build_model
+    from drillsim.model.static import static_equilibrium
 
     parameters = ModelParameters()
     fe = build_finite_element_model(parameters)

@@ -25,11 +25,17 @@ import numba
 import numpy as np
 
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.forces import N_SCALARS
-from drillsim.integrator import _evaluate, _iteration_matrix, build_tangent, expand, project
-from drillsim.observables import running_max_von_mises
-from drillsim.model import build_model
-from drillsim.simulate import reduced_system, simulate, warm_up
+from drillsim.dynamics.integrator import (
+    _evaluate,
+    _iteration_matrix,
+    build_tangent,
+    expand,
+    project,
+)
+from drillsim.dynamics.simulate import reduced_system, simulate, warm_up
+from drillsim.mechanics.forces import N_SCALARS
+from drillsim.mechanics.observables import running_max_von_mises
+from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM
 
 

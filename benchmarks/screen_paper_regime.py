@@ -3,7 +3,7 @@
     OPENBLAS_NUM_THREADS=1 python benchmarks/screen_paper_regime.py [--tf 10] [--cheap]
         [--only NAME ...] [--out docs/data/screening.json] [--update-docs]
 
-Runs every hypothesis of :data:`drillsim.screening.HYPOTHESES` at the paper's four points
+Runs every hypothesis of :data:`drillsim.analysis.screening.HYPOTHESES` at the paper's four points
 (25/50, 35/60, 40/70, 10/70 m/h and rpm) at the paper's fidelity over ``--tf`` seconds,
 and, with ``--cheap``, first the same screening on a 100-element model over 2 s with the
 ranking of both. Writes the rows as JSON (``--out``) and, with ``--update-docs``, the
@@ -17,7 +17,7 @@ import json
 import sys
 from pathlib import Path
 
-from drillsim.screening import HYPOTHESES, PAPER_POINTS, markdown_table, ranking, screen
+from drillsim.analysis.screening import HYPOTHESES, PAPER_POINTS, markdown_table, ranking, screen
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "reproduction.md"

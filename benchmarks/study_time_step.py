@@ -16,8 +16,8 @@ import json
 import numpy as np
 
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.model import build_model
-from drillsim.simulate import simulate
+from drillsim.dynamics.simulate import simulate
+from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM
 
 POINTS = [(10, 45), (10, 70), (40, 45), (40, 70), (20, 60)]  # (m/h, rpm)

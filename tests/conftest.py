@@ -1,7 +1,6 @@
 """Fixtures shared by the pipeline tests."""
 
 import pytest
-
 from pipeline_support import SNAKEMAKE, make_workdir, snakemake
 
 

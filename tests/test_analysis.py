@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillsim.analysis import (
+from drillsim.analysis.optima import (
     COMPARISON_FIELDS,
     PAPER_RESULTS,
     cell_statistics,
@@ -17,7 +17,7 @@ from drillsim.analysis import (
     robust_optimum,
     stress_margin,
 )
-from drillsim.statistics import wilson_interval
+from drillsim.analysis.statistics import wilson_interval
 
 UTS = 650e6  # Pa
 M_PER_H = 1.0 / 3600.0  # m/s

@@ -1,4 +1,4 @@
-"""The ``drillsim`` command line and the NetCDF files it writes (drillsim.io)."""
+"""The ``drillsim`` command line and the NetCDF files it writes (drillsim.io.files)."""
 
 import json
 import subprocess
@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillsim.assembly import build_finite_element_model
 from drillsim.config import ModelParameters
-from drillsim.io import (config_fingerprint, load_model, save_model, static_state_dataset,
-                         write_dataset_atomic)
-from drillsim.model import build_model
-from drillsim.reduction import natural_modes
+from drillsim.fe.assembly import build_finite_element_model
+from drillsim.fe.reduction import natural_modes
+from drillsim.io.atomic import write_dataset_atomic
+from drillsim.io.files import load_model, save_model, static_state_dataset
+from drillsim.io.provenance import config_fingerprint
+from drillsim.model.build import build_model
 
 REPO = Path(__file__).resolve().parents[1]
 SMALL = {"n_elements": 50}

@@ -12,9 +12,15 @@ import shutil
 import subprocess
 
 import pytest
-
-from pipeline_support import (OUTPUTS, assert_every_netcdf_opens, assert_same_numbers,
-                              job_stats, make_workdir, planned_jobs, snakemake)
+from pipeline_support import (
+    OUTPUTS,
+    assert_every_netcdf_opens,
+    assert_same_numbers,
+    job_stats,
+    make_workdir,
+    planned_jobs,
+    snakemake,
+)
 
 
 def slurm_unavailable() -> str | None:

@@ -16,14 +16,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 SCRIPT = """
 import json, sys
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.model import build_model
-from drillsim.simulate import simulate
+from drillsim.model.build import build_model
+from drillsim.dynamics.simulate import simulate
 state = sys.argv[1]
 model = build_model(ModelParameters.from_dict({"n_elements": 12, "initial_state": state,
     "reduced_basis": {"n_modes": 10}}))
@@ -88,8 +87,8 @@ def test_edited_callee_is_recompiled_not_loaded_stale(tmp_path):
     root = tmp_path / "src"
     shutil.copytree(package, root / "drillsim", ignore=shutil.ignore_patterns("__pycache__"))
     env = dict(os.environ, PYTHONPATH=str(root), DRILLSIM_KERNEL_CACHE=str(tmp_path / "cache"))
-    probe = ("import numpy as np; from drillsim.forces import total_force, N_SCALARS;"
-             "from drillsim.contact import wall_constants; from drillsim.config import ModelParameters;"
+    probe = ("import numpy as np; from drillsim.mechanics.forces import total_force, N_SCALARS;"
+             "from drillsim.mechanics.contact import wall_constants; from drillsim.config import ModelParameters;"
              "p = ModelParameters.from_dict({'n_elements': 4}); n = 30;"
              "q = np.zeros(n); q[2::6] = -0.02; f = np.zeros(n); nn = np.zeros(5); s = np.zeros(N_SCALARS);"
              "total_force(q, np.zeros(n), np.zeros(n), 0.25, np.ones(6), wall_constants(p), np.zeros(n),"

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from drillsim.config import ConfigError, ModelParameters, load_config, load_model_parameters
-from drillsim.element import Section
+from drillsim.fe.element import Section
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -11,12 +11,27 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drillsim.bitrock import bit_force, bit_torque, xi, xi_derivative
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.integrator import (INTEGRALS, R_FIRST_ENERGY, R_LAST_ENERGY, R_STATUS, RUN, SERIES,
-                                 STATION_SCALARS, STATION_SERIES, integrate_realisation)
-from drillsim.model import build_model
-from drillsim.simulate import STATUS_FAILED, STATUS_OK, reduced_system, simulate, step_control
+from drillsim.dynamics.integrator import (
+    INTEGRALS,
+    R_FIRST_ENERGY,
+    R_LAST_ENERGY,
+    R_STATUS,
+    RUN,
+    SERIES,
+    STATION_SCALARS,
+    STATION_SERIES,
+    integrate_realisation,
+)
+from drillsim.dynamics.simulate import (
+    STATUS_FAILED,
+    STATUS_OK,
+    reduced_system,
+    simulate,
+    step_control,
+)
+from drillsim.mechanics.bitrock import bit_force, bit_torque, xi, xi_derivative
+from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM
 
 V0 = 20 * M_PER_H      # the paper's nominal 1/180 m/s

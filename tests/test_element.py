@@ -6,11 +6,21 @@ import pytest
 import scipy.linalg as la
 from scipy.optimize import brentq
 
-from drillsim.assembly import assemble_matrix, build_finite_element_model
 from drillsim.config import ModelParameters
-from drillsim.element import (THETA_X, THETA_Y, THETA_Z, U, V, W, Section, element_mass,
-                              element_stiffness, internal_force)
-from drillsim.reduction import natural_modes
+from drillsim.fe.assembly import assemble_matrix, build_finite_element_model
+from drillsim.fe.element import (
+    THETA_X,
+    THETA_Y,
+    THETA_Z,
+    Section,
+    U,
+    V,
+    W,
+    element_mass,
+    element_stiffness,
+    internal_force,
+)
+from drillsim.fe.reduction import natural_modes
 
 PAPER = ModelParameters()
 SECTION = Section.from_parameters(PAPER)
@@ -192,7 +202,7 @@ def test_rigid_translation_and_spin_are_strain_free():
 # Strain measure switch (model.strain_measure, issue 10).
 
 def _bent_pipe(measure):
-    from drillsim.assembly import build_finite_element_model
+    from drillsim.fe.assembly import build_finite_element_model
 
     p = ModelParameters.from_dict({"n_elements": 50, "length": 10.0, "strain_measure": measure})
     fe = build_finite_element_model(p)

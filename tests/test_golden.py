@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.model import build_model
-from drillsim.simulate import simulate
+from drillsim.dynamics.simulate import simulate
+from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM
 
 DATA = Path(__file__).parent / "data" / "golden_dynamics.json"

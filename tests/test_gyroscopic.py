@@ -1,7 +1,7 @@
 """Independent check of the gyroscopic term: forward and backward whirl of a spinning span.
 
 The gyroscopic force of model.md §3 (F_θy = −ρJ θ̇x θ̇z, F_θz = +ρJ θ̇x θ̇y, nodal rule) is
-extracted from :func:`drillsim.forces.total_force` by finite differences in the
+extracted from :func:`drillsim.mechanics.forces.total_force` by finite differences in the
 velocities, and the quadratic eigenproblem (K + iωG − ω²M) of a pinned–pinned span
 spinning at Ω is solved. For the first bending mode, k = π/L, the Rayleigh beam gives
 (ρA + ρI k²) ω² ∓ ρJ Ω k² ω − EI k⁴ = 0: the forward and backward whirl frequencies split
@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 import scipy.linalg as la
 
-from drillsim.assembly import build_finite_element_model
 from drillsim.config import ModelParameters
-from drillsim.contact import wall_constants
-from drillsim.forces import N_SCALARS, total_force
+from drillsim.fe.assembly import build_finite_element_model
+from drillsim.mechanics.contact import wall_constants
+from drillsim.mechanics.forces import N_SCALARS, total_force
 
 
 @pytest.mark.parametrize("spin", [50.0, 200.0])

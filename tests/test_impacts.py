@@ -13,11 +13,25 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from drillsim.config import ConfigError, ModelParameters, SimulationSettings
-from drillsim.forces import N_SCALARS, total_force
-from drillsim.integrator import (INTEGRALS, RUN, SERIES, SS_CONTACT_TIME, ST_W, STATION_SCALARS,
-                                 STATION_SERIES, integrate_realisation)
-from drillsim.model import build_model
-from drillsim.simulate import STATUS_FAILED, STATUS_OK, reduced_system, simulate, step_control
+from drillsim.dynamics.integrator import (
+    INTEGRALS,
+    RUN,
+    SERIES,
+    SS_CONTACT_TIME,
+    ST_W,
+    STATION_SCALARS,
+    STATION_SERIES,
+    integrate_realisation,
+)
+from drillsim.dynamics.simulate import (
+    STATUS_FAILED,
+    STATUS_OK,
+    reduced_system,
+    simulate,
+    step_control,
+)
+from drillsim.mechanics.forces import N_SCALARS, total_force
+from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM
 
 DATA = Path(__file__).parent / "data"
@@ -51,7 +65,7 @@ def drop_reference(drop_model):
     model = drop_model
     phi = model.basis.vectors
     p, fe = model.parameters, model.fe
-    from drillsim.contact import wall_constants
+    from drillsim.mechanics.contact import wall_constants
 
     weights = np.full(fe.n_nodes, fe.element_length)
     weights[[0, -1]] *= 0.5
@@ -111,7 +125,7 @@ def test_dropped_beam_hits_the_wall_once(drop_reference):
 
 
 def test_dropped_beam_peak_force_and_contact_time_match_reference(drop_run, drop_reference):
-    from drillsim.integrator import R_MAX_CONTACT_FORCE, R_STATUS
+    from drillsim.dynamics.integrator import R_MAX_CONTACT_FORCE, R_STATUS
 
     run = drop_run["run"]
     assert run[R_STATUS] == 0

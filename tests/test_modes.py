@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from drillsim.assembly import build_finite_element_model
 from drillsim.config import ModelParameters, ReducedBasisSettings
-from drillsim.reduction import mode_kind, natural_modes, reduced_basis, static_correction
+from drillsim.fe.assembly import build_finite_element_model
+from drillsim.fe.reduction import mode_kind, natural_modes, reduced_basis, static_correction
 
 GEOMETRIES = {
     "paper": {},  # L = 100 m, R_int 0.05, R_ext 0.08, 500 elements

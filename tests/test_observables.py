@@ -3,7 +3,12 @@
 import numpy as np
 import pytest
 
-from drillsim.observables import input_power, max_von_mises, output_power, running_max_von_mises
+from drillsim.mechanics.observables import (
+    input_power,
+    max_von_mises,
+    output_power,
+    running_max_von_mises,
+)
 
 E, G = 203e9, 78.08e9
 RADII = np.array([0.05, 0.08])

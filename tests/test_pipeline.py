@@ -21,10 +21,17 @@ import psutil
 import pytest
 import xarray as xr
 import yaml
-
-from pipeline_support import (OUTPUTS, SNAKEMAKE, assert_every_netcdf_opens,
-                              assert_same_numbers, job_stats, make_workdir, pipeline_env,
-                              planned_jobs, snakemake)
+from pipeline_support import (
+    OUTPUTS,
+    SNAKEMAKE,
+    assert_every_netcdf_opens,
+    assert_same_numbers,
+    job_stats,
+    make_workdir,
+    pipeline_env,
+    planned_jobs,
+    snakemake,
+)
 
 PLOT_RULES = {"plot_maps", "plot_time_histories", "plot_convergence", "plot_sensitivity"}
 DOWNSTREAM = {"aggregate", "optimize", "convergence", "sensitivity", "summary", *PLOT_RULES,
@@ -314,7 +321,7 @@ def test_changing_the_uts_reruns_no_simulation(completed):
 
 def test_editing_the_physics_source_reruns_the_model_and_every_cell(completed):
     workdir = completed
-    forces = workdir / "source" / "forces.py"
+    forces = workdir / "source" / "mechanics" / "forces.py"
     original = forces.read_text()
     try:
         forces.write_text(original + "\n# an edit of the physics\n")

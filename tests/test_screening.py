@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from drillsim.screening import HYPOTHESES, markdown_table, ranking, screen
+from drillsim.analysis.screening import HYPOTHESES, markdown_table, ranking, screen
 
 ROOT = Path(__file__).resolve().parents[1]
 

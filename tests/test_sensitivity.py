@@ -1,4 +1,4 @@
-"""drillsim.sensitivity: Sobol' indices from a least-squares polynomial chaos expansion.
+"""drillsim.analysis.sensitivity: Sobol' indices from a least-squares polynomial chaos expansion.
 
 The functions with known indices go through `sobol_indices`, the function that
 `sensitivity_map` (the pipeline's rule) calls for every cell and observable.
@@ -11,11 +11,24 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillsim import sensitivity
-from drillsim.sensitivity import (FIT_NONE, FIT_OK, FIT_POOR, NotFittable, SensitivitySettings,
-                                  check_indices, fit_pce, multi_indices, sobol_indices)
-from drillsim.uncertainty import (BitRockLaws, joint_distribution, sample_realisations,
-                                  scipy_distributions)
+from drillsim.analysis import sensitivity
+from drillsim.analysis.sensitivity import (
+    FIT_NONE,
+    FIT_OK,
+    FIT_POOR,
+    NotFittable,
+    SensitivitySettings,
+    check_indices,
+    fit_pce,
+    multi_indices,
+    sobol_indices,
+)
+from drillsim.uq.laws import (
+    BitRockLaws,
+    joint_distribution,
+    sample_realisations,
+    scipy_distributions,
+)
 
 #: Ishigami (a = 7, b = 0.1) reference indices (Saltelli et al. 2008, Sudret 2008).
 ISHIGAMI_FIRST = np.array([0.3139, 0.4424, 0.0])

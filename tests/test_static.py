@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from drillsim.assembly import build_finite_element_model
 from drillsim.config import ModelParameters
-from drillsim.contact import wall_constants, wall_forces
-from drillsim.element import V, W, internal_force
-from drillsim.static import static_equilibrium
+from drillsim.fe.assembly import build_finite_element_model
+from drillsim.fe.element import V, W, internal_force
+from drillsim.mechanics.contact import wall_constants, wall_forces
+from drillsim.model.static import static_equilibrium
 
 
 @pytest.fixture(scope="module")

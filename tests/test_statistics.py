@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.stats
 
-from drillsim.statistics import (
+from drillsim.analysis.statistics import (
     clopper_pearson_interval,
     constraint_met,
     convergence_curve,

@@ -1,7 +1,8 @@
-"""Unit tests of drillsim.study: grids and cell labels, blocks, config checks, aggregation."""
+"""Unit tests of drillsim.pipeline: grids and cell labels, blocks, config checks, aggregation."""
 
 import dataclasses
 import json
+import shutil
 from pathlib import Path
 
 import jsonschema
@@ -10,10 +11,13 @@ import pytest
 import xarray as xr
 import yaml
 
-from drillsim import cells, study
 from drillsim.config import ConfigError, ModelParameters, SimulationSettings
-from drillsim.study import Cell, StudyPlan
+from drillsim.io import atomic, provenance
+from drillsim.pipeline import aggregation, checks, convergence, grids, jobs, tables
+from drillsim.pipeline.grids import Cell, StudyPlan
 from drillsim.units import M_PER_H, RPM
+from drillsim.uq import montecarlo
+
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
@@ -34,13 +38,13 @@ def config(**study_overrides):
 
 
 def test_labels_are_stable_three_decimal_strings():
-    assert study.format_grid_value(25) == "25.000"
-    assert study.format_grid_value(80 / 7) == "11.429"
-    assert study.format_grid_value(24.99999999) == "25.000"
+    assert grids.format_grid_value(25) == "25.000"
+    assert grids.format_grid_value(80 / 7) == "11.429"
+    assert grids.format_grid_value(24.99999999) == "25.000"
     cell = Cell(10 + 20 / 14, 45 + 15 / 11)
     assert cell.directory == "V0~11.429/Omega~46.364"
-    assert study.nominal_path(cell) == "results/cells/V0~11.429/Omega~46.364/nominal.nc"
-    assert study.block_path(cell, 3) == "results/cells/V0~11.429/Omega~46.364/block~3.nc"
+    assert grids.nominal_path(cell) == "results/cells/V0~11.429/Omega~46.364/nominal.nc"
+    assert grids.block_path(cell, 3) == "results/cells/V0~11.429/Omega~46.364/block~3.nc"
 
 
 def test_cell_si_values_come_from_the_label():
@@ -52,10 +56,10 @@ def test_cell_si_values_come_from_the_label():
 
 
 def test_grid_values_include_both_edges_and_match_the_paper_steps():
-    assert study.grid_values(10, 40, 13, "k.V0_m_per_h") == tuple(10 + 2.5 * i for i in range(13))
-    efficiency = study.grid_values(10, 30, 15, "k.V0_m_per_h")
+    assert grids.grid_values(10, 40, 13, "k.V0_m_per_h") == tuple(10 + 2.5 * i for i in range(13))
+    efficiency = grids.grid_values(10, 30, 15, "k.V0_m_per_h")
     assert efficiency[0] == 10 and efficiency[-1] == 30 and efficiency[1] == 11.429
-    assert study.grid_values(20, 20, 1, "k.V0_m_per_h") == (20.0,)
+    assert grids.grid_values(20, 20, 1, "k.V0_m_per_h") == (20.0,)
 
 
 @pytest.mark.parametrize("lo, hi, n, message", [
@@ -67,7 +71,7 @@ def test_grid_values_include_both_edges_and_match_the_paper_steps():
 ])
 def test_bad_grids_name_the_key(lo, hi, n, message):
     with pytest.raises(ConfigError, match=message.replace("[", r"\[")):
-        study.grid_values(lo, hi, n, "study.rop_window.V0_m_per_h")
+        grids.grid_values(lo, hi, n, "study.rop_window.V0_m_per_h")
 
 
 def test_windows_share_the_cells_they_have_in_common():
@@ -93,7 +97,7 @@ def test_unknown_colormap_is_named():
     repository = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     repository["plots"]["colormap"] = "viridiss"
     with pytest.raises(ConfigError, match=r"plots.colormap: unknown matplotlib colormap 'viridiss'"):
-        study.check_config(repository)
+        checks.check_config(repository)
 
 
 def test_inverted_omega_window_is_named():
@@ -118,15 +122,15 @@ def test_uts_defaults_to_the_model_value():
 
 def test_blocks_cover_the_realisations_once_in_order():
     size, n = 4, 10
-    blocks = [list(study.block_realizations(k, size, n)) for k in range(study.n_blocks(n, size))]
+    blocks = [list(montecarlo.block_realizations(k, size, n)) for k in range(montecarlo.n_blocks(n, size))]
     assert blocks == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9]]
 
 
 def test_raising_n_realizations_keeps_every_full_block():
     for k in range(2):
-        assert study.block_realizations(k, 4, 8) == study.block_realizations(k, 4, 128)
+        assert montecarlo.block_realizations(k, 4, 8) == montecarlo.block_realizations(k, 4, 128)
     with pytest.raises(ValueError, match="block"):
-        study.block_realizations(2, 4, 8)
+        montecarlo.block_realizations(2, 4, 8)
 
 
 def test_block_job_config_does_not_depend_on_the_number_of_realisations():
@@ -137,25 +141,25 @@ def test_block_job_config_does_not_depend_on_the_number_of_realisations():
                             "seed": 1, "design": "random"}}
     more = json.loads(json.dumps(base))
     more["monte_carlo"]["n_realizations"] = 256
-    assert study.block_job_config(base) == study.block_job_config(more)
+    assert jobs.block_job_config(base) == jobs.block_job_config(more)
     lhs = json.loads(json.dumps(base))
     lhs["uncertainty"]["design"] = "lhs"
-    assert study.block_job_config(lhs)["monte_carlo"]["n_realizations"] == 8
+    assert jobs.block_job_config(lhs)["monte_carlo"]["n_realizations"] == 8
 
 
 def test_job_config_text_round_trips_through_yaml():
     data = {"simulation": SimulationSettings(tolerance=1e-6, time_step=2e-4).to_dict(),
             "model": ModelParameters().to_dict()}
-    text = study.job_config_text(data)
+    text = jobs.job_config_text(data)
     assert "\n" not in text
     assert yaml.safe_load(text) == json.loads(json.dumps(data))
 
 
 def test_parse_realizations():
-    assert study.parse_realizations("4:8") == range(4, 8)
+    assert montecarlo.parse_realizations("4:8") == range(4, 8)
     for bad in ("4", "8:4", "a:b", "-1:2"):
         with pytest.raises(ValueError, match="--realizations"):
-            study.parse_realizations(bad)
+            montecarlo.parse_realizations(bad)
 
 
 # ------------------------------------------------------------------------ schema, checks
@@ -187,7 +191,7 @@ def test_repository_configs_pass_the_schema_and_the_checks():
         merged = json.loads(json.dumps(base))
         _update(merged, yaml.safe_load((REPO / "config" / f"{name}.yaml").read_text()))
         validator.validate(merged)
-        plan = study.check_config(merged)
+        plan = checks.check_config(merged)
         assert plan.nominal_cells
 
 
@@ -209,31 +213,55 @@ def test_validation_errors_name_the_key(instance, expected):
     schema = yaml.safe_load(SCHEMA.read_text())
     error = jsonschema.exceptions.best_match(
         jsonschema.Draft202012Validator(schema).iter_errors(instance))
-    assert study.describe_validation_error(error).startswith(expected)
+    assert checks.describe_validation_error(error).startswith(expected)
 
 
-def test_source_fingerprint_sees_physics_edits_only(tmp_path):
-    for name in ("forces.py", "plots.py", "cli.py"):
-        (tmp_path / name).write_text("x = 1\n")
-    before = study.source_fingerprint(tmp_path)
-    (tmp_path / "plots.py").write_text("x = 2\n")
-    assert study.source_fingerprint(tmp_path) == before
-    (tmp_path / "forces.py").write_text("x = 1  # edited\n")
-    assert study.source_fingerprint(tmp_path) != before
+@pytest.fixture
+def source_copy(tmp_path):
+    """An editable copy of the package sources."""
+    copy = tmp_path / "drillsim"
+    shutil.copytree(provenance.package_source_dir(), copy,
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    return copy
 
 
-def test_source_fingerprint_follows_the_environment(tmp_path, monkeypatch):
-    (tmp_path / "forces.py").write_text("x = 1\n")
-    monkeypatch.setenv(study.SOURCE_DIR_ENV, str(tmp_path))
-    assert study.package_source_dir() == tmp_path
-    assert study.source_fingerprint() == study.source_fingerprint(tmp_path)
+def test_physics_fingerprint_follows_the_imports_of_the_cell_job(source_copy):
+    before = provenance.source_fingerprint(directory=source_copy)
+    optimize = REPO / "workflow" / "scripts" / "optimize.py"
+    tables_before = provenance.script_fingerprint(optimize, directory=source_copy)
+    for name in ("plots.py", "cli.py", "report.py", "pipeline/tables.py",
+                 "analysis/optima.py"):
+        (source_copy / name).write_text((source_copy / name).read_text() + "\n# edited\n")
+    assert provenance.source_fingerprint(directory=source_copy) == before
+    assert provenance.script_fingerprint(optimize, directory=source_copy) != tables_before
+    # a callee two imports away, and a new file in an imported subpackage
+    contact = source_copy / "mechanics" / "contact.py"
+    contact.write_text(contact.read_text() + "\n# edited\n")
+    edited = provenance.source_fingerprint(directory=source_copy)
+    assert edited != before
+    (source_copy / "mechanics" / "helper.py").write_text("x = 1\n")
+    assert provenance.source_fingerprint(directory=source_copy) != edited
+
+
+def test_physics_closure_is_the_simulation_layers(source_copy):
+    closure = provenance.import_closure([provenance.PHYSICS_ENTRY], source_copy)
+    layers = {name.split(".")[1] for name in closure if name.count(".")}
+    assert layers == {"_kernel_cache", "config", "units", "fe", "mechanics", "model", "io",
+                      "dynamics", "uq"}
+
+
+def test_source_fingerprint_follows_the_environment(source_copy, monkeypatch):
+    monkeypatch.setenv(provenance.SOURCE_DIR_ENV, str(source_copy))
+    assert provenance.package_source_dir() == source_copy
+    assert provenance.source_fingerprint() == provenance.source_fingerprint(
+        directory=source_copy)
 
 
 # ------------------------------------------------------------------------ aggregation
 
 
 def synthetic_cell(cell, realizations, rop_m_per_h, stress=300e6, status=0):
-    """A cell file as drillsim.io.simulation_dataset writes it (scalars only)."""
+    """A cell file as drillsim.io.files.simulation_dataset writes it (scalars only)."""
     n = len(realizations)
     def per(value, units):
         return ("realization", np.full(n, value, dtype=float), {"units": units, "long_name": "x"})
@@ -265,7 +293,7 @@ def written_cells(tmp_path):
                                         efficiency_window=window((10, 30), (45, 60), 2, 2)))
     nominal = {}
     for cell in plan.nominal_cells:
-        path = tmp_path / study.nominal_path(cell)
+        path = tmp_path / grids.nominal_path(cell)
         path.parent.mkdir(parents=True)
         stress = 700e6 if cell == Cell(40, 70) else 300e6  # the corner breaks the string
         synthetic_cell(cell, [0], rop_of(cell), stress=stress).to_netcdf(path)
@@ -274,7 +302,7 @@ def written_cells(tmp_path):
     for cell in plan.stochastic_cells:
         for k in range(plan.n_blocks):
             indices = list(plan.block_realizations(k))
-            path = tmp_path / study.block_path(cell, k)
+            path = tmp_path / grids.block_path(cell, k)
             synthetic_cell(cell, indices, rop_of(cell)).to_netcdf(path)
             blocks.append(path)
     return plan, nominal, blocks
@@ -282,27 +310,27 @@ def written_cells(tmp_path):
 
 def test_deterministic_map_joins_both_windows_and_flags_unsimulated_cells(written_cells):
     plan, nominal, _ = written_cells
-    det = study.deterministic_map(nominal, plan.efficiency_window.cells, plan.rop_window.cells,
+    det = aggregation.deterministic_map(nominal, plan.efficiency_window.cells, plan.rop_window.cells,
                                   plan.uts)
     assert det["V0_m_per_h"].values.tolist() == [10, 30, 40]
     assert det["Omega_rpm"].values.tolist() == [45, 60, 70]
     status = det["status"].sel(V0=Cell(40, 60).V0, Omega=Cell(40, 60).Omega)
-    assert int(status) == study.STATUS_NOT_SIMULATED
+    assert int(status) == aggregation.STATUS_NOT_SIMULATED
     assert int(det["in_rop_window"].sum()) == 4 and int(det["in_efficiency_window"].sum()) == 4
     for name in ("rop", "efficiency", "max_von_mises", "stress_margin", "status"):
         assert "units" in det[name].attrs, name
-    rop = study.window_map(det, plan.rop_window.cells)
+    rop = aggregation.window_map(det, plan.rop_window.cells)
     assert rop.sizes == {"V0": 2, "Omega": 2}
     np.testing.assert_allclose(rop["rop"].values / M_PER_H, [[14.5, 17.0], [44.5, 47.0]])
 
 
 def test_stochastic_map_stacks_blocks_by_realisation(written_cells, tmp_path):
     plan, _, blocks = written_cells
-    stochastic = study.stochastic_map(reversed(blocks))
+    stochastic = aggregation.stochastic_map(reversed(blocks))
     assert dict(stochastic.sizes) == {"V0": 2, "Omega": 2, "realization": 10}
     assert stochastic["realization"].values.tolist() == list(range(10))
     assert "bit_velocity" not in stochastic
-    stats = study.statistics_map(stochastic, plan.uts)
+    stats = aggregation.statistics_map(stochastic, plan.uts)
     assert stats["n_realizations"].values.tolist() == [[10, 10], [10, 10]]
     assert stats["mean_rop"].attrs["units"] == "m s-1"
     path = tmp_path / "stats.nc"
@@ -312,39 +340,39 @@ def test_stochastic_map_stacks_blocks_by_realisation(written_cells, tmp_path):
 
 def test_optima_respect_the_stress_limit(written_cells, tmp_path):
     plan, nominal, blocks = written_cells
-    det = study.deterministic_map(nominal, plan.efficiency_window.cells, plan.rop_window.cells,
+    det = aggregation.deterministic_map(nominal, plan.efficiency_window.cells, plan.rop_window.cells,
                                   plan.uts)
-    stats = study.statistics_map(study.stochastic_map(blocks), plan.uts)
-    optima = study.find_optima(det, stats, plan)
+    stats = aggregation.statistics_map(aggregation.stochastic_map(blocks), plan.uts)
+    optima = tables.find_optima(det, stats, plan)
     deterministic = optima["deterministic_rop_optimum"]
     assert (deterministic["V0_m_per_h"], deterministic["Omega_rpm"]) == (40, 45)  # (40, 70) breaks
     robust = optima["robust_rop_optimum"]
     assert (robust["optimum"]["V0_m_per_h"], robust["optimum"]["Omega_rpm"]) == (40, 70)
     assert optima["efficiency_optimum"]["feasible"]
-    rows = study.optima_rows(optima)
+    rows = tables.optima_rows(optima)
     assert [r["optimum"] for r in rows] == ["efficiency_optimum", "deterministic_rop_optimum",
                                             "robust_rop_optimum"]
-    comparison = study.comparison_rows(optima)
+    comparison = tables.comparison_rows(optima)
     assert len(comparison) == 9
-    study.write_table(rows, study.OPTIMA_FIELDS, tmp_path / "o.csv", tmp_path / "o.md")
+    tables.write_table(rows, tables.OPTIMA_FIELDS, tmp_path / "o.csv", tmp_path / "o.md")
     assert (tmp_path / "o.md").read_text().count("\n") == 2 + len(rows)
-    study.write_json_atomic(optima, tmp_path / "o.json")
+    atomic.write_json_atomic(optima, tmp_path / "o.json")
     assert json.loads((tmp_path / "o.json").read_text())["settings"]["p_risk"] == 0.1
 
 
 def test_convergence_at_the_robust_optimum_and_configured_cells(written_cells):
     plan, _, blocks = written_cells
-    stochastic = study.stochastic_map(blocks)
+    stochastic = aggregation.stochastic_map(blocks)
     optima = {"robust_rop_optimum": {"feasible": True,
                                      "optimum": {"V0_m_per_h": 40.0, "Omega_rpm": 70.0}}}
-    cells = study.convergence_cells(
+    cells = convergence.convergence_cells(
         dataclasses.replace(plan, convergence_cells=(Cell(10, 45), Cell(40, 70))), optima)
     assert cells == [(Cell(40, 70), "robust_optimum"), (Cell(10, 45), "configured")]
-    dataset, verdicts = study.convergence_study(stochastic, cells)
+    dataset, verdicts = convergence.convergence_study(stochastic, cells)
     assert dataset["conv"].shape == (2, 10)
     np.testing.assert_allclose(dataset["conv"].values[0] / M_PER_H, 47.0)
     assert all(v["converged"] for v in verdicts)
-    assert len(study.convergence_table(dataset)) == 20
+    assert len(convergence.convergence_table(dataset)) == 20
 
 
 def test_convergence_counts_failures_as_the_statistics_do(written_cells):
@@ -352,7 +380,7 @@ def test_convergence_counts_failures_as_the_statistics_do(written_cells):
     # curve must leave it out too; a cell where every realisation failed gives an empty,
     # "not converged" verdict instead of stopping the job.
     plan, _, blocks = written_cells
-    stochastic = study.stochastic_map(blocks).load()
+    stochastic = aggregation.stochastic_map(blocks).load()
     i = int(np.flatnonzero(np.isclose(stochastic["V0"].values, 40 * M_PER_H))[0])
     j = int(np.flatnonzero(np.isclose(stochastic["Omega"].values, 70 * RPM))[0])
     stochastic["efficiency"].values[i, j, 0] = np.nan
@@ -360,7 +388,7 @@ def test_convergence_counts_failures_as_the_statistics_do(written_cells):
     m = int(np.flatnonzero(np.isclose(stochastic["V0"].values, 10 * M_PER_H))[0])
     stochastic["status"].values[m, k, :] = 1
     cells = [(Cell(40, 70), "robust_optimum"), (Cell(10, 45), "configured")]
-    _, verdicts = study.convergence_study(stochastic, cells)
+    _, verdicts = convergence.convergence_study(stochastic, cells)
     assert verdicts[0]["n_excluded"] == 1
     assert verdicts[0]["n_realizations"] == stochastic.sizes["realization"] - 1
     assert verdicts[1]["n_realizations"] == 0 and not verdicts[1]["converged"]
@@ -373,8 +401,8 @@ def test_convergence_counts_failures_as_the_statistics_do(written_cells):
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     """A 40-element model file and a config of 0.01 s runs."""
-    from drillsim.io import save_model
-    from drillsim.model import build_model
+    from drillsim.io.files import save_model
+    from drillsim.model.build import build_model
 
     root = tmp_path_factory.mktemp("cells")
     model = build_model(ModelParameters.from_dict({"n_elements": 40,
@@ -393,20 +421,20 @@ def tiny_run(tmp_path_factory):
 
 def test_cell_command_writes_a_nominal_cell(tiny_run):
     out = tiny_run / "nominal.nc"
-    message = cells.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
+    message = montecarlo.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
                                  "25m/h", "50rpm", out=str(out))
     assert message.startswith(f"wrote {out}")
     with xr.open_dataset(out) as ds:
         assert float(ds["V0"]) == 25 * M_PER_H and float(ds["Omega"]) == 50 * RPM
         assert ds.sizes["realization"] == 1 and "bit_velocity" in ds
         assert ds["alpha_br"].values.tolist() == [ModelParameters().bit_rock.alpha]
-        assert ds.attrs["source_fingerprint"] == study.source_fingerprint()
+        assert ds.attrs["source_fingerprint"] == provenance.source_fingerprint()
 
 
 def test_a_realisation_is_the_same_in_any_block_layout(tiny_run):
     config, model = str(tiny_run / "config.yaml"), str(tiny_run / "model.nc")
-    cells.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b1.nc"), block=1)
-    cells.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "r3.nc"),
+    montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b1.nc"), block=1)
+    montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "r3.nc"),
                        realizations="3:4")
     with xr.open_dataset(tiny_run / "b1.nc") as block, xr.open_dataset(tiny_run / "r3.nc") as one:
         assert block["realization"].values.tolist() == [2, 3]
@@ -418,7 +446,7 @@ def test_a_realisation_is_the_same_in_any_block_layout(tiny_run):
 
 def test_cell_command_rejects_a_block_beyond_the_study(tiny_run):
     with pytest.raises(ValueError, match="block"):
-        cells.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
+        montecarlo.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
                            "25m/h", "50rpm", out=str(tiny_run / "x.nc"), block=2)
     assert not (tiny_run / "x.nc").exists()
 
@@ -430,12 +458,12 @@ def test_cell_command_rejects_a_block_beyond_the_study(tiny_run):
                                           ("nan", None), ("inf", None), ("two", None),
                                           ("2e-4s", None)])
 def test_numbers_written_as_strings_follow_the_library_rule(text, number):
-    # The schema side (study.coerce_numeric_strings) and the library loader
+    # The schema side (checks.coerce_numeric_strings) and the library loader
     # (drillsim.config) accept the same strings: float() reads them as a finite number.
     schema = yaml.safe_load(SCHEMA.read_text())
     config = {"simulation": {"time_step": text}, "plots": {"time_history_cell": [text, "7"]},
               "model": {"n_elements": "40"}}
-    converted = study.coerce_numeric_strings(config, schema)
+    converted = checks.coerce_numeric_strings(config, schema)
     assert config["model"]["n_elements"] == "40"          # integers are never read from text
     if number is None:
         assert config["simulation"]["time_step"] == text and "simulation.time_step" not in converted
@@ -448,10 +476,10 @@ def test_numbers_written_as_strings_follow_the_library_rule(text, number):
 
 
 def test_speed_warnings_beyond_drilling_practice():
-    assert study.speed_warning(40.0, 70.0) == []
-    (line,) = study.speed_warning(360000.0, 70.0, ("--V0", "--Omega"))
+    assert checks.speed_warning(40.0, 70.0) == []
+    (line,) = checks.speed_warning(360000.0, 70.0, ("--V0", "--Omega"))
     assert line.startswith("--V0 = 360000 m/h is far outside drilling practice (<= 200 m/h)")
-    assert study.config_warnings(config(rop_window=window(omega=(45.0, 400.0))))[0].startswith(
+    assert checks.config_warnings(config(rop_window=window(omega=(45.0, 400.0))))[0].startswith(
         "study.rop_window.Omega_rpm: upper edge = 400 rpm is far outside")
 
 
@@ -462,40 +490,40 @@ def test_speed_warnings_beyond_drilling_practice():
 def real_cells(tiny_run):
     """A nominal file and block 0 (realisations 0, 1) written by `drillsim cell`."""
     config, model = str(tiny_run / "config.yaml"), str(tiny_run / "model.nc")
-    cells.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "n.nc"))
-    cells.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b0.nc"), block=0)
+    montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "n.nc"))
+    montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b0.nc"), block=0)
     return tiny_run / "n.nc", tiny_run / "b0.nc"
 
 
 def test_a_finished_cell_file_passes_the_check(real_cells):
     nominal, block = real_cells
     cell = Cell(25, 50)
-    assert study.check_cell_file(nominal, cell) is None
-    assert study.check_cell_file(block, cell, range(0, 2)) is None
+    assert aggregation.check_cell_file(nominal, cell) is None
+    assert aggregation.check_cell_file(block, cell, range(0, 2)) is None
 
 
 def test_a_truncated_cell_file_is_unreadable(real_cells, tmp_path):
     nominal, _ = real_cells
     cut = tmp_path / "cut.nc"
     cut.write_bytes(nominal.read_bytes()[: nominal.stat().st_size // 2])
-    reason = study.check_cell_file(cut, Cell(25, 50))
+    reason = aggregation.check_cell_file(cut, Cell(25, 50))
     assert reason.startswith("unreadable (") and "\n" not in reason
     empty = tmp_path / "empty.nc"
     empty.write_bytes(b"")
-    assert study.check_cell_file(empty, Cell(25, 50)).startswith("unreadable (")
-    assert study.check_cell_file(tmp_path / "absent.nc", Cell(25, 50)) == "missing"
+    assert aggregation.check_cell_file(empty, Cell(25, 50)).startswith("unreadable (")
+    assert aggregation.check_cell_file(tmp_path / "absent.nc", Cell(25, 50)) == "missing"
 
 
 def test_a_cell_file_of_another_cell_or_block_is_named(real_cells, tmp_path):
     nominal, block = real_cells
-    assert "not the" in study.check_cell_file(nominal, Cell(25, 60))
-    assert study.check_cell_file(block, Cell(25, 50), range(2, 4)) == \
+    assert "not the" in aggregation.check_cell_file(nominal, Cell(25, 60))
+    assert aggregation.check_cell_file(block, Cell(25, 50), range(2, 4)) == \
         "holds realisations [0, 1], expected [2, 3]"
     with xr.open_dataset(nominal) as ds:
         stripped = ds.load()
     del stripped.attrs["source_fingerprint"]
     stripped.to_netcdf(tmp_path / "stripped.nc")
-    assert study.check_cell_file(tmp_path / "stripped.nc", Cell(25, 50)) == (
+    assert aggregation.check_cell_file(tmp_path / "stripped.nc", Cell(25, 50)) == (
         "provenance attribute source_fingerprint missing (not a finished drillsim cell file)")
 
 
@@ -503,10 +531,10 @@ def test_check_cell_files_lists_every_damaged_file_of_the_plan(tmp_path):
     plan = StudyPlan.from_config(config(rop_window=window(n_v0=2, n_omega=2),
                                         efficiency_window=window((10, 30), (45, 60), 2, 2)))
     root = str(tmp_path)
-    problems = study.check_cell_files(plan, root=root)
+    problems = aggregation.check_cell_files(plan, root=root)
     assert len(problems) == len(plan.nominal_cells) + len(plan.stochastic_cells) * plan.n_blocks
     assert {reason for _, reason in problems} == {"missing"}
-    assert problems[0][0] == study.nominal_path(plan.nominal_cells[0], root)
+    assert problems[0][0] == grids.nominal_path(plan.nominal_cells[0], root)
 
 
 # ------------------------------------------------------------------------ job resources
@@ -516,22 +544,22 @@ def test_simulation_estimates_follow_the_measured_costs():
     paper = {"simulation": {"t_final": 10.0}, "model": {}}
     # Measured (BENCHMARKS.md): 0.59-0.86 s/s per realisation at rest, 2.6 s/s released
     # straight; the estimate may be conservative, never below.
-    assert 8.6 <= study.simulation_seconds(paper, batch=1) <= 20
-    assert 16 * 8.6 <= study.simulation_seconds(paper, batch=16) <= 16 * 20
+    assert 8.6 <= jobs.simulation_seconds(paper, batch=1) <= 20
+    assert 16 * 8.6 <= jobs.simulation_seconds(paper, batch=16) <= 16 * 20
     straight = {"simulation": {"t_final": 10.0}, "model": {"initial_state": "straight"}}
-    assert study.simulation_seconds(straight, 1) >= 26
+    assert jobs.simulation_seconds(straight, 1) >= 26
     literal = {"simulation": {"t_final": 10.0},
                "model": {"initial_state": "straight", "strain_measure": "literal"}}
-    assert study.simulation_seconds(literal, 1) >= 300  # 120-300 s measured, loaded machine
+    assert jobs.simulation_seconds(literal, 1) >= 300  # 120-300 s measured, loaded machine
     finer = {"simulation": {"t_final": 10.0, "step_control": "fixed", "time_step": 1.0e-4},
              "model": {"n_elements": 1000}}
-    assert study.simulation_seconds(finer, 1) == pytest.approx(
-        4 * study.simulation_seconds(paper, 1))
+    assert jobs.simulation_seconds(finer, 1) == pytest.approx(
+        4 * jobs.simulation_seconds(paper, 1))
 
 
 def test_runtime_has_a_start_up_budget_and_grows_with_the_attempt():
-    assert study.runtime_minutes(0.0) == 1
-    assert study.runtime_minutes(300.0) == 16  # (60 + 3 x 300) s
-    assert study.runtime_minutes(300.0, attempt=2) == 32
+    assert jobs.runtime_minutes(0.0) == 1
+    assert jobs.runtime_minutes(300.0) == 16  # (60 + 3 x 300) s
+    assert jobs.runtime_minutes(300.0, attempt=2) == 32
     with pytest.raises(ValueError, match="attempt"):
-        study.runtime_minutes(1.0, attempt=0)
+        jobs.runtime_minutes(1.0, attempt=0)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.special import gammaln
 
-from drillsim.uncertainty import (
+from drillsim.uq.laws import (
     PARAMETER_NAMES,
     BitRockLaws,
     UncertaintyStudy,

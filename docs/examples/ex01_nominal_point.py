@@ -12,8 +12,8 @@ import sys
 import numpy as np
 
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.model import build_model
-from drillsim.simulate import simulate
+from drillsim.dynamics.simulate import simulate
+from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM
 
 T_FINAL = 0.5  # s

@@ -10,7 +10,7 @@ would otherwise load stale machine code. A new source tree compiles once into it
 directory; the Snakemake ``model`` job does it before the simulation jobs start.
 """
 
-from ._kernel_cache import configure as _configure_kernel_cache
+from drillsim._kernel_cache import configure as _configure_kernel_cache
 
 __version__ = "0.1.0"
 

@@ -1,5 +1,5 @@
 """``python -m drillsim``: the command line interface (:mod:`drillsim.cli`)."""
 
-from .cli import main
+from drillsim.cli import main
 
 raise SystemExit(main())

@@ -16,7 +16,7 @@ CONFIG is a YAML file; its ``model:`` section is read by
 configuration or argument value prints one line ``drillsim: error: <message>`` on stderr
 and exits with status 2, writing nothing; a failed computation (for example a static solve
 that does not converge) or an unwritable output exits with status 1. Output files are
-written atomically (:func:`drillsim.io.write_dataset_atomic`).
+written atomically (:func:`drillsim.io.files.write_dataset_atomic`).
 
 To add a command, write ``configure(parser)`` (adds its arguments) and ``run(args) -> int``
 (does the work, raises ConfigError/ValueError for bad input) and add one entry to
@@ -35,8 +35,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from . import KERNEL_CACHE_DIR, __version__
-from .config import ConfigError, ModelParameters, SimulationSettings, load_config
+from drillsim import KERNEL_CACHE_DIR, __version__
+from drillsim.config import ConfigError, ModelParameters, SimulationSettings, load_config
 
 
 @dataclass(frozen=True)
@@ -92,8 +92,8 @@ def _configure_modes(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_modes(args: argparse.Namespace) -> int:
-    from .assembly import build_finite_element_model
-    from .reduction import mode_kind, natural_modes
+    from drillsim.fe.assembly import build_finite_element_model
+    from drillsim.fe.reduction import mode_kind, natural_modes
 
     parameters = read_model_parameters(args.config)
     fe = build_finite_element_model(parameters)
@@ -128,8 +128,9 @@ def _configure_static(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_static(args: argparse.Namespace) -> int:
-    from .io import static_state_dataset, write_dataset_atomic
-    from .model import build_model
+    from drillsim.io.atomic import write_dataset_atomic
+    from drillsim.io.files import static_state_dataset
+    from drillsim.model.build import build_model
 
     model = build_model(read_model_parameters(args.config))
     dataset = static_state_dataset(model)
@@ -148,10 +149,9 @@ def _configure_model(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_model(args: argparse.Namespace) -> int:
-    from .io import save_model
-    from .model import build_model
-
-    from .simulate import warm_up
+    from drillsim.dynamics.simulate import warm_up
+    from drillsim.io.files import save_model
+    from drillsim.model.build import build_model
 
     model = build_model(read_model_parameters(args.config))
     save_model(model, args.out)
@@ -197,10 +197,12 @@ def read_simulation_settings(path: str, t_final: str | None = None) -> Simulatio
 
 
 def _run_simulate(args: argparse.Namespace) -> int:
-    from .io import load_model, provenance_attrs, write_dataset_atomic
-    from .model import build_model
-    from .simulate import simulate
-    from .units import M_PER_H, parse_speed
+    from drillsim.dynamics.simulate import simulate
+    from drillsim.io.atomic import write_dataset_atomic
+    from drillsim.io.files import load_model
+    from drillsim.io.provenance import provenance_attrs
+    from drillsim.model.build import build_model
+    from drillsim.units import M_PER_H, parse_speed
 
     drive_velocity = parse_speed(args.V0, "V0")
     drive_speed = parse_speed(args.Omega, "Omega")
@@ -286,8 +288,8 @@ def _configure_cell(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_cell(args: argparse.Namespace) -> int:
-    from .cells import cell_command
-    from .units import parse_speed
+    from drillsim.units import parse_speed
+    from drillsim.uq.montecarlo import cell_command
 
     _warn_far_speeds(parse_speed(args.V0, "V0"), parse_speed(args.Omega, "Omega"))
     _check_model_file(args.model)
@@ -429,9 +431,9 @@ def _check_model_file(path: str | None) -> None:
 
 
 def _warn_far_speeds(V0: float, Omega: float) -> None:
-    """One warning line per speed far outside drilling practice (drillsim.study)."""
-    from .study import speed_warning
-    from .units import M_PER_H, RPM
+    """One warning line per speed far outside drilling practice (drillsim.pipeline)."""
+    from drillsim.pipeline.checks import speed_warning
+    from drillsim.units import M_PER_H, RPM
 
     for line in speed_warning(V0 / M_PER_H, Omega / RPM, ("--V0", "--Omega")):
         print(f"drillsim: warning: {line}", file=sys.stderr)
@@ -450,7 +452,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     130 interrupted by SIGINT, 143 stopped by SIGTERM).
 
     SIGINT and SIGTERM unwind the command (an output being written is removed, see
-    :func:`drillsim.io.write_dataset_atomic`) and print one line instead of a traceback.
+    :func:`drillsim.io.files.write_dataset_atomic`) and print one line instead of a traceback.
     """
     import signal
     import threading
@@ -461,7 +463,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = argparse.Namespace(snakemake_args=argv[1:], run=_run_pipeline)
     else:
         args = build_parser().parse_args(join_negative_values(argv))
-    from .static import StaticSolveError
+    from drillsim.model.static import StaticSolveError
 
     previous = None
     if threading.current_thread() is threading.main_thread():

@@ -24,8 +24,7 @@ from typing import Any, Mapping
 
 import yaml
 
-
-#: Static correction vectors the reduced basis can hold (see drillsim.reduction).
+#: Static correction vectors the reduced basis can hold (see drillsim.fe.reduction).
 STATIC_CORRECTION_NAMES = ("bit_force", "bit_torque", "uniform_axial", "uniform_torque")
 
 
@@ -236,7 +235,7 @@ class SimulationSettings:
         ``adaptive``; the output grid is ``output_stride`` × ``time_step`` in both.
     step_control : str
         ``"adaptive"``: the step follows the local error of the Newmark displacement
-        (:mod:`drillsim.integrator`); ``"fixed"``: Δt = ``time_step``, halved where a
+        (:mod:`drillsim.dynamics.integrator`); ``"fixed"``: Δt = ``time_step``, halved where a
         step fails (at most ``max_halvings`` times).
     max_time_step, min_time_step : float
         Bounds of the adaptive step, s; a step that must go below ``min_time_step`` fails

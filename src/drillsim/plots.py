@@ -3,7 +3,7 @@
 Contour maps in the style of the paper's Figs. 3–6 over the operating window, with V0 in
 m/h on the horizontal axis and Ω in rpm on the vertical one; time histories of one cell;
 Monte Carlo convergence curves. Data come in SI (the maps and cell files of
-:mod:`drillsim.study`) and are converted here, at the edge: m/h, rpm, MPa, kN, %.
+:mod:`drillsim.pipeline`) and are converted here, at the edge: m/h, rpm, MPa, kN, %.
 """
 
 from __future__ import annotations
@@ -19,8 +19,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .study import Cell, StudyPlan, window_map  # noqa: E402
-from .units import M_PER_H, RPM  # noqa: E402
+from drillsim.io.atomic import atomic_output  # noqa: E402
+from drillsim.pipeline.aggregation import window_map  # noqa: E402
+from drillsim.pipeline.grids import Cell, StudyPlan
+from drillsim.units import M_PER_H, RPM  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -57,18 +59,10 @@ class PlotOptions:
 
 
 def _save(figure, path: str, options: PlotOptions) -> None:
-    import os
-    import uuid
-    from pathlib import Path
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.stem}.{uuid.uuid4().hex}{path.suffix}")
     try:
-        figure.savefig(temporary, dpi=options.dpi, bbox_inches="tight")
-        os.replace(temporary, path)
+        with atomic_output(path) as temporary:
+            figure.savefig(temporary, dpi=options.dpi, bbox_inches="tight")
     finally:
-        temporary.unlink(missing_ok=True)
         plt.close(figure)
 
 
@@ -443,7 +437,7 @@ def sensitivity_figure(dataset, optima: Mapping[str, Any], options: PlotOptions,
     Parameters
     ----------
     dataset : xarray.Dataset
-        ``results/maps/sensitivity.nc`` (:func:`drillsim.sensitivity.sensitivity_map`).
+        ``results/maps/sensitivity.nc`` (:func:`drillsim.analysis.sensitivity.sensitivity_map`).
     optima : mapping
         ``results/optima.json`` (the bars are drawn at the robust optimum).
     options : PlotOptions
@@ -453,7 +447,7 @@ def sensitivity_figure(dataset, optima: Mapping[str, Any], options: PlotOptions,
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    from .sensitivity import OBSERVABLE_NAMES, PARAMETER_SYMBOLS
+    from drillsim.analysis.sensitivity import OBSERVABLE_NAMES, PARAMETER_SYMBOLS
 
     parameters = [str(p) for p in dataset["parameter"].values]
     observables = [str(o) for o in dataset["observable"].values]

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping, Sequence
 
-from .units import M_PER_H
+from drillsim.units import M_PER_H
 
 _OPTIMUM_NAMES = {
     "efficiency_optimum": "efficiency optimum (efficiency window)",
@@ -96,7 +96,7 @@ def optima_table(optima: Mapping[str, Any]) -> str:
 
 
 def comparison_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """Our optima against the paper's (rows of :func:`drillsim.study.comparison_rows`)."""
+    """Our optima against the paper's (rows of :func:`drillsim.pipeline.tables.comparison_rows`)."""
     short = {"efficiency_optimum": "efficiency optimum",
              "deterministic_rop_optimum": "deterministic rop optimum",
              "robust_rop_optimum": "robust rop optimum"}

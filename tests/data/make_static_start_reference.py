@@ -8,8 +8,8 @@ Uses only the public API (build_model, simulate), so it runs on the previous rel
 import json
 
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.model import build_model
-from drillsim.simulate import simulate
+from drillsim.model.build import build_model
+from drillsim.dynamics.simulate import simulate
 from drillsim.units import M_PER_H, RPM
 
 model = build_model(ModelParameters())

@@ -11,7 +11,7 @@ rule aggregate:
         statistics="results/maps/statistics.nc",
     params:
         analysis=analysis_params(),
-        source=ANALYSIS_SOURCE,
+        source=script_source("aggregate.py"),
     log:
         "logs/aggregate.log",
     benchmark:

@@ -1,7 +1,7 @@
 # Configuration checks, grids and fingerprints shared by every rule.
 #
 # The config is validated against workflow/schemas/config.schema.yaml (defaults filled
-# in, unknown keys rejected), then checked by drillsim.study.check_config for what a
+# in, unknown keys rejected), then checked by drillsim.pipeline.checks.check_config for what a
 # schema cannot say (inverted windows, R_bh > R_ext, ...). Any error stops the run before
 # a job starts, with one line naming the key; nothing is written.
 
@@ -13,33 +13,35 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 from snakemake_interface_executor_plugins.settings import DeploymentMethod
 
-from drillsim import study
+from drillsim.pipeline import checks, grids, jobs
+from drillsim.io import provenance
+from drillsim.uq import montecarlo
 from drillsim.config import ConfigError
 
 
 def _validated_config(config):
-    # A config error is one line on stderr and exit status 1 (study.config_error_exit):
+    # A config error is one line on stderr and exit status 1 (checks.config_error_exit):
     # raising here would wrap it in a WorkflowError header and traceback lines.
     import yaml
 
     with open(workflow.source_path("../schemas/config.schema.yaml")) as handle:
-        study.coerce_numeric_strings(config, yaml.safe_load(handle))  # 2e-4 read as a string
+        checks.coerce_numeric_strings(config, yaml.safe_load(handle))  # 2e-4 read as a string
     try:
         validate(config, "../schemas/config.schema.yaml")
     except WorkflowError as error:
         # snakemake.utils.validate raises from the jsonschema ValidationError.
         cause = error.__cause__ or error.__context__
         if hasattr(cause, "absolute_path"):
-            study.config_error_exit(f"invalid config: {study.describe_validation_error(cause)}")
+            checks.config_error_exit(f"invalid config: {checks.describe_validation_error(cause)}")
         raise
     try:
-        return study.check_config(config)
+        return checks.check_config(config)
     except ConfigError as error:
-        study.config_error_exit(f"invalid config: {error}")
+        checks.config_error_exit(f"invalid config: {error}")
 
 
 PLAN = _validated_config(config)
-for _warning in study.config_warnings(config):
+for _warning in checks.config_warnings(config):
     print(f"drillsim: warning: {_warning}", file=sys.stderr)
 
 # Single-threaded BLAS/numba in every job: parallelism comes from running jobs side by
@@ -74,14 +76,21 @@ CONDA_ENV = "../envs/drillsim.yaml"
 
 # Snakemake's `code` trigger sees only a rule's own text, not the library it calls: the
 # rules declare fingerprints of the library sources as params instead.
-PHYSICS_SOURCE = study.source_fingerprint()
-ANALYSIS_SOURCE = study.source_fingerprint(include=study.ANALYSIS_MODULES)
-PLOTS_SOURCE = study.source_fingerprint(include=("plots.py",))
+# The fingerprints follow imports (drillsim.io.provenance): the model and cell jobs hash
+# every subpackage that drillsim.uq.montecarlo reaches, a script's rule every subpackage
+# its script reaches; an edit elsewhere reruns nothing of theirs.
+PHYSICS_SOURCE = provenance.source_fingerprint()
+
+
+def script_source(name):
+    """Fingerprint of the library sources imported by workflow/scripts/<name>."""
+    return provenance.script_fingerprint(os.path.join(workflow.basedir, "workflow", "scripts", name))
+
 
 # What each kind of job depends on, as one-line YAML (also its params: a change reruns it).
-MODEL_CONFIG = study.job_config_text({"model": study.model_section(config)})
-NOMINAL_CONFIG = study.job_config_text(study.nominal_job_config(config))
-BLOCK_CONFIG = study.job_config_text(study.block_job_config(config))
+MODEL_CONFIG = jobs.job_config_text({"model": jobs.model_section(config)})
+NOMINAL_CONFIG = jobs.job_config_text(jobs.nominal_job_config(config))
+BLOCK_CONFIG = jobs.job_config_text(jobs.block_job_config(config))
 
 NOMINAL_CELLS = PLAN.nominal_cells
 STOCHASTIC_CELLS = PLAN.stochastic_cells
@@ -95,12 +104,12 @@ wildcard_constraints:
 
 def nominal_files(cells=None):
     """Nominal cell files of the given cells (default: both grids)."""
-    return [study.nominal_path(c) for c in (NOMINAL_CELLS if cells is None else cells)]
+    return [grids.nominal_path(c) for c in (NOMINAL_CELLS if cells is None else cells)]
 
 
 def block_files():
     """Every block file of the Monte Carlo study."""
-    return [study.block_path(c, k) for c in STOCHASTIC_CELLS for k in range(PLAN.n_blocks)]
+    return [grids.block_path(c, k) for c in STOCHASTIC_CELLS for k in range(PLAN.n_blocks)]
 
 
 def time_history_inputs(wildcards):
@@ -109,7 +118,7 @@ def time_history_inputs(wildcards):
     choice = config["plots"]["time_history_cell"]
     if choice == "deterministic_optimum":
         return nominal_files(STOCHASTIC_CELLS)
-    return nominal_files([study.Cell(*choice)])
+    return nominal_files([grids.Cell(*choice)])
 
 
 def block_range(wildcards):
@@ -120,7 +129,7 @@ def block_range(wildcards):
 
 def analysis_params():
     """Post-processing settings shared by aggregate, optimize and convergence."""
-    return study.canonical_json({
+    return provenance.canonical_json({
         "uts_pa": PLAN.uts, "p_risk": PLAN.p_risk, "confidence": PLAN.confidence,
         "efficiency_stress_limit": PLAN.efficiency_stress_limit,
         "efficiency_window": [PLAN.efficiency_window.V0_m_per_h, PLAN.efficiency_window.Omega_rpm],
@@ -135,24 +144,24 @@ FIGURES = ["efficiency", "stress_margin", "rop", "mean_rop", "p_constraint", "op
 
 # ------------------------------------------------------------------------ resources
 # Every job is single-threaded (BLAS/numba threads are set to 1 above): `threads: 1` on every
-# rule, and memory and a time limit from drillsim.study (measured costs, BENCHMARKS.md),
+# rule, and memory and a time limit from drillsim.pipeline (measured costs, BENCHMARKS.md),
 # doubled on each retry. Local runs use the same numbers (`--resources mem_mb=...` caps
 # them), SLURM gets them as --cpus-per-task, --mem and --time.
 
-NOMINAL_SECONDS = study.simulation_seconds(config, batch=1)
-BLOCK_SECONDS = study.simulation_seconds(config, batch=PLAN.block_size)
+NOMINAL_SECONDS = jobs.simulation_seconds(config, batch=1)
+BLOCK_SECONDS = jobs.simulation_seconds(config, batch=PLAN.block_size)
 
 
 def memory_mb(kind):
-    """mem_mb of a job kind (drillsim.study.JOB_MEMORY_MB), times the attempt."""
-    return lambda wildcards, attempt: study.JOB_MEMORY_MB[kind] * attempt
+    """mem_mb of a job kind (drillsim.pipeline.jobs.JOB_MEMORY_MB), times the attempt."""
+    return lambda wildcards, attempt: jobs.JOB_MEMORY_MB[kind] * attempt
 
 
 def simulation_runtime(seconds):
     """runtime (minutes) of a simulation job of the estimated ``seconds``, per attempt."""
-    return lambda wildcards, attempt: study.runtime_minutes(seconds, attempt)
+    return lambda wildcards, attempt: jobs.runtime_minutes(seconds, attempt)
 
 
 def fixed_runtime(kind):
     """runtime (minutes) of a job that does not simulate (model, post-processing), per attempt."""
-    return lambda wildcards, attempt: study.FIXED_RUNTIME_MINUTES[kind] * attempt
+    return lambda wildcards, attempt: jobs.FIXED_RUNTIME_MINUTES[kind] * attempt

@@ -15,7 +15,7 @@ rule optimize:
         comparison_md="results/comparison.md",
     params:
         analysis=analysis_params(),
-        source=ANALYSIS_SOURCE,
+        source=script_source("optimize.py"),
     log:
         "logs/optimize.log",
     benchmark:

@@ -2,7 +2,7 @@
 # the plots section and the source of drillsim/plots.py only: changing a plot option
 # reruns these rules and nothing else.
 
-PLOTS_PARAMS = study.canonical_json(config["plots"])
+PLOTS_PARAMS = provenance.canonical_json(config["plots"])
 
 
 rule plot_maps:
@@ -20,7 +20,7 @@ rule plot_maps:
     params:
         plots=PLOTS_PARAMS,
         analysis=analysis_params(),
-        source=PLOTS_SOURCE,
+        source=script_source("plot_maps.py"),
     log:
         "logs/plots/maps.log",
     benchmark:
@@ -43,7 +43,7 @@ rule plot_time_histories:
         report("results/figures/time_histories.png", caption="../report/time_histories.rst", category="Dynamics"),
     params:
         plots=PLOTS_PARAMS,
-        source=PLOTS_SOURCE,
+        source=script_source("plot_time_histories.py"),
     log:
         "logs/plots/time_histories.log",
     benchmark:
@@ -66,7 +66,7 @@ rule plot_convergence:
         report("results/figures/convergence.png", caption="../report/convergence.rst", category="Monte Carlo convergence"),
     params:
         plots=PLOTS_PARAMS,
-        source=PLOTS_SOURCE,
+        source=script_source("plot_convergence.py"),
     log:
         "logs/plots/convergence.log",
     benchmark:
@@ -89,7 +89,7 @@ rule plot_sensitivity:
         report("results/figures/sensitivity.png", caption="../report/sensitivity.rst", category="Global sensitivity"),
     params:
         plots=PLOTS_PARAMS,
-        source=PLOTS_SOURCE,
+        source=script_source("plot_sensitivity.py"),
     log:
         "logs/plots/sensitivity.log",
     script:

@@ -5,18 +5,16 @@
 # results/report/provenance.rst, the config the results come from, is included by every
 # figure's caption.
 
-REPORT_SOURCE = study.source_fingerprint(include=("report.py",))
-
 # Where the results come from. The config files of this invocation go into config as
 # config["_report"] (after validation; no script reads it otherwise) rather than into the
 # params, so that the same config under another file name reruns nothing; the params hold
 # the fingerprint of the merged, validated config without its plots section (figure
 # options rerun the plot rules only).
-REPORT_FINGERPRINT = study.fingerprint(
+REPORT_FINGERPRINT = provenance.fingerprint(
     {key: value for key, value in config.items() if key not in ("plots", "_report")})
 config["_report"] = {
     "config_files": ", ".join(["config/config.yaml"]
-                              + [f"overlaid by {study.relative_path(path)}"
+                              + [f"overlaid by {checks.relative_path(path)}"
                                  for path in workflow.overwrite_configfiles]),
     "fingerprint": REPORT_FINGERPRINT,
 }
@@ -36,7 +34,7 @@ rule summary:
         html=report("results/report/summary.html", caption="../report/summary.rst", category="Summary"),
     params:
         fingerprint=REPORT_FINGERPRINT,
-        source=REPORT_SOURCE,
+        source=script_source("summary.py"),
     log:
         "logs/summary.log",
     script:

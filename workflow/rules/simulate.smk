@@ -3,7 +3,7 @@
 # Each job gets, as params, exactly what it depends on, so that the path is the cache key:
 # the simulation settings and physics source for every cell; the laws, seed, design and
 # the block's realisation range for a block -- never n_realizations (raising it only adds
-# blocks; the lhs design is the exception, see drillsim.study.block_job_config).
+# blocks; the lhs design is the exception, see drillsim.pipeline.jobs.block_job_config).
 
 
 rule simulate_nominal:

@@ -5,10 +5,10 @@ description: >
   (workflow/rules/common.smk). SI units everywhere except at the edges: operating windows
   in m/h and rpm, figures. Unknown keys are errors. Defaults are filled in for missing
   keys; cross-field rules (R_bh > R_ext, lo <= hi of a window, a Beta law with a density,
-  convergence cells on the rop grid) are checked right after, in drillsim.study.check_config.
+  convergence cells on the rop grid) are checked right after, in drillsim.pipeline.checks.check_config.
   YAML 1.1 reads 1e10 or 2e-4 (no dot) as strings: where a number is expected, a string that
   Python's float() reads as a finite number is taken as that number before validation
-  (drillsim.study.coerce_numeric_strings; drillsim.config does the same); integers are never
+  (drillsim.pipeline.checks.coerce_numeric_strings; drillsim.config does the same); integers are never
   read from strings. Writing 1.0e+10 avoids the question.
 type: object
 additionalProperties: false
@@ -200,7 +200,7 @@ properties:
 
   uncertainty:
     description: >
-      Random bit-rock parameters, paper section 3 (drillsim.uncertainty.UncertaintyStudy):
+      Random bit-rock parameters, paper section 3 (drillsim.uq.laws.UncertaintyStudy):
       Gamma laws for alpha and gamma, Beta law for mu, each by mean and dispersion.
       Realisation i depends only on these and on i (designs random and sobol).
     type: object
@@ -254,7 +254,7 @@ properties:
 
   sensitivity:
     description: >
-      Global sensitivity (drillsim.sensitivity): Sobol' indices of rop, efficiency and max
+      Global sensitivity (drillsim.analysis.sensitivity): Sobol' indices of rop, efficiency and max
       von Mises stress with respect to alpha_BR, Gamma_BR, mu_BR per cell of the rop grid,
       from a polynomial chaos expansion fitted by least squares on the Monte Carlo
       realisations (no new simulation). Changing it reruns only the sensitivity rules.

@@ -1,20 +1,20 @@
 """Snakemake script of rule `aggregate`: cell files -> deterministic, stochastic and
-statistics maps (drillsim.study).
+statistics maps (drillsim.pipeline).
 
 Every cell file is checked first (opened, read, provenance attributes and contents
-checked: drillsim.study.check_cell_file). A damaged one (a full disk, a copy cut short) is
+checked: drillsim.pipeline.aggregation.check_cell_file). A damaged one (a full disk, a copy cut short) is
 named on one line and removed, and the job fails before writing any map: the next run of
 the same command redoes the removed cells, then aggregates.
 """
 
 import os
 
-from drillsim import study
-from drillsim.io import write_dataset_atomic
+from drillsim.io.atomic import write_dataset_atomic
+from drillsim.pipeline import aggregation, grids, jobs
 
-with study.job_log(snakemake.log[0]) as log:
-    plan = study.StudyPlan.from_config(snakemake.config)
-    problems = study.check_cell_files(plan)
+with jobs.job_log(snakemake.log[0]) as log:
+    plan = grids.StudyPlan.from_config(snakemake.config)
+    problems = aggregation.check_cell_files(plan)
     for path, reason in problems:
         if os.path.exists(path):
             os.remove(path)
@@ -22,13 +22,13 @@ with study.job_log(snakemake.log[0]) as log:
     if problems:
         raise SystemExit(f"drillsim: {len(problems)} damaged cell file(s) removed, no map "
                          "written: run the same snakemake command again to redo them")
-    nominal = {cell: study.nominal_path(cell) for cell in plan.nominal_cells}
-    deterministic = study.deterministic_map(nominal, plan.efficiency_window.cells,
+    nominal = {cell: grids.nominal_path(cell) for cell in plan.nominal_cells}
+    deterministic = aggregation.deterministic_map(nominal, plan.efficiency_window.cells,
                                             plan.rop_window.cells, plan.uts)
     write_dataset_atomic(deterministic, snakemake.output.deterministic)
-    stochastic = study.stochastic_map(snakemake.input.blocks)
+    stochastic = aggregation.stochastic_map(snakemake.input.blocks)
     write_dataset_atomic(stochastic, snakemake.output.stochastic)
-    statistics = study.statistics_map(stochastic, plan.uts, plan.confidence)
+    statistics = aggregation.statistics_map(stochastic, plan.uts, plan.confidence)
     write_dataset_atomic(statistics, snakemake.output.statistics)
     print(f"deterministic map {dict(deterministic.sizes)}, stochastic map "
           f"{dict(stochastic.sizes)}, {int(statistics['n_failed'].sum())} failed realisations")

@@ -1,26 +1,27 @@
 """Snakemake script of rule `convergence`: conv(N) and verdicts at the robust optimum and
-the configured cells (drillsim.study, drillsim.statistics)."""
+the configured cells (drillsim.pipeline, drillsim.analysis.statistics)."""
 
 import json
 
 import xarray as xr
 
-from drillsim import study
-from drillsim.io import write_dataset_atomic
+from drillsim.io import atomic
+from drillsim.io.atomic import write_dataset_atomic
+from drillsim.pipeline import convergence, grids, jobs, tables
 
-with study.job_log(snakemake.log[0]):
-    plan = study.StudyPlan.from_config(snakemake.config)
+with jobs.job_log(snakemake.log[0]):
+    plan = grids.StudyPlan.from_config(snakemake.config)
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         stochastic = stochastic.load()
-    cells = study.convergence_cells(plan, optima)
-    dataset, verdicts = study.convergence_study(stochastic, cells, plan.convergence_rel_tol,
+    cells = convergence.convergence_cells(plan, optima)
+    dataset, verdicts = convergence.convergence_study(stochastic, cells, plan.convergence_rel_tol,
                                                 plan.confidence)
     write_dataset_atomic(dataset, snakemake.output.dataset)
-    study.write_table(study.convergence_table(dataset), study.CONVERGENCE_CURVE_FIELDS,
+    tables.write_table(convergence.convergence_table(dataset), convergence.CONVERGENCE_CURVE_FIELDS,
                       snakemake.output.curves)
-    study.write_table(verdicts, study.CONVERGENCE_FIELDS, snakemake.output.verdict)
-    study.write_json_atomic({"cells": verdicts}, snakemake.output.verdict_json)
+    tables.write_table(verdicts, convergence.CONVERGENCE_FIELDS, snakemake.output.verdict)
+    atomic.write_json_atomic({"cells": verdicts}, snakemake.output.verdict_json)
     for verdict in verdicts:
         print(verdict)

@@ -5,10 +5,11 @@ import json
 
 import xarray as xr
 
-from drillsim import plots, study
+from drillsim import plots
+from drillsim.pipeline import grids, jobs
 
-with study.job_log(snakemake.log[0]):
-    plan = study.StudyPlan.from_config(snakemake.config)
+with jobs.job_log(snakemake.log[0]):
+    plan = grids.StudyPlan.from_config(snakemake.config)
     options = plots.PlotOptions.from_config(snakemake.config["plots"])
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)

@@ -5,9 +5,10 @@ import json
 
 import xarray as xr
 
-from drillsim import plots, study
+from drillsim import plots
+from drillsim.pipeline import jobs
 
-with study.job_log(snakemake.log[0]):
+with jobs.job_log(snakemake.log[0]):
     options = plots.PlotOptions.from_config(snakemake.config["plots"])
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)

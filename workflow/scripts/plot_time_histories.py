@@ -3,11 +3,12 @@ of one nominal cell (drillsim.plots)."""
 
 import json
 
-from drillsim import plots, study
+from drillsim import plots
+from drillsim.pipeline import grids, jobs
 
-with study.job_log(snakemake.log[0]):
+with jobs.job_log(snakemake.log[0]):
     options = plots.PlotOptions.from_config(snakemake.config["plots"])
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
     cell = plots.time_history_cell(options, optima)
-    plots.time_history_figure(study.nominal_path(cell), cell, options, snakemake.output[0])
+    plots.time_history_figure(grids.nominal_path(cell), cell, options, snakemake.output[0])

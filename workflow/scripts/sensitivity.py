@@ -1,20 +1,22 @@
 """Snakemake script of rule `sensitivity`: Sobol' indices per cell from a polynomial chaos
-expansion on the realisations (drillsim.sensitivity)."""
+expansion on the realisations (drillsim.analysis.sensitivity)."""
 
 import xarray as xr
 
-from drillsim import sensitivity, study
-from drillsim.io import write_dataset_atomic
-from drillsim.uncertainty import UncertaintyStudy
+from drillsim.analysis import sensitivity
+from drillsim.io.atomic import write_dataset_atomic
+from drillsim.pipeline import jobs, tables
+from drillsim.uq import montecarlo
+from drillsim.uq.laws import UncertaintyStudy
 
-with study.job_log(snakemake.log[0]):
-    laws = UncertaintyStudy.from_config(study.uncertainty_section(snakemake.config)).laws
+with jobs.job_log(snakemake.log[0]):
+    laws = UncertaintyStudy.from_config(montecarlo.uncertainty_section(snakemake.config)).laws
     settings = sensitivity.SensitivitySettings.from_config(snakemake.config.get("sensitivity"))
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         dataset = sensitivity.sensitivity_map(stochastic.load(), laws, settings)
     write_dataset_atomic(dataset, snakemake.output.dataset)
     rows = sensitivity.summary_rows(dataset)
-    study.write_table(rows, sensitivity.SUMMARY_FIELDS, snakemake.output.table,
+    tables.write_table(rows, sensitivity.SUMMARY_FIELDS, snakemake.output.table,
                       snakemake.output.table_md,
                       title="Sobol' indices per cell (polynomial chaos on the realisations)")
     for row in rows:

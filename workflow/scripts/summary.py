@@ -6,9 +6,11 @@ import json
 
 import xarray as xr
 
-from drillsim import report, study
+from drillsim import report
+from drillsim.io import atomic
+from drillsim.pipeline import jobs
 
-with study.job_log(snakemake.log[0]):
+with jobs.job_log(snakemake.log[0]):
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
     with open(snakemake.input.comparison, newline="") as handle:
@@ -28,8 +30,8 @@ with study.job_log(snakemake.log[0]):
                       attrs.get("config_fingerprint", "unknown"),
                   "physics source fingerprint": attrs.get("source_fingerprint", "unknown")}
     text = report.summary_rst(optima, comparison, verdicts, sensitivity, provenance)
-    study.write_text_atomic(report.provenance_rst(snakemake.config, provenance),
+    atomic.write_text_atomic(report.provenance_rst(snakemake.config, provenance),
                             snakemake.output.provenance)
-    study.write_text_atomic(text, snakemake.output.rst)
-    study.write_text_atomic(report.summary_html(text), snakemake.output.html)
+    atomic.write_text_atomic(text, snakemake.output.rst)
+    atomic.write_text_atomic(report.summary_html(text), snakemake.output.html)
     print(f"wrote {snakemake.output.rst} and {snakemake.output.html}")

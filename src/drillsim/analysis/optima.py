@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from drillsim.statistics import (
+from drillsim.analysis.statistics import (
     constraint_met,
     mean_with_interval,
     quantiles,

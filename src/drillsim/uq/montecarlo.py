@@ -1,9 +1,9 @@
 """Running one grid cell of the study: the code behind ``drillsim cell``.
 
-Kept apart from :mod:`drillsim.study` (grids, aggregation, tables) because what it does
+Kept apart from :mod:`drillsim.pipeline` (grids, aggregation, tables) because what it does
 decides the content of every cell file: it is part of the "physics" source fingerprint
-(:data:`drillsim.study.NON_PHYSICS_MODULES` does not list it), so editing it reruns every
-simulation job, while editing the post-processing in :mod:`drillsim.study` does not.
+(:data:`drillsim.io.provenance.NON_PHYSICS_MODULES` does not list it), so editing it reruns every
+simulation job, while editing the post-processing in :mod:`drillsim.pipeline` does not.
 """
 
 from __future__ import annotations
@@ -12,10 +12,52 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from .config import ConfigError, SimulationSettings
-from .study import (block_realizations, canonical_json, parse_realizations, source_fingerprint,
-                    uncertainty_section)
-from .units import M_PER_H, RPM
+from drillsim.config import ConfigError, SimulationSettings
+from drillsim.io.provenance import canonical_json, source_fingerprint
+from drillsim.units import M_PER_H, RPM
+
+
+def n_blocks(n_realizations: int, block_size: int) -> int:
+    """Number of blocks ⌈n_realizations / block_size⌉."""
+    if n_realizations < 1 or block_size < 1:
+        raise ValueError(f"n_realizations and block_size: must be >= 1, got "
+                         f"{n_realizations}, {block_size}")
+    return -(-n_realizations // block_size)
+
+
+def block_realizations(block: int, block_size: int, n_realizations: int) -> range:
+    """Realisation indices of block ``block``: ``block·size`` … up to ``n_realizations``.
+
+    Every block but the last is full; the last one holds the remainder. Raising
+    ``n_realizations`` to a multiple of ``block_size`` therefore leaves every existing full
+    block unchanged (a shorter last block grows, and is rerun).
+
+    >>> list(block_realizations(1, 4, 10)), list(block_realizations(2, 4, 10))
+    ([4, 5, 6, 7], [8, 9])
+    """
+    if not 0 <= block < n_blocks(n_realizations, block_size):
+        raise ValueError(f"block: must be in [0, {n_blocks(n_realizations, block_size)}), "
+                         f"got {block}")
+    start = block * block_size
+    return range(start, min(start + block_size, n_realizations))
+
+
+def parse_realizations(text: str) -> range:
+    """Read ``START:STOP`` (STOP excluded) as a range of realisation indices."""
+    try:
+        start, stop = (int(part) for part in text.split(":"))
+    except ValueError:
+        raise ValueError(f"--realizations: expected START:STOP (integers), got {text!r}") from None
+    if not 0 <= start < stop:
+        raise ValueError(f"--realizations: need 0 <= START < STOP, got {text!r}")
+    return range(start, stop)
+
+
+def uncertainty_section(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``uncertainty`` section with exactly the keys UncertaintyStudy.from_config takes."""
+    section = config.get("uncertainty") or {}
+    keys = ("alpha", "gamma", "mu", "seed", "design")
+    return {key: section[key] for key in keys if key in section}
 
 
 def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
@@ -43,12 +85,12 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
     Returns
     -------
     xarray.Dataset
-        :func:`drillsim.io.simulation_dataset` with provenance attributes:
+        :func:`drillsim.io.files.simulation_dataset` with provenance attributes:
         ``config_fingerprint`` (model), ``simulation_settings`` and ``source_fingerprint``,
         and for blocks ``uncertainty`` and ``realization_range``.
     """
-    from .io import provenance_attrs
-    from .simulate import simulate
+    from drillsim.dynamics.simulate import simulate
+    from drillsim.io.provenance import provenance_attrs
 
     settings = SimulationSettings.from_dict(config.get("simulation"))
     attrs = {**provenance_attrs(model.parameters),
@@ -58,7 +100,7 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
         result = simulate(model, V0, Omega, settings, progress=progress, threads=threads)
         attrs["bit_rock"] = "nominal (model.bit_rock)"
         return result.to_dataset(attrs=attrs, realizations=np.array([0]))
-    from .uncertainty import UncertaintyStudy, sample_realisations
+    from drillsim.uq.laws import UncertaintyStudy, sample_realisations
 
     indices = np.asarray(list(realizations), dtype=np.int64)
     study = UncertaintyStudy.from_config(uncertainty_section(config))
@@ -109,9 +151,10 @@ def cell_command(config_path: str, model_path: str, V0: str, Omega: str, out: st
     """
     import time
 
-    from .config import load_config
-    from .io import load_model, write_dataset_atomic
-    from .units import parse_speed
+    from drillsim.config import load_config
+    from drillsim.io.atomic import write_dataset_atomic
+    from drillsim.io.files import load_model
+    from drillsim.units import parse_speed
 
     started = time.perf_counter()
     config = load_config(config_path)

@@ -1,9 +1,9 @@
-"""NetCDF files of drillsim: the saved model, the static state, atomic writes.
+"""NetCDF datasets of drillsim: the saved model, the static state, the simulation results.
 
 The model file holds what is expensive or solver-dependent: the reduced basis Φ with its
 ω² and mode kinds, and the static state (Q0 and the wall contact force). The finite
 element matrices are not stored: :func:`load_model` rebuilds them from the stored
-parameters with :func:`drillsim.assembly.build_finite_element_model`, which is cheap and
+parameters with :func:`drillsim.fe.assembly.build_finite_element_model`, which is cheap and
 deterministic. Layout of a model file::
 
     dims       x (n_nodes), dof (n_dofs = 6 n_nodes), basis (n_basis)
@@ -19,89 +19,32 @@ deterministic. Layout of a model file::
                                drillsim_version, static_newton_iterations,
                                static_relative_residual, Conventions = "CF-1.8"
 
-Every write goes to a temporary file in the destination directory and is then renamed
-over the destination (:func:`os.replace`, atomic on POSIX): a crashed or interrupted job
-leaves either the old file or none, never a truncated one.
+Every write goes through :func:`drillsim.io.atomic.write_dataset_atomic`: a crashed or
+interrupted job leaves either the old file or none, never a truncated one.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
-import uuid
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 import xarray as xr
 
-from . import __version__
-from .assembly import build_finite_element_model
-from .config import ModelParameters
-from .element import DOFS_PER_NODE, FIELD_NAMES, V, W
-from .model import DrillstringModel
-from .reduction import ReducedBasis
-from .static import StaticState
+from drillsim import __version__
+from drillsim.config import ModelParameters
+from drillsim.fe.assembly import build_finite_element_model
+from drillsim.fe.element import DOFS_PER_NODE, FIELD_NAMES, V, W
+from drillsim.fe.reduction import ReducedBasis
+from drillsim.io.atomic import write_dataset_atomic
+from drillsim.io.provenance import canonical_json, config_fingerprint, provenance_attrs
+from drillsim.model.build import DrillstringModel
+from drillsim.model.static import StaticState
 
 #: Kind of file written by :func:`save_model`, checked by :func:`load_model`.
 MODEL_FILE_KIND = "drillsim-model"
-
-
-def canonical_json(data: Any) -> str:
-    """JSON text with sorted keys and no whitespace: equal data give equal text."""
-    return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
-
-
-def fingerprint(data: Any) -> str:
-    """sha256 (hex) of the canonical JSON of ``data``."""
-    return hashlib.sha256(canonical_json(data).encode()).hexdigest()
-
-
-def config_fingerprint(parameters: ModelParameters) -> str:
-    """sha256 (hex) of the canonical JSON of the model parameters."""
-    return fingerprint(parameters.to_dict())
-
-
-def provenance_attrs(parameters: ModelParameters) -> dict[str, str]:
-    """Global attributes every drillsim NetCDF file carries (version, fingerprint)."""
-    return {
-        "Conventions": "CF-1.8",
-        "drillsim_version": __version__,
-        "config_fingerprint": config_fingerprint(parameters),
-    }
-
-
-def write_dataset_atomic(dataset: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write an xarray Dataset to NetCDF-4 atomically.
-
-    The data go to a hidden temporary file next to ``path`` which then replaces ``path``
-    in one rename. On any error the temporary file is removed and an existing ``path``
-    is left untouched. Missing parent directories are created.
-
-    Parameters
-    ----------
-    dataset : xarray.Dataset
-    path : str or path-like
-        Destination, conventionally ``*.nc``.
-
-    Returns
-    -------
-    pathlib.Path
-        The destination path.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # A unique name in the same directory (same file system, so os.replace is atomic);
-    # created by the NetCDF library itself, so it gets the usual umask permissions.
-    temporary = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        dataset.to_netcdf(temporary, format="NETCDF4", engine="netcdf4")
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-    return path
 
 
 def _kinds_array(kinds) -> np.ndarray:
@@ -328,7 +271,7 @@ _STATION_SERIES = {
 
 def simulation_dataset(result, attrs: Mapping[str, Any] | None = None,
                        realizations=None) -> xr.Dataset:
-    """CF-style Dataset of a :class:`drillsim.simulate.SimulationResult`.
+    """CF-style Dataset of a :class:`drillsim.dynamics.simulate.SimulationResult`.
 
     Dims ``realization``, ``time`` and ``station``; scalar coordinates ``V0`` (m/s) and
     ``Omega`` (rad/s) so that cells combine with :func:`xarray.combine_by_coords`.

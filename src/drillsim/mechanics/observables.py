@@ -16,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .element import DOFS_PER_NODE, element_strains
+from drillsim.fe.element import DOFS_PER_NODE, element_strains
 
 N_ANGLES = 16
 #: Elements whose sampled maximum is within this fraction of the best are refined.

@@ -12,7 +12,7 @@ string started at rest. Projecting eq. 10 on Φ::
     q̈ + c q̇ + (c ṡ + s̈) Φᵀ[M]V_rb = Φᵀ F(Q, Q̇, Q̈),
 
 F the elastic, gravity, wall, bit-rock and gyroscopic force of
-:func:`drillsim.forces.total_force`. Newmark's average acceleration rule (γ = ½, β = ¼)
+:func:`drillsim.mechanics.forces.total_force`. Newmark's average acceleration rule (γ = ½, β = ¼)
 makes q̇ₙ₊₁ and q̈ₙ₊₁ affine in qₙ₊₁; each step's nonlinear equations r(qₙ₊₁) = 0 are
 solved by
 
@@ -51,11 +51,20 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from .bitrock import bit_damping, xi
-from .element import DOFS_PER_NODE, THETA_X, U, V, W
-from .forces import (BIT_FORCE, BIT_TORQUE, CONTACT_DISSIPATION, CONTACT_ENERGY,
-                     GYRO_ENERGY, N_CONTACTS, N_SCALARS, STRAIN_ENERGY, total_force)
-from .observables import running_max_von_mises
+from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
+from drillsim.mechanics.bitrock import bit_damping, xi
+from drillsim.mechanics.forces import (
+    BIT_FORCE,
+    BIT_TORQUE,
+    CONTACT_DISSIPATION,
+    CONTACT_ENERGY,
+    GYRO_ENERGY,
+    N_CONTACTS,
+    N_SCALARS,
+    STRAIN_ENERGY,
+    total_force,
+)
+from drillsim.mechanics.observables import running_max_von_mises
 
 
 class ReducedSystem(NamedTuple):

@@ -2,7 +2,7 @@
 
 A :class:`DrillstringModel` bundles the parameters, the assembled finite element model,
 the reduced basis and the initial (static) state. :func:`build_model` makes one from
-parameters; :mod:`drillsim.io` saves it to NetCDF and loads it back without redoing the
+parameters; :mod:`drillsim.io.files` saves it to NetCDF and loads it back without redoing the
 modal analysis or the static solve.
 """
 
@@ -12,10 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import FiniteElementModel, build_finite_element_model
-from .config import ModelParameters
-from .reduction import ReducedBasis, reduced_basis
-from .static import StaticState, static_equilibrium
+from drillsim.config import ModelParameters
+from drillsim.fe.assembly import FiniteElementModel, build_finite_element_model
+from drillsim.fe.reduction import ReducedBasis, reduced_basis
+from drillsim.model.static import StaticState, static_equilibrium
 
 
 @dataclass(frozen=True)

@@ -477,7 +477,7 @@ def sensitivity_map(stochastic, laws, settings: SensitivitySettings | None = Non
     stochastic : xarray.Dataset
         ``results/maps/stochastic.nc``: per-realisation observables and the drawn
         ``alpha_br``, ``gamma_br``, ``mu_br`` on (V0, Omega, realization).
-    laws : drillsim.uncertainty.BitRockLaws
+    laws : drillsim.uq.laws.BitRockLaws
         The laws the realisations were drawn from (basis of the expansion).
     settings : SensitivitySettings, optional
     observables : sequence of str
@@ -496,8 +496,8 @@ def sensitivity_map(stochastic, laws, settings: SensitivitySettings | None = Non
     """
     import xarray as xr
 
-    from .analysis import failed_realisations
-    from .uncertainty import PARAMETER_NAMES, joint_distribution
+    from drillsim.analysis.optima import failed_realisations
+    from drillsim.uq.laws import PARAMETER_NAMES, joint_distribution
 
     settings = settings or SensitivitySettings()
     distribution = joint_distribution(laws)

@@ -16,18 +16,49 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import SimulationSettings
-from .element import DOFS_PER_NODE, THETA_X, U, V, W
-from .contact import wall_constants
-from .integrator import (FAILURES, INTEGRALS, R_FACTORISATIONS, R_FAILURE, R_FAILURE_STEP, R_FAILURE_TIME,
-                         R_FIRST_ENERGY, R_IMPACTS, R_ITERATIONS, R_LAST_ENERGY,
-                         R_MAX_CONTACT_FORCE, R_MAX_STEP, R_MIN_STEP, R_REJ_BIT,
-                         R_REJ_CONTACT, R_REJ_ENERGY, R_REJ_ERROR, R_REJ_ITERATION, R_STATUS,
-                         R_STEPS, R_STRESS, R_STRESS_ELEMENT, R_STRESS_TIME, R_TANGENTS, RUN,
-                         SERIES, SS_CONTACT_TIME, SS_IMPACTS, SS_MAX_FORCE, ST_FORCE, ST_V,
-                         ST_W, STATION_SCALARS, STATION_SERIES, ReducedSystem, StepControl,
-                         integrate_realisation)
-from .model import DrillstringModel
+from drillsim.config import SimulationSettings
+from drillsim.dynamics.integrator import (
+    FAILURES,
+    INTEGRALS,
+    R_FACTORISATIONS,
+    R_FAILURE,
+    R_FAILURE_STEP,
+    R_FAILURE_TIME,
+    R_FIRST_ENERGY,
+    R_IMPACTS,
+    R_ITERATIONS,
+    R_LAST_ENERGY,
+    R_MAX_CONTACT_FORCE,
+    R_MAX_STEP,
+    R_MIN_STEP,
+    R_REJ_BIT,
+    R_REJ_CONTACT,
+    R_REJ_ENERGY,
+    R_REJ_ERROR,
+    R_REJ_ITERATION,
+    R_STATUS,
+    R_STEPS,
+    R_STRESS,
+    R_STRESS_ELEMENT,
+    R_STRESS_TIME,
+    R_TANGENTS,
+    RUN,
+    SERIES,
+    SS_CONTACT_TIME,
+    SS_IMPACTS,
+    SS_MAX_FORCE,
+    ST_FORCE,
+    ST_V,
+    ST_W,
+    STATION_SCALARS,
+    STATION_SERIES,
+    ReducedSystem,
+    StepControl,
+    integrate_realisation,
+)
+from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
+from drillsim.mechanics.contact import wall_constants
+from drillsim.model.build import DrillstringModel
 
 STATUS_OK, STATUS_FAILED = 0, 1
 
@@ -101,7 +132,7 @@ class SimulationResult:
         realizations : array_like of int, optional
             Realisation indices of the batch (default 0 … B−1).
         """
-        from .io import simulation_dataset
+        from drillsim.io.files import simulation_dataset
 
         return simulation_dataset(self, attrs, realizations)
 
@@ -191,8 +222,8 @@ def warm_up() -> float:
     The kernels' types do not depend on the model size, so this is the compilation every
     later run reuses (``drillsim model`` calls it, so pipeline jobs find the cache ready).
     """
-    from .config import ModelParameters
-    from .model import build_model
+    from drillsim.config import ModelParameters
+    from drillsim.model.build import build_model
 
     started = wallclock.perf_counter()
     model = build_model(ModelParameters.from_dict({"n_elements": 4,
@@ -224,7 +255,7 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     """Integrate the drillstring dynamics at (V0, Ω) for one or several realisations.
 
     Each realisation is integrated alone by the compiled
-    :func:`drillsim.integrator.integrate_realisation`, with its own steps, so realisation
+    :func:`drillsim.dynamics.integrator.integrate_realisation`, with its own steps, so realisation
     i gives the same numbers, bit for bit, whatever batch it is in (and whatever the
     number of threads).
 

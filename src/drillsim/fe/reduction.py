@@ -15,9 +15,9 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse.linalg as spla
 
-from .assembly import FiniteElementModel
-from .config import ReducedBasisSettings
-from .element import DOFS_PER_NODE, THETA_X, THETA_Y, THETA_Z, U, V, W
+from drillsim.config import ReducedBasisSettings
+from drillsim.fe.assembly import FiniteElementModel
+from drillsim.fe.element import DOFS_PER_NODE, THETA_X, THETA_Y, THETA_Z, U, V, W
 
 MODE_KINDS = ("axial", "torsional", "bending", "static-correction")
 

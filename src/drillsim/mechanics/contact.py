@@ -19,7 +19,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .config import ModelParameters
+from drillsim.config import ModelParameters
 
 
 def wall_constants(parameters: ModelParameters) -> np.ndarray:

@@ -15,9 +15,19 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .config import ModelParameters
-from .element import (DOFS_PER_NODE, THETA_X, THETA_Y, THETA_Z, U, V, W, Section,
-                      element_mass, element_stiffness)
+from drillsim.config import ModelParameters
+from drillsim.fe.element import (
+    DOFS_PER_NODE,
+    THETA_X,
+    THETA_Y,
+    THETA_Z,
+    Section,
+    U,
+    V,
+    W,
+    element_mass,
+    element_stiffness,
+)
 
 
 @dataclass(frozen=True)

@@ -18,10 +18,10 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .config import ModelParameters, SimulationSettings
-from .model import build_model
-from .simulate import simulate
-from .units import M_PER_H, RPM
+from drillsim.config import ModelParameters, SimulationSettings
+from drillsim.dynamics.simulate import simulate
+from drillsim.model.build import build_model
+from drillsim.units import M_PER_H, RPM
 
 #: The paper's operating points of interest (V0 m/h, Ω rpm) and what it reports there.
 PAPER_POINTS = {

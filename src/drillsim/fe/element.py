@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .config import ModelParameters
+from drillsim.config import ModelParameters
 
 DOFS_PER_NODE = 6
 U, V, W, THETA_X, THETA_Y, THETA_Z = range(DOFS_PER_NODE)

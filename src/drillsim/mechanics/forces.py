@@ -6,9 +6,9 @@ on the reduced basis by the integrator. ``total_force`` returns
     F = −(f_int(Q) − [K]Q) − [K]Q + F_gravity + F_wall + F_bit + F_gyro
       = −f_int(Q) + F_gravity + F_wall + F_bit + F_gyro,
 
-i.e. the whole elastic force (linear and geometric stiffness, :mod:`drillsim.element`),
-the wall shock and friction (:mod:`drillsim.contact`), the bit-rock force and torque at
-x = L (:mod:`drillsim.bitrock`) and the gyroscopic inertial force of model.md §3::
+i.e. the whole elastic force (linear and geometric stiffness, :mod:`drillsim.fe.element`),
+the wall shock and friction (:mod:`drillsim.mechanics.contact`), the bit-rock force and torque at
+x = L (:mod:`drillsim.mechanics.bitrock`) and the gyroscopic inertial force of model.md §3::
 
     F_θx = −(ρJ/2)(θz θ̈y − θy θ̈z)
     F_θy = −ρJ θ̇x θ̇z − (ρJ/2) θ̈x θz
@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import numba
 
-from .bitrock import bit_force, bit_torque
-from .contact import wall_forces
-from .element import internal_force
+from drillsim.fe.element import internal_force
+from drillsim.mechanics.bitrock import bit_force, bit_torque
+from drillsim.mechanics.contact import wall_forces
 
 # Indices of the scalars returned by total_force.
 STRAIN_ENERGY, CONTACT_ENERGY, CONTACT_DISSIPATION, N_CONTACTS, BIT_FORCE, BIT_TORQUE, \

@@ -4,8 +4,8 @@ Solves, on the free DOFs of the full finite element model,
 
     f_int(Q) − F_g − F_wall(Q) = 0,
 
-with the nonlinear elastic force of :func:`drillsim.element.internal_force` and the penalty
-wall force of :mod:`drillsim.contact` (no velocity, so no damping or friction), by Newton's
+with the nonlinear elastic force of :func:`drillsim.fe.element.internal_force` and the penalty
+wall force of :mod:`drillsim.mechanics.contact` (no velocity, so no damping or friction), by Newton's
 method with the tangent [K] + K_wall(Q) and a backtracking line search. The start is the
 Euler–Bernoulli shape of a pipe lying on a rigid floor (:func:`_lying_pipe_guess`).
 """
@@ -18,9 +18,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .assembly import FiniteElementModel
-from .contact import wall_constants, wall_forces, wall_stiffness_blocks
-from .element import DOFS_PER_NODE, THETA_Y, V, W, internal_force
+from drillsim.fe.assembly import FiniteElementModel
+from drillsim.fe.element import DOFS_PER_NODE, THETA_Y, V, W, internal_force
+from drillsim.mechanics.contact import wall_constants, wall_forces, wall_stiffness_blocks
 
 
 class StaticSolveError(RuntimeError):

@@ -1,0 +1,279 @@
+"""Cell files into maps: checks of the files, deterministic and stochastic maps, statistics."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import math
+import os
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from drillsim.pipeline.grids import (
+    CELL_DECIMALS,
+    CELLS_DIR,
+    Cell,
+    StudyPlan,
+    block_path,
+    nominal_path,
+)
+from drillsim.units import M_PER_H, RPM
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+#: ``status`` of a cell of the union map that no window asked to simulate.
+STATUS_NOT_SIMULATED = -1
+
+
+#: Per-realisation scalar variables of a cell file that the aggregated maps keep.
+SCALAR_VARIABLES: tuple[str, ...] = (
+    "rop", "efficiency", "max_von_mises", "max_von_mises_x", "max_von_mises_t",
+    "mean_bit_velocity", "off_rock_fraction", "status", "failure_reason",
+    "alpha_br", "gamma_br", "mu_br", "energy_residual", "work_input",
+)
+
+
+def _open(path) -> "xr.Dataset":
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="netcdf4") as opened:
+        return opened.load()
+
+
+#: Global attributes of every cell file (:func:`drillsim.uq.montecarlo.run_cell`); blocks also
+#: carry :data:`BLOCK_ATTRIBUTES`. A file without them is not a finished drillsim cell file.
+CELL_ATTRIBUTES: tuple[str, ...] = ("Conventions", "drillsim_version", "config_fingerprint",
+                                    "simulation_settings", "source_fingerprint", "bit_rock")
+
+
+BLOCK_ATTRIBUTES: tuple[str, ...] = ("uncertainty", "realization_range")
+
+
+#: Variables the maps need from every cell file.
+REQUIRED_VARIABLES: tuple[str, ...] = ("rop", "efficiency", "max_von_mises", "status")
+
+
+def check_cell_file(path: str | os.PathLike, cell: Cell,
+                    realizations: range | None = None) -> str | None:
+    """Why the cell file ``path`` cannot be aggregated, or None when it can.
+
+    Opens the file and reads every variable (a truncated or overwritten HDF5 file fails
+    here), then checks the provenance attributes (:data:`CELL_ATTRIBUTES`, and
+    :data:`BLOCK_ATTRIBUTES` for a block), the variables the maps need, and that the file
+    holds the cell of its path and the realisations of its block (``realizations``; None:
+    the nominal run, realisation 0).
+
+    Returns
+    -------
+    str or None
+        A short reason, e.g. ``unreadable (NetCDF: HDF error)``.
+    """
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as opened:
+            dataset = opened.load()
+    except FileNotFoundError:
+        return "missing"
+    except Exception as exc:  # netCDF4/HDF5 raise OSError, RuntimeError, ValueError, ...
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        return f"unreadable ({text})"
+    expected = CELL_ATTRIBUTES + (BLOCK_ATTRIBUTES if realizations is not None else ())
+    missing = [name for name in expected if name not in dataset.attrs]
+    if missing:
+        return (f"provenance attribute {missing[0]} missing (not a finished drillsim cell "
+                "file)")
+    absent = [name for name in REQUIRED_VARIABLES if name not in dataset.data_vars]
+    if absent:
+        return f"variable {absent[0]} missing"
+    for name, value, unit in (("V0", cell.V0, "m s-1"), ("Omega", cell.Omega, "rad s-1")):
+        stored = float(dataset[name]) if name in dataset.coords else math.nan
+        if not math.isclose(stored, value, rel_tol=1e-12):
+            return f"holds {name} = {stored!r} {unit}, not the {value!r} {unit} of its cell {cell}"
+    held = [int(i) for i in dataset["realization"].values] if "realization" in dataset.coords else []
+    wanted = [0] if realizations is None else list(realizations)
+    if held != wanted:
+        return f"holds realisations {held}, expected {wanted}"
+    if realizations is not None and (dataset.attrs["realization_range"]
+                                     != f"{realizations.start}:{realizations.stop}"):
+        return (f"realization_range {dataset.attrs['realization_range']!r}, expected "
+                f"'{realizations.start}:{realizations.stop}'")
+    return None
+
+
+def check_cell_files(plan: StudyPlan, root: str = CELLS_DIR) -> list[tuple[str, str]]:
+    """``(path, reason)`` of every cell file of ``plan`` that cannot be aggregated.
+
+    Every nominal file of both grids and every block file of the rop grid, checked by
+    :func:`check_cell_file`; an empty list when all are sound.
+    """
+    problems = []
+    for cell in plan.nominal_cells:
+        path = nominal_path(cell, root)
+        reason = check_cell_file(path, cell)
+        if reason:
+            problems.append((path, reason))
+    for cell in plan.stochastic_cells:
+        for block in range(plan.n_blocks):
+            path = block_path(cell, block, root)
+            reason = check_cell_file(path, cell, plan.block_realizations(block))
+            if reason:
+                problems.append((path, reason))
+    return problems
+
+
+def cell_scalars(dataset) -> "xr.Dataset":
+    """The per-realisation scalars of a cell file, with V0 and Omega as length-1 dims."""
+    names = [name for name in SCALAR_VARIABLES if name in dataset.data_vars]
+    scalars = dataset[names]
+    scalars = scalars.drop_vars([c for c in scalars.coords
+                                 if c not in ("V0", "Omega", "realization")])
+    scalars.attrs = {}
+    return scalars.expand_dims(["V0", "Omega"])
+
+
+def _grid_coords_display(ds):
+    """Add m/h and rpm convenience coordinates next to the SI V0 and Omega."""
+    ds = ds.assign_coords(
+        V0_m_per_h=("V0", np.round(ds["V0"].values / M_PER_H, CELL_DECIMALS),
+                    {"units": "m h-1", "long_name": "imposed axial velocity V0 (display unit)"}),
+        Omega_rpm=("Omega", np.round(ds["Omega"].values / RPM, CELL_DECIMALS),
+                   {"units": "rpm", "long_name": "imposed rotation speed Omega (display unit)"}),
+    )
+    if "realization" in ds.coords:
+        ds["realization"].attrs.update({"units": "1",
+                                        "long_name": "realisation index of the bit-rock parameters"})
+    if "failure_reason" in ds.data_vars:
+        ds["failure_reason"].attrs.update({"units": "1",
+                                           "long_name": "why a failed run failed (empty when ok)"})
+    ds["V0"].attrs.update({"units": "m s-1", "long_name": "imposed axial velocity V0"})
+    ds["Omega"].attrs.update({"units": "rad s-1", "long_name": "imposed rotation speed Omega"})
+    return ds
+
+
+def _combine(datasets):
+    import xarray as xr
+
+    return xr.combine_by_coords(datasets, combine_attrs="drop_conflicts",
+                                data_vars="all", coords="different", compat="no_conflicts",
+                                join="outer")
+
+
+def _cell_mask(ds, cells: Sequence[Cell]):
+    import xarray as xr
+
+    mask = np.zeros((ds.sizes["V0"], ds.sizes["Omega"]), dtype=bool)
+    v0, omega = ds["V0"].values, ds["Omega"].values
+    for cell in cells:
+        i = np.flatnonzero(np.isclose(v0, cell.V0, rtol=1e-12, atol=0))
+        j = np.flatnonzero(np.isclose(omega, cell.Omega, rtol=1e-12, atol=0))
+        if i.size and j.size:
+            mask[i[0], j[0]] = True
+    return xr.DataArray(mask, dims=("V0", "Omega"))
+
+
+def deterministic_map(nominal_files: Mapping[Cell, str | os.PathLike],
+                      efficiency_cells: Sequence[Cell], rop_cells: Sequence[Cell],
+                      uts: float):
+    """The nominal runs of both windows on one (V0, Omega) grid.
+
+    Parameters
+    ----------
+    nominal_files : mapping Cell -> path
+        Nominal cell files (every cell of both windows).
+    efficiency_cells, rop_cells : sequence of Cell
+        Cells of each window.
+    uts : float
+        Ultimate tensile strength, Pa, for the stress margin.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims (V0, Omega) over the union of the grids: ``rop`` (m s-1), ``efficiency`` (1),
+        ``max_von_mises`` (Pa), ``stress_margin`` (Pa, NaN where failed), ``status``
+        (0 ok, 1 failed, −1 not simulated: the cell belongs to neither grid), the other
+        per-run scalars, and the masks ``in_efficiency_window`` and ``in_rop_window``.
+    """
+    import xarray as xr
+
+    from drillsim.analysis.optima import stress_margin
+
+    def window(cells):
+        return _combine([cell_scalars(_open(nominal_files[c])) for c in cells])
+
+    parts = [window(efficiency_cells), window(rop_cells)]
+    # Cells of neither grid come out NaN (status: float NaN) and are then flagged.
+    merged = xr.merge(parts, join="outer", compat="no_conflicts", combine_attrs="override")
+    merged = merged.isel(realization=0, drop=True)
+    merged["status"] = merged["status"].fillna(STATUS_NOT_SIMULATED).astype(np.int8)
+    if "failure_reason" in merged:
+        merged["failure_reason"] = merged["failure_reason"].fillna("").astype(str).astype(object)
+    merged["status"].attrs.update({"units": "1", "long_name": "run status (0 ok, 1 failed, "
+                                   "-1 not simulated)",
+                                   "flag_values": np.array([-1, 0, 1], dtype=np.int8),
+                                   "flag_meanings": "not_simulated ok failed"})
+    merged["stress_margin"] = stress_margin(merged.where(merged["status"] >= 0), uts)
+    merged["stress_margin"].attrs.update({"units": "Pa"})
+    for name, cells in (("in_efficiency_window", efficiency_cells), ("in_rop_window", rop_cells)):
+        merged[name] = _cell_mask(merged, cells).astype(np.int8)
+        merged[name].attrs = {"units": "1", "long_name": f"cell belongs to the {name[3:]} grid "
+                              "(1) or not (0)"}
+    merged = _grid_coords_display(merged)
+    merged.attrs = {"title": "drillsim deterministic (nominal) maps", "uts_pa": float(uts),
+                    **_provenance(_open_attrs(nominal_files.values()))}
+    return merged
+
+
+def _open_attrs(paths) -> dict:
+    import xarray as xr
+
+    for path in paths:
+        with xr.open_dataset(path, engine="netcdf4") as opened:
+            return dict(opened.attrs)
+    return {}
+
+
+def _provenance(attrs: Mapping[str, Any]) -> dict:
+    keys = ("Conventions", "drillsim_version", "config_fingerprint", "simulation_settings",
+            "source_fingerprint", "uncertainty")
+    return {key: attrs[key] for key in keys if key in attrs}
+
+
+def window_map(ds, cells: Sequence[Cell]):
+    """The part of a union map on the grid of ``cells`` (a window's cells)."""
+    mask = _cell_mask(ds, cells)
+    rows = np.flatnonzero(mask.values.any(axis=1))
+    columns = np.flatnonzero(mask.values.any(axis=0))
+    return ds.isel(V0=rows, Omega=columns)
+
+
+def stochastic_map(block_files: Iterable[str | os.PathLike]):
+    """Per-realisation scalars of every block file on dims (V0, Omega, realization).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``rop``, ``efficiency``, ``max_von_mises``, ``status``, ``alpha_br``, ... with
+        the ``realization`` index as coordinate.
+    """
+    paths = list(block_files)
+    parts = [cell_scalars(_open(path)) for path in paths]
+    combined = _combine(parts).transpose("V0", "Omega", "realization")
+    combined["status"] = combined["status"].fillna(1).astype(np.int8)
+    combined = _grid_coords_display(combined)
+    combined.attrs = {"title": "drillsim stochastic study: per-realisation observables",
+                      **_provenance(_open_attrs(paths))}
+    return combined
+
+
+def statistics_map(stochastic, uts: float, confidence: float = 0.95):
+    """Monte Carlo statistics per cell (:func:`drillsim.analysis.cell_statistics`)."""
+    from drillsim.analysis.optima import cell_statistics
+
+    stats = cell_statistics(stochastic, uts, confidence=confidence)
+    stats = _grid_coords_display(stats)
+    stats.attrs.update({"title": "drillsim Monte Carlo statistics per grid cell",
+                        **_provenance(stochastic.attrs)})
+    return stats

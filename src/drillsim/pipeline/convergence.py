@@ -1,0 +1,160 @@
+"""Monte Carlo convergence at chosen cells: running estimates and their verdicts."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from drillsim.pipeline.aggregation import _provenance
+from drillsim.pipeline.grids import Cell, StudyPlan
+from drillsim.units import M_PER_H
+
+
+def convergence_cells(plan: StudyPlan, optima: Mapping[str, Any]) -> list[tuple[Cell, str]]:
+    """Cells whose convergence is reported, with their role.
+
+    The robust optimum first (role ``robust_optimum``, when one exists), then the
+    configured ``study.convergence_cells`` (role ``configured``), without repeats.
+    """
+    cells: list[tuple[Cell, str]] = []
+    robust = optima.get("robust_rop_optimum", {})
+    if robust.get("feasible"):
+        best = robust["optimum"]
+        cells.append((Cell(best["V0_m_per_h"], best["Omega_rpm"]), "robust_optimum"))
+    for cell in plan.convergence_cells:
+        if cell not in [c for c, _ in cells]:
+            cells.append((cell, "configured"))
+    return cells
+
+
+def convergence_study(stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: float = 0.01,
+                      confidence: float = 0.95):
+    """Monte Carlo convergence conv(N) of the ROP at the given cells.
+
+    Parameters
+    ----------
+    stochastic : xarray.Dataset
+        :func:`stochastic_map` output.
+    cells : sequence of (Cell, str)
+        Cells and their roles (:func:`convergence_cells`).
+    rel_tol, confidence : float
+        As in :func:`drillsim.analysis.statistics.convergence_verdict` and
+        :func:`~drillsim.analysis.statistics.convergence_curve`.
+
+    Returns
+    -------
+    dataset : xarray.Dataset
+        Dims ``cell`` and ``n`` (number of successful realisations N = 1 … n): ``conv``,
+        ``running_mean``, ``running_mean_low``, ``running_mean_high`` (m s-1, NaN past a
+        cell's own n), with cell coordinates ``cell_V0`` (m s-1), ``cell_Omega``
+        (rad s-1), ``cell_V0_m_per_h``, ``cell_Omega_rpm``, ``cell_label``, ``role``.
+    verdicts : list of dict
+        Per cell: labels, role, ``n_realizations``, ``n_excluded``, ``relative_change``,
+        ``rel_tol``, ``converged``, final ``conv`` and E[ROP] in m/h.
+    """
+    import xarray as xr
+
+    from drillsim.analysis.optima import failed_realisations
+    from drillsim.analysis.statistics import (
+        ConvergenceCurve,
+        convergence_curve,
+        convergence_verdict,
+    )
+
+    curves, verdicts = [], []
+    for cell, role in cells:
+        selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
+        # Failed as in the statistics: nonzero status or a NaN observable.
+        rop = np.where(failed_realisations(selected).values, np.nan, selected["rop"].values)
+        order = np.argsort(selected["realization"].values)
+        if np.isfinite(rop).any():
+            curve = convergence_curve(rop[order], confidence=confidence)
+        else:  # every realisation failed: an empty curve, "not converged"
+            empty = np.array([])
+            curve = ConvergenceCurve(np.array([], dtype=int), empty, empty, empty, empty,
+                                     confidence, int(rop.size))
+        verdict = (convergence_verdict(curve, rel_tol) if curve.conv.size >= 2 else None)
+        curves.append(curve)
+        verdicts.append({
+            "cell": str(cell), "V0_m_per_h": cell.V0_m_per_h, "Omega_rpm": cell.Omega_rpm,
+            "role": role, "n_realizations": int(curve.conv.size),
+            "n_excluded": curve.n_excluded,
+            "relative_change": verdict.relative_change if verdict else math.nan,
+            "rel_tol": float(rel_tol),
+            "converged": bool(verdict.converged) if verdict else False,
+            "conv_m_per_h": float(curve.conv[-1] / M_PER_H) if curve.conv.size else math.nan,
+            "mean_rop_m_per_h": (float(curve.running_mean[-1] / M_PER_H) if curve.conv.size
+                                 else math.nan),
+        })
+    n_max = max((c.conv.size for c in curves), default=0)
+
+    def padded(name):
+        out = np.full((len(curves), n_max), np.nan)
+        for row, curve in enumerate(curves):
+            values = getattr(curve, name)
+            out[row, :values.size] = values
+        return out
+
+    long_names = {"conv": "convergence function sqrt((1/N) sum_n ROP_n^2)",
+                  "running_mean": "running mean of ROP over the first N realisations",
+                  "running_mean_low": f"lower {100 * confidence:g} % bound of the running mean",
+                  "running_mean_high": f"upper {100 * confidence:g} % bound of the running mean"}
+    dataset = xr.Dataset(
+        {name: (("cell", "n"), padded(name), {"units": "m s-1", "long_name": long})
+         for name, long in long_names.items()},
+        coords={
+            "n": ("n", np.arange(1, n_max + 1),
+                  {"units": "1", "long_name": "number of successful realisations N"}),
+            "cell_V0": ("cell", [c.V0 for c, _ in cells], {"units": "m s-1",
+                                                           "long_name": "V0 of the cell"}),
+            "cell_Omega": ("cell", [c.Omega for c, _ in cells],
+                           {"units": "rad s-1", "long_name": "Omega of the cell"}),
+            "cell_V0_m_per_h": ("cell", [c.V0_m_per_h for c, _ in cells],
+                                {"units": "m h-1", "long_name": "V0 of the cell (display unit)"}),
+            "cell_Omega_rpm": ("cell", [c.Omega_rpm for c, _ in cells],
+                               {"units": "rpm", "long_name": "Omega of the cell (display unit)"}),
+            "cell_label": ("cell", np.array([c.directory for c, _ in cells], dtype=object),
+                           {"units": "1", "long_name": "cell directory below results/cells"}),
+            "role": ("cell", np.array([r for _, r in cells], dtype=object),
+                     {"units": "1", "long_name": "why the cell is reported (robust_optimum "
+                                                 "or configured in study.convergence_cells)"}),
+        },
+        attrs={"title": "drillsim Monte Carlo convergence of the ROP",
+               "rel_tol": float(rel_tol), "confidence": float(confidence),
+               **_provenance(stochastic.attrs)},
+    )
+    return dataset, verdicts
+
+
+#: Columns of the convergence verdict table (convergence/verdict.csv).
+CONVERGENCE_FIELDS: tuple[str, ...] = (
+    "cell", "V0_m_per_h", "Omega_rpm", "role", "n_realizations", "n_excluded",
+    "relative_change", "rel_tol", "converged", "conv_m_per_h", "mean_rop_m_per_h",
+)
+
+
+def convergence_table(dataset) -> list[dict[str, Any]]:
+    """Long table of a convergence dataset: one row per (cell, N), SI and m/h."""
+    rows = []
+    for k in range(dataset.sizes["cell"]):
+        for index, n in enumerate(dataset["n"].values):
+            conv = float(dataset["conv"].values[k, index])
+            if math.isnan(conv):
+                continue
+            rows.append({
+                "cell": str(dataset["cell_label"].values[k]), "role": str(dataset["role"].values[k]),
+                "N": int(n), "conv_m_per_s": conv,
+                "running_mean_m_per_s": float(dataset["running_mean"].values[k, index]),
+                "running_mean_low_m_per_s": float(dataset["running_mean_low"].values[k, index]),
+                "running_mean_high_m_per_s": float(dataset["running_mean_high"].values[k, index]),
+            })
+    return rows
+
+
+#: Columns of :func:`convergence_table`.
+CONVERGENCE_CURVE_FIELDS: tuple[str, ...] = (
+    "cell", "role", "N", "conv_m_per_s", "running_mean_m_per_s", "running_mean_low_m_per_s",
+    "running_mean_high_m_per_s",
+)

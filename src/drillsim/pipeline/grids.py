@@ -1,0 +1,291 @@
+"""Grid cells, operating windows and the study plan (which cells, which blocks)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from drillsim.config import ConfigError, ModelParameters
+from drillsim.units import M_PER_H, RPM
+from drillsim.uq.montecarlo import block_realizations, n_blocks
+
+#: Decimals of V0 (m/h) and Ω (rpm) in cell labels: the resolution of every grid.
+CELL_DECIMALS = 3
+
+
+#: Where the per-cell simulation files live, relative to the working directory.
+CELLS_DIR = "results/cells"
+
+
+def format_grid_value(value: float) -> str:
+    """The stable label of a V0 (m/h) or Ω (rpm) value: :data:`CELL_DECIMALS` decimals.
+
+    >>> format_grid_value(25), format_grid_value(80 / 7)
+    ('25.000', '11.429')
+    """
+    text = f"{round(float(value), CELL_DECIMALS):.{CELL_DECIMALS}f}"
+    return "0.000" if text == "-0.000" else text
+
+
+def grid_values(lo: float, hi: float, n: int, key: str) -> tuple[float, ...]:
+    """``n`` equally spaced values from ``lo`` to ``hi`` at the label resolution.
+
+    Parameters
+    ----------
+    lo, hi : float
+        Edges of the window (m/h or rpm), both included.
+    n : int
+        Number of values: ≥ 2 when ``lo < hi``, exactly 1 when ``lo == hi``.
+    key : str
+        Config key named in error messages, e.g. ``study.rop_window.V0_m_per_h``.
+
+    Returns
+    -------
+    tuple of float
+        The values, each equal to ``float(format_grid_value(v))``.
+
+    Raises
+    ------
+    ConfigError
+        Inverted window (``lo > hi``), wrong ``n``, or points closer than the label
+        resolution.
+    """
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ConfigError(f"{key}: edges must be finite numbers, got [{lo}, {hi}]")
+    if lo > hi:
+        raise ConfigError(f"{key}: inverted window, lower edge {lo} > upper edge {hi}")
+    if lo <= 0 or float(format_grid_value(lo)) <= 0:
+        raise ConfigError(f"{key}: edges must be > 0 (at the {10.0 ** -CELL_DECIMALS:g} "
+                          f"resolution of the cell labels), got [{lo}, {hi}]")
+    count_key = key.rsplit(".", 1)[0] + (".n_V0" if key.endswith("V0_m_per_h") else ".n_Omega")
+    if lo == hi:
+        if n != 1:
+            raise ConfigError(f"{count_key}: must be 1 when the window is a single value "
+                              f"({lo}), got {n}")
+        return (float(format_grid_value(lo)),)
+    if n < 2:
+        raise ConfigError(f"{count_key}: must be >= 2 for the window [{lo}, {hi}], got {n}")
+    values = tuple(float(format_grid_value(lo + i * (hi - lo) / (n - 1))) for i in range(n))
+    if len(set(values)) != n:
+        raise ConfigError(f"{count_key}: {n} points on [{lo}, {hi}] are closer than the "
+                          f"{10.0 ** -CELL_DECIMALS:g} resolution of the cell labels")
+    return values
+
+
+@dataclass(frozen=True, order=True)
+class Cell:
+    """One operating point of the grid, identified by its labels.
+
+    Attributes
+    ----------
+    V0_m_per_h : float
+        Imposed axial velocity in m/h, rounded to :data:`CELL_DECIMALS` decimals.
+    Omega_rpm : float
+        Imposed rotation speed in rpm, rounded likewise.
+    """
+
+    V0_m_per_h: float
+    Omega_rpm: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "V0_m_per_h", float(format_grid_value(self.V0_m_per_h)))
+        object.__setattr__(self, "Omega_rpm", float(format_grid_value(self.Omega_rpm)))
+
+    @classmethod
+    def from_labels(cls, V0: str, Omega: str) -> "Cell":
+        """The cell of the wildcard values ``V0`` (m/h) and ``Omega`` (rpm)."""
+        return cls(float(V0), float(Omega))
+
+    @property
+    def V0_label(self) -> str:
+        return format_grid_value(self.V0_m_per_h)
+
+    @property
+    def Omega_label(self) -> str:
+        return format_grid_value(self.Omega_rpm)
+
+    @property
+    def V0(self) -> float:
+        """Imposed axial velocity, m/s."""
+        return self.V0_m_per_h * M_PER_H
+
+    @property
+    def Omega(self) -> float:
+        """Imposed rotation speed, rad/s."""
+        return self.Omega_rpm * RPM
+
+    @property
+    def wildcards(self) -> dict[str, str]:
+        """``{"V0": "25.000", "Omega": "57.500"}``, the rule wildcards of the cell."""
+        return {"V0": self.V0_label, "Omega": self.Omega_label}
+
+    @property
+    def directory(self) -> str:
+        """``V0~25.000/Omega~57.500``: the cell's directory below :data:`CELLS_DIR`."""
+        return f"V0~{self.V0_label}/Omega~{self.Omega_label}"
+
+    def __str__(self) -> str:
+        return f"({self.V0_label} m/h, {self.Omega_label} rpm)"
+
+
+def nominal_path(cell: Cell, root: str = CELLS_DIR) -> str:
+    """Path of the nominal simulation of ``cell``."""
+    return f"{root}/{cell.directory}/nominal.nc"
+
+
+def block_path(cell: Cell, block: int, root: str = CELLS_DIR) -> str:
+    """Path of block ``block`` of realisations of ``cell``."""
+    return f"{root}/{cell.directory}/block~{block}.nc"
+
+
+@dataclass(frozen=True)
+class Window:
+    """A rectangular operating window and its structured grid (config ``study.*_window``).
+
+    Attributes
+    ----------
+    key : str
+        Config key, e.g. ``study.rop_window``.
+    V0_m_per_h, Omega_rpm : tuple of float
+        Grid values in m/h and rpm (labels' values, ascending).
+    """
+
+    key: str
+    V0_m_per_h: tuple[float, ...]
+    Omega_rpm: tuple[float, ...]
+
+    @classmethod
+    def from_config(cls, section: Mapping[str, Any], key: str) -> "Window":
+        """Build from ``{V0_m_per_h: [lo, hi], Omega_rpm: [lo, hi], n_V0, n_Omega}``."""
+        if not isinstance(section, Mapping):
+            raise ConfigError(f"{key}: must be a mapping, got {type(section).__name__}")
+        values = {}
+        for axis, count in (("V0_m_per_h", "n_V0"), ("Omega_rpm", "n_Omega")):
+            edges = section.get(axis)
+            if not isinstance(edges, Sequence) or len(edges) != 2 or isinstance(edges, str):
+                raise ConfigError(f"{key}.{axis}: must be a list [lo, hi], got {edges!r}")
+            n = section.get(count)
+            if isinstance(n, bool) or not isinstance(n, int):
+                raise ConfigError(f"{key}.{count}: must be an integer, got {n!r}")
+            values[axis] = grid_values(float(edges[0]), float(edges[1]), n, f"{key}.{axis}")
+        return cls(key=key, **values)
+
+    @property
+    def cells(self) -> tuple[Cell, ...]:
+        """Every (V0, Ω) cell of the grid, V0-major."""
+        return tuple(Cell(v, w) for v in self.V0_m_per_h for w in self.Omega_rpm)
+
+    @property
+    def V0(self) -> np.ndarray:
+        """Grid V0 values, m/s."""
+        return np.array([Cell(v, self.Omega_rpm[0]).V0 for v in self.V0_m_per_h])
+
+    @property
+    def Omega(self) -> np.ndarray:
+        """Grid Ω values, rad/s."""
+        return np.array([Cell(self.V0_m_per_h[0], w).Omega for w in self.Omega_rpm])
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """What the pipeline computes, from the ``study`` and ``monte_carlo`` config sections.
+
+    Attributes
+    ----------
+    efficiency_window, rop_window : Window
+        The efficiency grid (nominal runs only) and the rate-of-penetration grid
+        (nominal runs and Monte Carlo).
+    n_realizations, block_size : int
+        Monte Carlo size and realisations per job.
+    uts : float
+        Ultimate tensile strength used by the constraint, Pa (``study.uts_pa`` or the
+        model's).
+    p_risk : float
+        Accepted risk of the robust problem.
+    confidence : float
+        Level of the Monte Carlo intervals.
+    efficiency_stress_limit : bool
+        Whether the efficiency optimum is searched among cells meeting the stress limit.
+    convergence_cells : tuple of Cell
+        Cells of the rop grid whose Monte Carlo convergence is reported (plus the robust
+        optimum, always).
+    convergence_rel_tol : float
+        Tolerance of the convergence verdict.
+    """
+
+    efficiency_window: Window
+    rop_window: Window
+    n_realizations: int
+    block_size: int
+    uts: float
+    p_risk: float
+    confidence: float
+    efficiency_stress_limit: bool
+    convergence_cells: tuple[Cell, ...]
+    convergence_rel_tol: float
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> "StudyPlan":
+        """Build and check the plan; errors are :class:`ConfigError` naming the key."""
+        study = dict(config.get("study") or {})
+        monte_carlo = dict(config.get("monte_carlo") or {})
+        efficiency = Window.from_config(study.get("efficiency_window"), "study.efficiency_window")
+        rop = Window.from_config(study.get("rop_window"), "study.rop_window")
+        uts = study.get("uts_pa")
+        if uts is None:
+            uts = ModelParameters.from_dict(config.get("model")).ultimate_tensile_strength
+        if not (isinstance(uts, (int, float)) and math.isfinite(uts) and uts > 0):
+            raise ConfigError(f"study.uts_pa: must be a stress > 0 Pa, got {uts!r}")
+        p_risk = study.get("p_risk", 0.10)
+        if not 0.0 < p_risk < 1.0:
+            raise ConfigError(f"study.p_risk: must be in (0, 1), got {p_risk}")
+        confidence = study.get("confidence", 0.95)
+        if not 0.0 < confidence < 1.0:
+            raise ConfigError(f"study.confidence: must be in (0, 1), got {confidence}")
+        n_realizations = monte_carlo.get("n_realizations", 128)
+        block_size = monte_carlo.get("block_size", 16)
+        for name, value in (("n_realizations", n_realizations), ("block_size", block_size)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(f"monte_carlo.{name}: must be an integer >= 1, got {value!r}")
+        convergence_cells = []
+        on_rop_grid = set(rop.cells)
+        for entry in study.get("convergence_cells") or []:
+            if not (isinstance(entry, Sequence) and len(entry) == 2):
+                raise ConfigError(f"study.convergence_cells: each entry must be [V0 m/h, "
+                                  f"Omega rpm], got {entry!r}")
+            cell = Cell(float(entry[0]), float(entry[1]))
+            if cell not in on_rop_grid:
+                raise ConfigError(
+                    f"study.convergence_cells: {cell} is not a cell of study.rop_window "
+                    f"(V0 in {list(rop.V0_m_per_h)} m/h, Omega in {list(rop.Omega_rpm)} rpm)")
+            if cell not in convergence_cells:
+                convergence_cells.append(cell)
+        rel_tol = study.get("convergence_rel_tol", 0.01)
+        if not rel_tol > 0:
+            raise ConfigError(f"study.convergence_rel_tol: must be > 0, got {rel_tol}")
+        return cls(efficiency_window=efficiency, rop_window=rop,
+                   n_realizations=int(n_realizations), block_size=int(block_size),
+                   uts=float(uts), p_risk=float(p_risk), confidence=float(confidence),
+                   efficiency_stress_limit=bool(study.get("efficiency_stress_limit", False)),
+                   convergence_cells=tuple(convergence_cells),
+                   convergence_rel_tol=float(rel_tol))
+
+    @property
+    def nominal_cells(self) -> tuple[Cell, ...]:
+        """Union of the two grids' cells (each simulated once), sorted."""
+        return tuple(sorted(set(self.efficiency_window.cells) | set(self.rop_window.cells)))
+
+    @property
+    def stochastic_cells(self) -> tuple[Cell, ...]:
+        """Cells of the Monte Carlo study: the rop grid."""
+        return self.rop_window.cells
+
+    @property
+    def n_blocks(self) -> int:
+        return n_blocks(self.n_realizations, self.block_size)
+
+    def block_realizations(self, block: int) -> range:
+        return block_realizations(block, self.block_size, self.n_realizations)

@@ -1,0 +1,162 @@
+"""What each job is given: its config section, its log, its time and memory request."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Any, Mapping
+
+from drillsim.config import ModelParameters, SimulationSettings
+from drillsim.uq.montecarlo import uncertainty_section
+
+
+class job_log:
+    """Context manager sending stdout and stderr of a script job to its log file.
+
+    An exception is written to the log with its traceback, then re-raised so that the job
+    fails (Snakemake names the log in its error message). :meth:`notice` writes a line to
+    the log and to the job's own stderr (the terminal of a local run), for what the user
+    must see without opening the log.
+    """
+
+    def __init__(self, path: str | os.PathLike):
+        self.path = Path(path)
+
+    def __enter__(self):
+        import sys
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._handle = open(self.path, "w", buffering=1)
+        self._saved = sys.stdout, sys.stderr
+        sys.stdout = sys.stderr = self._handle
+        return self
+
+    def notice(self, message: str) -> None:
+        """``drillsim: <message>`` in the log and on the job's stderr."""
+        line = f"drillsim: {message}"
+        print(line, file=self._handle)
+        print(line, file=self._saved[1], flush=True)
+
+    def __exit__(self, kind, value, tb):
+        import sys
+        import traceback
+
+        if kind is not None:
+            traceback.print_exception(kind, value, tb, file=self._handle)
+        sys.stdout, sys.stderr = self._saved
+        self._handle.close()
+        return False
+
+
+def model_section(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The complete, normalised ``model`` section (every key, defaults filled in)."""
+    return ModelParameters.from_dict(config.get("model")).to_dict()
+
+
+def simulation_section(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The complete, normalised ``simulation`` section."""
+    return SimulationSettings.from_dict(config.get("simulation")).to_dict()
+
+
+def nominal_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
+    """What a nominal cell run depends on besides the model file: the simulation settings."""
+    return {"simulation": simulation_section(config)}
+
+
+def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
+    """What a block of realisations depends on besides the model file and its indices.
+
+    The simulation settings, the laws, seed and design, and whether time series are kept;
+    *not* the number of realisations or the block size (so that raising
+    ``monte_carlo.n_realizations`` leaves existing blocks untouched), except for the
+    ``lhs`` design, whose point ``i`` depends on the design size.
+    """
+    uncertainty = uncertainty_section(config)
+    monte_carlo = config.get("monte_carlo") or {}
+    job = {"simulation": simulation_section(config), "uncertainty": uncertainty,
+           "monte_carlo": {"time_series": bool(monte_carlo.get("time_series", False))}}
+    if uncertainty.get("design") == "lhs":
+        job["monte_carlo"]["n_realizations"] = int(monte_carlo.get("n_realizations", 128))
+    return job
+
+
+def job_config_text(data: Mapping[str, Any]) -> str:
+    """One-line YAML of a job's config (sorted keys): piped to ``drillsim cell /dev/stdin``.
+
+    YAML rather than JSON because PyYAML reads JSON's ``1e-06`` as a string; its own
+    dump (``1.0e-06``) reads back as the same float.
+    """
+    import yaml
+
+    return yaml.safe_dump(_plain(data), sort_keys=True, default_flow_style=True,
+                          width=math.inf).strip()
+
+
+def _plain(value):
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+#: Wall time per simulated second of one realisation on one core, s/s, by start (500
+#: elements, 53 basis vectors, adaptive integrator; BENCHMARKS.md "Nonlinear dynamics":
+#: 0.59-0.86 s/s resting on the wall, 2.6 s/s released straight, with its impacts), rounded up.
+REGIME_SECONDS = {"static": 1.0, "straight": 3.0}
+
+
+#: Factor for the literal shear strains of eq. 1 (docs/reproduction.md: 120-300 s per 10 s
+#: run on a loaded machine, against 15-60 s with the objective strains).
+LITERAL_STRAIN_FACTOR = 10.0
+
+
+#: Start-up budget of every job, s: interpreter, imports, numba cache load or compile (≈ 5 s
+#: cold), and on a cluster the job's own Snakemake start (≈ 5–10 s, BENCHMARKS.md "Cluster").
+JOB_STARTUP_SECONDS = 60.0
+
+
+#: Safety factor on the estimated simulation time (step halvings, a busy node).
+RUNTIME_MARGIN = 3.0
+
+
+#: Memory per job at the first attempt, MB (measured peak RSS, BENCHMARKS.md "Cluster":
+#: ≈ 250 MB for the model job and 230–285 MB for a cell job of up to 16 realisations with
+#: time series, 500 elements; 271 MB for aggregating the paper-size study's 1461 cell
+#: files). About 3.5x the peaks; retries double it.
+JOB_MEMORY_MB = {"model": 1000, "cell": 1000, "aggregate": 1000, "post": 1000}
+
+
+#: Time limit of the jobs that do not simulate, at the first attempt, minutes (measured:
+#: model ≈ 2 s at 500 elements; aggregate of the paper-size study ≈ 70 s with the check of
+#: every cell file, on a busy node: BENCHMARKS.md "Cluster").
+FIXED_RUNTIME_MINUTES = {"model": 5, "aggregate": 10, "post": 5}
+
+
+def simulation_seconds(config: Mapping[str, Any], batch: int) -> float:
+    """Estimated wall time (s) of simulating ``batch`` realisations of one cell, one core.
+
+    ``t_final`` × ``batch`` × :data:`REGIME_SECONDS` of the start (× :data:`LITERAL_STRAIN_FACTOR`
+    with the literal strains), scaled up (never down) with the element count over 500 and
+    the number of modes over 49, and with a fixed step (``step_control: fixed``) finer than
+    2e-4 s: conservative for all (BENCHMARKS.md).
+    """
+    settings = SimulationSettings.from_dict(config.get("simulation"))
+    parameters = ModelParameters.from_dict(config.get("model"))
+    per_second = REGIME_SECONDS[parameters.initial_state]
+    if parameters.strain_measure == "literal":
+        per_second *= LITERAL_STRAIN_FACTOR
+    scale = (max(1.0, parameters.n_elements / 500)
+             * max(1.0, parameters.reduced_basis.n_modes / 49))
+    if settings.step_control == "fixed":
+        scale *= max(1.0, 2.0e-4 / settings.time_step)
+    return settings.t_final * per_second * batch * scale
+
+
+def runtime_minutes(seconds: float, attempt: int = 1) -> int:
+    """A job's time limit in whole minutes: start-up plus a margin on ``seconds``, times the
+    attempt number (a job killed at its limit gets twice as long on its second attempt)."""
+    if attempt < 1:
+        raise ValueError(f"attempt: must be >= 1, got {attempt}")
+    return int(math.ceil((JOB_STARTUP_SECONDS + RUNTIME_MARGIN * seconds) / 60.0)) * attempt
