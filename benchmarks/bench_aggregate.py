@@ -48,12 +48,28 @@ def write_cells(root: Path, config: dict) -> int:
     from drillsim.uq.montecarlo import run_cell
 
     plan = grids.StudyPlan.from_config(config)
-    model = build_model(ModelParameters.from_dict({"n_elements": 40,
-                                                   "reduced_basis": {"n_modes": 12}}))
-    short = {**config, "simulation": {**config["simulation"], "t_final": 0.01,
-                                      "time_step": 2.0e-4, "output_stride": 10}}
-    n_time = int(round(config["simulation"]["t_final"] / config["simulation"]["time_step"]
-                       / config["simulation"].get("output_stride", 25))) + 1
+    model = build_model(
+        ModelParameters.from_dict({"n_elements": 40, "reduced_basis": {"n_modes": 12}})
+    )
+    short = {
+        **config,
+        "simulation": {
+            **config["simulation"],
+            "t_final": 0.01,
+            "time_step": 2.0e-4,
+            "output_stride": 10,
+        },
+    }
+    n_time = (
+        int(
+            round(
+                config["simulation"]["t_final"]
+                / config["simulation"]["time_step"]
+                / config["simulation"].get("output_stride", 25)
+            )
+        )
+        + 1
+    )
     nominal = run_cell(model, short, 0.01, 6.0)
     # Stretch the time series to the configured window (the file size of a real run).
     times = np.linspace(0.0, config["simulation"]["t_final"], n_time)
@@ -73,7 +89,8 @@ def write_cells(root: Path, config: dict) -> int:
         for k in range(plan.n_blocks):
             indices = plan.block_realizations(k)
             ds = block.isel(realization=slice(0, len(indices))).assign_coords(
-                V0=cell.V0, Omega=cell.Omega, realization=np.arange(indices.start, indices.stop))
+                V0=cell.V0, Omega=cell.Omega, realization=np.arange(indices.start, indices.stop)
+            )
             ds.attrs["realization_range"] = f"{indices.start}:{indices.stop}"
             write_dataset_atomic(ds, root / grids.block_path(cell, k))
             count += 1
@@ -117,19 +134,32 @@ def main(argv=None) -> int:
         written = time.perf_counter() - started
         size_mb = sum(p.stat().st_size for p in Path(tmp).rglob("*.nc")) / 1e6
         started = time.perf_counter()
-        out = subprocess.run([sys.executable, "-c", AGGREGATE, json.dumps(config), tmp],
-                             capture_output=True, text=True, check=True).stdout
+        out = subprocess.run(
+            [sys.executable, "-c", AGGREGATE, json.dumps(config), tmp],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
         total = time.perf_counter() - started
-    results = {"files": count, "size_mb": size_mb, "write_s": written, "process_s": total,
-               **json.loads(out)}
+    results = {
+        "files": count,
+        "size_mb": size_mb,
+        "write_s": written,
+        "process_s": total,
+        **json.loads(out),
+    }
     if args.json:
         print(json.dumps(results, indent=1))
         return 0
-    print(f"{args.config}: {count} synthetic cell files, {size_mb:.0f} MB (written in "
-          f"{written:.0f} s)")
+    print(
+        f"{args.config}: {count} synthetic cell files, {size_mb:.0f} MB (written in "
+        f"{written:.0f} s)"
+    )
     print(f"check of every cell file  {results['check_s']:7.1f} s")
     print(f"deterministic map         {results['deterministic_s']:7.1f} s")
-    print(f"stochastic map            {results['stochastic_s']:7.1f} s  {results['stochastic_sizes']}")
+    print(
+        f"stochastic map            {results['stochastic_s']:7.1f} s  {results['stochastic_sizes']}"
+    )
     print(f"statistics map            {results['statistics_s']:7.1f} s")
     print(f"whole process             {total:7.1f} s, peak RSS {results['max_rss_mb']:.0f} MB")
     return 0

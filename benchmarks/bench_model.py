@@ -120,8 +120,9 @@ def measure(stage: str, repeat: int) -> dict:
     run()
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    child = subprocess.run([sys.executable, __file__, "--child", stage], check=True,
-                           capture_output=True, text=True)
+    child = subprocess.run(
+        [sys.executable, __file__, "--child", stage], check=True, capture_output=True, text=True
+    )
     rss = json.loads(child.stdout.strip().splitlines()[-1])
     return {
         "stage": stage,
@@ -152,20 +153,28 @@ def main(argv=None) -> int:
         print(json.dumps(results, indent=1))
         return 0
     print(f"# Model build, 500 elements / 3006 DOF; median of {args.repeat} runs")
-    print(f"# Python {platform.python_version()}, numpy {numpy.__version__}, scipy {scipy.__version__}, "
-          f"{platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
-          f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, "
-          f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}")
-    print("| stage | median (s) | min–max (s) | first call (s) | tracemalloc peak (MiB) | "
-          "peak RSS growth (MiB) | process max RSS (MiB) |")
+    print(
+        f"# Python {platform.python_version()}, numpy {numpy.__version__}, scipy {scipy.__version__}, "
+        f"{platform.machine()}, {len(os.sched_getaffinity(0))} cores, "
+        f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, "
+        f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}"
+    )
+    print(
+        "| stage | median (s) | min–max (s) | first call (s) | tracemalloc peak (MiB) | "
+        "peak RSS growth (MiB) | process max RSS (MiB) |"
+    )
     print("|---|---|---|---|---|---|---|")
     for r in results:
-        print(f"| {r['stage']} | {r['median_s']:.3f} | {r['min_s']:.3f}–{r['max_s']:.3f} | "
-              f"{r['first_s']:.3f} | {r['tracemalloc_peak_mib']:.1f} | "
-              f"{r['peak_rss_growth_mib']:.1f} | {r['max_rss_mib']:.0f} |")
+        print(
+            f"| {r['stage']} | {r['median_s']:.3f} | {r['min_s']:.3f}–{r['max_s']:.3f} | "
+            f"{r['first_s']:.3f} | {r['tracemalloc_peak_mib']:.1f} | "
+            f"{r['peak_rss_growth_mib']:.1f} | {r['max_rss_mib']:.0f} |"
+        )
     total = next(r for r in results if r["stage"] == "all")["median_s"]
     target = 5.0
-    print(f"\nall: {total:.2f} s (target < {target:.0f} s): {'OK' if total < target else 'TOO SLOW'}")
+    print(
+        f"\nall: {total:.2f} s (target < {target:.0f} s): {'OK' if total < target else 'TOO SLOW'}"
+    )
     return 0 if total < target else 1
 
 

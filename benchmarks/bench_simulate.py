@@ -45,22 +45,33 @@ def run_case(model, v0_m_per_h, omega_rpm, settings, batch=1, alpha=None, gamma=
     gamma = [nominal.gamma] * batch if gamma is None else gamma
     mu = [nominal.mu] * batch if mu is None else mu
     started = time.perf_counter()
-    result = simulate(model, v0_m_per_h * M_PER_H, omega_rpm * RPM, settings, alpha=alpha,
-                      gamma=gamma, mu=mu, progress=False)
+    result = simulate(
+        model,
+        v0_m_per_h * M_PER_H,
+        omega_rpm * RPM,
+        settings,
+        alpha=alpha,
+        gamma=gamma,
+        mu=mu,
+        progress=False,
+    )
     return result, time.perf_counter() - started
 
 
 def describe(result, wall, batch=1):
     counts = {k: int(v.sum()) for k, v in result.step_counts.items()}
     steps = counts["n_steps"]
-    rejected = ", ".join(f"{k.removeprefix('rejected_')} {v}" for k, v in counts.items()
-                         if k.startswith("rejected"))
-    return (f"{wall / result.t_final / batch:.3f} s/s per realisation; {steps / batch:.0f} steps "
-            f"({np.nanmin(result.min_step):.2g}-{np.nanmax(result.max_step):.2g} s), "
-            f"{counts['n_iterations'] / steps:.2f} iterations/step, "
-            f"{counts['n_tangents'] / batch:.0f} tangents; rejected: {rejected}; "
-            f"rop {np.nanmean(result.rop) / M_PER_H:.2f} m/h, impacts {np.nanmean(result.n_impacts):.0f}, "
-            f"audit {np.nanmax(np.abs(result.relative_energy_residual)):.1e}")
+    rejected = ", ".join(
+        f"{k.removeprefix('rejected_')} {v}" for k, v in counts.items() if k.startswith("rejected")
+    )
+    return (
+        f"{wall / result.t_final / batch:.3f} s/s per realisation; {steps / batch:.0f} steps "
+        f"({np.nanmin(result.min_step):.2g}-{np.nanmax(result.max_step):.2g} s), "
+        f"{counts['n_iterations'] / steps:.2f} iterations/step, "
+        f"{counts['n_tangents'] / batch:.0f} tangents; rejected: {rejected}; "
+        f"rop {np.nanmean(result.rop) / M_PER_H:.2f} m/h, impacts {np.nanmean(result.n_impacts):.0f}, "
+        f"audit {np.nanmax(np.abs(result.relative_energy_residual)):.1e}"
+    )
 
 
 @numba.njit
@@ -70,8 +81,29 @@ def _loop_evaluate(system, q, k):
     qt, qdt, qddt, force = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
     normal, scalars, reduced = np.zeros(n // 6), np.zeros(N_SCALARS), np.zeros(m)
     for _ in range(k):
-        _evaluate(system, q, q, q, q, a, b, c, 1e-4, (0.1, 1.0, 0.0), 400.0, 3e4, 0.4, qp, qt,
-                  qdt, qddt, force, normal, scalars, reduced)
+        _evaluate(
+            system,
+            q,
+            q,
+            q,
+            q,
+            a,
+            b,
+            c,
+            1e-4,
+            (0.1, 1.0, 0.0),
+            400.0,
+            3e4,
+            0.4,
+            qp,
+            qt,
+            qdt,
+            qddt,
+            force,
+            normal,
+            scalars,
+            reduced,
+        )
     return reduced[0]
 
 
@@ -101,7 +133,12 @@ def _loop_tangent(system, q, qd, k, m):
 
 @numba.njit
 def _loop_matrix(system, k, m):
-    stiff, damp, inverse, diagonal = np.zeros((m, m)), np.zeros((m, m)), np.zeros((m, m)), np.zeros(m)
+    stiff, damp, inverse, diagonal = (
+        np.zeros((m, m)),
+        np.zeros((m, m)),
+        np.zeros((m, m)),
+        np.zeros(m),
+    )
     for i in range(k):
         _iteration_matrix(system, stiff, damp, 1e-4 * (1 + i % 2), True, inverse, diagonal)
     return inverse[0, 0]
@@ -128,29 +165,44 @@ def profile(model):
     q = np.random.default_rng(0).normal(size=m) * 1e-3
     state = model.initial_displacement
     velocity = system.rigid_velocity
-    for f, args in ((_loop_evaluate, (system, q, 1)), (_loop_expand, (system, q, 1)),
-                    (_loop_project, (system, state, 1, m)), (_loop_tangent, (system, state, velocity, 1, m)),
-                    (_loop_matrix, (system, 1, m)), (_loop_stress, (state, 1, 0.0))):
+    for f, args in (
+        (_loop_evaluate, (system, q, 1)),
+        (_loop_expand, (system, q, 1)),
+        (_loop_project, (system, state, 1, m)),
+        (_loop_tangent, (system, state, velocity, 1, m)),
+        (_loop_matrix, (system, 1, m)),
+        (_loop_stress, (state, 1, 0.0)),
+    ):
         f(*args)  # compile
     k = 2000
     rows = {
-        "one iteration: expand + forces + project": microseconds(_loop_evaluate, system, q, k, repeats=k),
+        "one iteration: expand + forces + project": microseconds(
+            _loop_evaluate, system, q, k, repeats=k
+        ),
         "  expand Φq": microseconds(_loop_expand, system, q, k, repeats=k),
         "  project Φᵀ F": microseconds(_loop_project, system, state, k, m, repeats=k),
-        "tangent, resting pipe (≈ 425 nodes on the wall)": microseconds(_loop_tangent, system, state, velocity, 100, m, repeats=100),
+        "tangent, resting pipe (≈ 425 nodes on the wall)": microseconds(
+            _loop_tangent, system, state, velocity, 100, m, repeats=100
+        ),
         "iteration matrix S⁻¹ (53 × 53)": microseconds(_loop_matrix, system, 500, m, repeats=500),
         "stress, full evaluation": microseconds(_loop_stress, state, 500, 0.0, repeats=500),
         "stress, skipped by the bound": microseconds(_loop_stress, state, 500, 1e9, repeats=500),
     }
     for name, value in rows.items():
         print(f"  {name:48s} {value:8.1f} µs")
-    forces = rows["one iteration: expand + forces + project"] - rows["  expand Φq"] - rows["  project Φᵀ F"]
+    forces = (
+        rows["one iteration: expand + forces + project"]
+        - rows["  expand Φq"]
+        - rows["  project Φᵀ F"]
+    )
     print(f"  {'  forces F(Q, Q̇, Q̈) (by difference)':48s} {forces:8.1f} µs")
     # Flops of one iteration: 2 per multiply-add of Φq and ΦᵀF over the nonzero blocks.
     blocks = np.diff(system.row_ptr) * np.diff(system.col_ptr)
     flops = 4.0 * blocks.sum()
-    print(f"  expand + project: {flops / 1e6:.2f} Mflop per iteration, "
-          f"{flops / 1e3 / (rows['  expand Φq'] + rows['  project Φᵀ F']):.2f} Gflop/s")
+    print(
+        f"  expand + project: {flops / 1e6:.2f} Mflop per iteration, "
+        f"{flops / 1e3 / (rows['  expand Φq'] + rows['  project Φᵀ F']):.2f} Gflop/s"
+    )
 
 
 def main() -> None:
@@ -162,11 +214,15 @@ def main() -> None:
     settings = SimulationSettings(t_final=args.tf, output_stride=25)
     resting = build_model(ModelParameters())
     straight = build_model(ModelParameters.from_dict({"initial_state": "straight"}))
-    print(f"paper fidelity: {resting.parameters.n_elements} elements, {resting.basis.size} "
-          f"basis vectors, default step control, {args.tf:g} s simulated")
-    for label, model, v0, omega in (("static start, 20 m/h, 60 rpm", resting, 20, 60),
-                                    ("static start, 35 m/h, 60 rpm", resting, 35, 60),
-                                    ("straight start, 35 m/h, 60 rpm", straight, 35, 60)):
+    print(
+        f"paper fidelity: {resting.parameters.n_elements} elements, {resting.basis.size} "
+        f"basis vectors, default step control, {args.tf:g} s simulated"
+    )
+    for label, model, v0, omega in (
+        ("static start, 20 m/h, 60 rpm", resting, 20, 60),
+        ("static start, 35 m/h, 60 rpm", resting, 35, 60),
+        ("straight start, 35 m/h, 60 rpm", straight, 35, 60),
+    ):
         result, wall = run_case(model, v0, omega, settings)
         print(f"  {label}: {describe(result, wall)}")
     rng = np.random.default_rng(1)
@@ -175,7 +231,9 @@ def main() -> None:
     gamma = 30e3 * (1 + 0.01 * rng.standard_normal(batch))
     mu = 0.4 * (1 + 0.005 * rng.standard_normal(batch))
     for label, model in (("static", resting), ("straight", straight)):
-        result, wall = run_case(model, 35, 60, settings, batch=batch, alpha=alpha, gamma=gamma, mu=mu)
+        result, wall = run_case(
+            model, 35, 60, settings, batch=batch, alpha=alpha, gamma=gamma, mu=mu
+        )
         print(f"  block of {batch}, {label} start, 35 m/h, 60 rpm: {describe(result, wall, batch)}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"  peak resident memory of this process: {peak:.0f} MiB")
@@ -186,8 +244,10 @@ def main() -> None:
         for n_elements in (125, 250, 500, 1000):
             model = build_model(dataclasses.replace(ModelParameters(), n_elements=n_elements))
             result, wall = run_case(model, 35, 60, settings)
-            print(f"  {n_elements:5d} elements: {wall / args.tf:.3f} s/s, "
-                  f"{result.n_steps} steps, {result.n_iterations / result.n_steps:.2f} it/step")
+            print(
+                f"  {n_elements:5d} elements: {wall / args.tf:.3f} s/s, "
+                f"{result.n_steps} steps, {result.n_iterations / result.n_steps:.2f} it/step"
+            )
 
 
 if __name__ == "__main__":

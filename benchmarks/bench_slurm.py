@@ -67,8 +67,22 @@ def bench_submission(count: int) -> dict:
     submit = []
     for _ in range(count):
         started = time.perf_counter()
-        run(["sbatch", "--parsable", "--job-name", name, "--output", "/dev/null", "--mem", "10",
-             "-t", "1", "--wrap", "true"])
+        run(
+            [
+                "sbatch",
+                "--parsable",
+                "--job-name",
+                name,
+                "--output",
+                "/dev/null",
+                "--mem",
+                "10",
+                "-t",
+                "1",
+                "--wrap",
+                "true",
+            ]
+        )
         submit.append(time.perf_counter() - started)
     query = []
     for _ in range(count):
@@ -79,14 +93,34 @@ def bench_submission(count: int) -> dict:
     latency = []
     for _ in range(3):
         started = time.perf_counter()
-        job = run(["sbatch", "--parsable", "--job-name", name, "--output", "/dev/null",
-                   "--mem", "10", "-t", "1", "--wrap", "true"]).stdout.strip()
-        while run(["squeue", "-h", "-j", job, "--states=all", "-o", "%T"]).stdout.strip() \
-                != "COMPLETED":
+        job = run(
+            [
+                "sbatch",
+                "--parsable",
+                "--job-name",
+                name,
+                "--output",
+                "/dev/null",
+                "--mem",
+                "10",
+                "-t",
+                "1",
+                "--wrap",
+                "true",
+            ]
+        ).stdout.strip()
+        while (
+            run(["squeue", "-h", "-j", job, "--states=all", "-o", "%T"]).stdout.strip()
+            != "COMPLETED"
+        ):
             time.sleep(0.05)
         latency.append(time.perf_counter() - started)
-    return {"sbatch_s": statistics.median(submit), "squeue_s": statistics.median(query),
-            "latency_s": statistics.median(latency), "submissions": count}
+    return {
+        "sbatch_s": statistics.median(submit),
+        "squeue_s": statistics.median(query),
+        "latency_s": statistics.median(latency),
+        "submissions": count,
+    }
 
 
 def workdir(root: Path) -> Path:
@@ -100,9 +134,14 @@ def workdir(root: Path) -> Path:
 def pipeline(root: Path, *args: str) -> tuple[float, str]:
     env = dict(os.environ, PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}")
     started = time.perf_counter()
-    result = subprocess.run([str(BIN / "snakemake"), *args, "all", "--configfile",
-                             "config/tiny.yaml"], cwd=root, env=env, capture_output=True,
-                            text=True, stdin=subprocess.DEVNULL)
+    result = subprocess.run(
+        [str(BIN / "snakemake"), *args, "all", "--configfile", "config/tiny.yaml"],
+        cwd=root,
+        env=env,
+        capture_output=True,
+        text=True,
+        stdin=subprocess.DEVNULL,
+    )
     elapsed = time.perf_counter() - started
     if result.returncode != 0:
         raise SystemExit(f"bench_slurm: pipeline failed in {root}:\n{result.stderr[-3000:]}")
@@ -141,10 +180,14 @@ def bench_pipeline() -> dict:
         elapsed = slurm_elapsed(jobs)
         commands = job_seconds(root)
         overhead = (sum(elapsed) - sum(commands)) / len(jobs)
-        return {"local_s": local, "slurm_s": cluster, "slurm_jobs": len(jobs),
-                "job_command_mean_s": statistics.mean(commands),
-                "slurm_job_elapsed_mean_s": statistics.mean(elapsed),
-                "overhead_per_job_s": overhead}
+        return {
+            "local_s": local,
+            "slurm_s": cluster,
+            "slurm_jobs": len(jobs),
+            "job_command_mean_s": statistics.mean(commands),
+            "slurm_job_elapsed_mean_s": statistics.mean(elapsed),
+            "overhead_per_job_s": overhead,
+        }
 
 
 def main(argv=None) -> int:
@@ -170,11 +213,15 @@ def main(argv=None) -> int:
     print(f"submit -> COMPLETED, empty job   {results['latency_s']:8.2f} s")
     if not args.skip_pipeline:
         print(f"tiny study, local --cores 2      {results['local_s']:8.1f} s")
-        print(f"tiny study, --profile slurm      {results['slurm_s']:8.1f} s "
-              f"({results['slurm_jobs']} SLURM jobs)")
-        print(f"per SLURM job: elapsed {results['slurm_job_elapsed_mean_s']:.1f} s, its command "
-              f"{results['job_command_mean_s']:.1f} s, overhead "
-              f"{results['overhead_per_job_s']:.1f} s")
+        print(
+            f"tiny study, --profile slurm      {results['slurm_s']:8.1f} s "
+            f"({results['slurm_jobs']} SLURM jobs)"
+        )
+        print(
+            f"per SLURM job: elapsed {results['slurm_job_elapsed_mean_s']:.1f} s, its command "
+            f"{results['job_command_mean_s']:.1f} s, overhead "
+            f"{results['overhead_per_job_s']:.1f} s"
+        )
     return 0
 
 

@@ -35,8 +35,11 @@ def replace_block(text: str, name: str, body: str) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tf", type=float, default=10.0, help="window of the full screening, s")
-    parser.add_argument("--cheap", action="store_true",
-                        help="also run the cheap screening (100 elements, 2 s) and compare rankings")
+    parser.add_argument(
+        "--cheap",
+        action="store_true",
+        help="also run the cheap screening (100 elements, 2 s) and compare rankings",
+    )
     parser.add_argument("--only", nargs="*", help="hypotheses to run (default: all)")
     parser.add_argument("--out", default=str(ROOT / "docs" / "data" / "screening.json"))
     parser.add_argument("--update-docs", action="store_true")
@@ -44,8 +47,11 @@ def main() -> int:
     hypotheses = [h for h in HYPOTHESES if not args.only or h.name in args.only]
     points = list(PAPER_POINTS)
     log = lambda line: print(line, flush=True)  # noqa: E731
-    output = {"t_final": args.tf, "points": [list(p) for p in points],
-              "hypotheses": {h.name: h.description for h in hypotheses}}
+    output = {
+        "t_final": args.tf,
+        "points": [list(p) for p in points],
+        "hypotheses": {h.name: h.description for h in hypotheses},
+    }
     if args.cheap:
         print("cheap screening: 100 elements, 2 s")
         output["cheap"] = screen(hypotheses, points, 2.0, model_base={"n_elements": 100}, log=log)

@@ -26,16 +26,37 @@ PACKAGE = Path(drillsim.__file__).resolve().parent
 
 OUTPUTS = [
     "results/model/model.nc",
-    "results/maps/deterministic.nc", "results/maps/stochastic.nc", "results/maps/statistics.nc",
-    "results/optima.json", "results/optima.csv", "results/optima.md",
-    "results/comparison.csv", "results/comparison.md",
-    "results/convergence/convergence.nc", "results/convergence/convergence.csv",
-    "results/convergence/verdict.csv", "results/convergence/verdict.json",
-    "results/maps/sensitivity.nc", "results/sensitivity.csv", "results/sensitivity.md",
-    *(f"results/figures/{name}.png" for name in
-      ("efficiency", "stress_margin", "rop", "mean_rop", "p_constraint", "optima",
-       "time_histories", "convergence", "sensitivity")),
-    "results/report/summary.rst", "results/report/summary.html",
+    "results/maps/deterministic.nc",
+    "results/maps/stochastic.nc",
+    "results/maps/statistics.nc",
+    "results/optima.json",
+    "results/optima.csv",
+    "results/optima.md",
+    "results/comparison.csv",
+    "results/comparison.md",
+    "results/convergence/convergence.nc",
+    "results/convergence/convergence.csv",
+    "results/convergence/verdict.csv",
+    "results/convergence/verdict.json",
+    "results/maps/sensitivity.nc",
+    "results/sensitivity.csv",
+    "results/sensitivity.md",
+    *(
+        f"results/figures/{name}.png"
+        for name in (
+            "efficiency",
+            "stress_margin",
+            "rop",
+            "mean_rop",
+            "p_constraint",
+            "optima",
+            "time_histories",
+            "convergence",
+            "sensitivity",
+        )
+    ),
+    "results/report/summary.rst",
+    "results/report/summary.html",
     "results/report/provenance.rst",
 ]
 
@@ -60,8 +81,15 @@ def pipeline_env(workdir: Path) -> dict:
 
 def snakemake(workdir: Path, *args: str, config: str = "config/tiny.yaml", timeout=600):
     command = [str(SNAKEMAKE), *args, "--configfile", config]
-    return subprocess.run(command, cwd=workdir, env=pipeline_env(workdir), capture_output=True,
-                          text=True, timeout=timeout, stdin=subprocess.DEVNULL)
+    return subprocess.run(
+        command,
+        cwd=workdir,
+        env=pipeline_env(workdir),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        stdin=subprocess.DEVNULL,
+    )
 
 
 def job_stats(text: str) -> dict[str, int]:

@@ -146,7 +146,9 @@ def stochastic_map(n_realizations=128, seed=0):
             "rop": (dims, rop, {"units": "m/s", "long_name": "rop"}),
             "efficiency": (dims, rng.uniform(0.05, 0.15, shape), {"units": "1", "long_name": "E"}),
             "max_von_mises": (
-                dims, rng.uniform(100e6, 400e6, shape), {"units": "Pa", "long_name": "VM"}
+                dims,
+                rng.uniform(100e6, 400e6, shape),
+                {"units": "Pa", "long_name": "VM"},
             ),
             "status": (dims, np.zeros(shape, dtype=np.int8), {"units": "1", "long_name": "status"}),
         },

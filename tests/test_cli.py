@@ -23,8 +23,13 @@ SMALL = {"n_elements": 50}
 
 def run_cli(*args, cwd):
     """``python -m drillsim ARGS`` with this interpreter (the venv under test)."""
-    return subprocess.run([sys.executable, "-m", "drillsim", *map(str, args)], cwd=cwd,
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "drillsim", *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 @pytest.fixture
@@ -44,15 +49,22 @@ def test_modes_prints_the_frequencies_and_kinds(small_config, tmp_path):
     assert result.returncode == 0, result.stderr
     fe = build_finite_element_model(ModelParameters.from_dict(SMALL))
     omega2, _ = natural_modes(fe, 6)
-    rows = [line.split() for line in result.stdout.splitlines()
-            if line.strip() and line.split()[0].isdigit()]
+    rows = [
+        line.split()
+        for line in result.stdout.splitlines()
+        if line.strip() and line.split()[0].isdigit()
+    ]
     assert [int(r[0]) for r in rows] == [1, 2, 3, 4, 5, 6]
-    np.testing.assert_allclose([float(r[1]) for r in rows], np.sqrt(omega2) / (2 * np.pi), rtol=1e-5)
+    np.testing.assert_allclose(
+        [float(r[1]) for r in rows], np.sqrt(omega2) / (2 * np.pi), rtol=1e-5
+    )
     assert {r[2] for r in rows} == {"bending"}
 
 
 def test_modes_json_of_the_repository_config(tmp_path):
-    result = run_cli("modes", REPO / "config" / "config.yaml", "--count", 14, "--json", cwd=tmp_path)
+    result = run_cli(
+        "modes", REPO / "config" / "config.yaml", "--count", 14, "--json", cwd=tmp_path
+    )
     assert result.returncode == 0, result.stderr
     modes = json.loads(result.stdout)
     assert len(modes) == 14
@@ -60,8 +72,8 @@ def test_modes_json_of_the_repository_config(tmp_path):
     frequencies = [m["frequency_hz"] for m in modes]
     # ascending (the two modes of a y/z pair may differ in the last digits)
     assert np.all(np.diff(frequencies) > -1e-9 * np.array(frequencies[1:]))
-    assert frequencies[0] == pytest.approx(0.0587, rel=2e-3)   # model.md §8
-    assert "torsional" not in [m["kind"] for m in modes]        # 7.86 Hz is mode 35
+    assert frequencies[0] == pytest.approx(0.0587, rel=2e-3)  # model.md §8
+    assert "torsional" not in [m["kind"] for m in modes]  # 7.86 Hz is mode 35
 
 
 def test_modes_default_count_is_the_reduced_basis(small_config, tmp_path):
@@ -78,14 +90,21 @@ def test_bad_config_exits_2_with_one_line_and_writes_nothing(tmp_path, command):
     result = run_cli(command, config, "--out", out, cwd=tmp_path)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("drillsim: error: model.borehole_radius:"), result.stderr
+    assert len(lines) == 1 and lines[0].startswith("drillsim: error: model.borehole_radius:"), (
+        result.stderr
+    )
     assert result.stdout == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml"]
 
 
 def test_bad_arguments_exit_2(small_config, tmp_path):
-    for args in (["modes", small_config, "--count", "0"], ["modes", small_config, "--count", "100000"],
-                 ["modes", tmp_path / "missing.yaml"], ["static", small_config], ["frobnicate"]):
+    for args in (
+        ["modes", small_config, "--count", "0"],
+        ["modes", small_config, "--count", "100000"],
+        ["modes", tmp_path / "missing.yaml"],
+        ["static", small_config],
+        ["frobnicate"],
+    ):
         result = run_cli(*args, cwd=tmp_path)
         assert result.returncode == 2, (args, result.stderr)
         assert result.stderr.startswith("drillsim: error: ")
@@ -102,7 +121,9 @@ def test_static_writes_a_cf_dataset(small_config, tmp_path):
         units = {name: ds[name].attrs["units"] for name in [*ds.data_vars, "x"]}
         assert units == {"v": "m", "w": "m", "indentation": "m", "contact_force": "N", "x": "m"}
         assert all("long_name" in ds[name].attrs for name in [*ds.data_vars, "x"])
-        assert ds.attrs["config_fingerprint"] == config_fingerprint(ModelParameters.from_dict(SMALL))
+        assert ds.attrs["config_fingerprint"] == config_fingerprint(
+            ModelParameters.from_dict(SMALL)
+        )
         # The same state as computed in-process.
         expected = static_state_dataset(build_model(ModelParameters.from_dict(SMALL)))
         xr.testing.assert_allclose(ds.load(), expected, rtol=1e-12)
@@ -115,7 +136,9 @@ def test_model_command_writes_a_loadable_model(small_config, tmp_path, small_mod
     assert result.returncode == 0, result.stderr
     loaded = load_model(out)
     assert loaded.parameters == small_model.parameters
-    np.testing.assert_allclose(loaded.basis.frequencies_hz, small_model.basis.frequencies_hz, rtol=1e-9)
+    np.testing.assert_allclose(
+        loaded.basis.frequencies_hz, small_model.basis.frequencies_hz, rtol=1e-9
+    )
 
 
 def test_io_round_trip_is_exact(tmp_path, small_model):
@@ -141,7 +164,9 @@ def test_io_round_trip_is_exact(tmp_path, small_model):
 
 def test_load_rejects_a_tampered_file(tmp_path, small_model):
     ds = xr.open_dataset(save_model(small_model, tmp_path / "model.nc")).load()
-    ds.attrs["model_parameters"] = ds.attrs["model_parameters"].replace('"length":100.0', '"length":90.0')
+    ds.attrs["model_parameters"] = ds.attrs["model_parameters"].replace(
+        '"length":100.0', '"length":90.0'
+    )
     write_dataset_atomic(ds, tmp_path / "tampered.nc")
     with pytest.raises(ValueError, match="config_fingerprint does not match"):
         load_model(tmp_path / "tampered.nc")
@@ -175,8 +200,10 @@ def test_atomic_write_leaves_no_file_on_error(tmp_path):
 def test_pipeline_with_a_missing_configfile_is_one_line(tmp_path):
     result = run_cli("pipeline", "-n", "all", "--configfile", "config/nope.yaml", cwd=tmp_path)
     assert result.returncode == 2
-    assert result.stderr == ("drillsim: error: --configfile: config/nope.yaml: cannot read "
-                             "config (No such file or directory)\n")
+    assert result.stderr == (
+        "drillsim: error: --configfile: config/nope.yaml: cannot read "
+        "config (No such file or directory)\n"
+    )
     assert result.stdout == ""
 
 
@@ -191,24 +218,46 @@ def test_pipeline_passes_its_arguments_to_snakemake(tmp_path):
 def test_configfile_arguments_in_every_form():
     from drillsim.cli import configfile_arguments, join_negative_values
 
-    assert configfile_arguments(["--cores", "2", "all", "--configfile", "a.yaml", "b.yaml",
-                                 "-n", "--configfiles=c.yaml"]) == ["a.yaml", "b.yaml", "c.yaml"]
+    assert configfile_arguments(
+        ["--cores", "2", "all", "--configfile", "a.yaml", "b.yaml", "-n", "--configfiles=c.yaml"]
+    ) == ["a.yaml", "b.yaml", "c.yaml"]
     assert join_negative_values(["x", "--V0", "-.5", "--tf", "1"]) == ["x", "--V0=-.5", "--tf", "1"]
 
 
-@pytest.mark.parametrize("stop, status, word", [("SIGTERM", 143, "stopped (SIGTERM)"),
-                                                ("SIGINT", 130, "interrupted (SIGINT)")])
-def test_a_signalled_cell_command_writes_nothing_and_says_so(tmp_path, small_model, stop,
-                                                             status, word):
+@pytest.mark.parametrize(
+    "stop, status, word",
+    [("SIGTERM", 143, "stopped (SIGTERM)"), ("SIGINT", 130, "interrupted (SIGINT)")],
+)
+def test_a_signalled_cell_command_writes_nothing_and_says_so(
+    tmp_path, small_model, stop, status, word
+):
     """`scancel` (SIGTERM) or Ctrl-C (SIGINT) during a run: one line, no file."""
     import signal
 
     save_model(small_model, tmp_path / "model.nc")
     (tmp_path / "run.yaml").write_text("simulation: {t_final: 20.0}\n")
     process = subprocess.Popen(
-        [sys.executable, "-m", "drillsim", "cell", "run.yaml", "--model", "model.nc",
-         "--V0", "20m/h", "--Omega", "60rpm", "--out", "cell.nc", "--progress"],
-        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        [
+            sys.executable,
+            "-m",
+            "drillsim",
+            "cell",
+            "run.yaml",
+            "--model",
+            "model.nc",
+            "--V0",
+            "20m/h",
+            "--Omega",
+            "60rpm",
+            "--out",
+            "cell.nc",
+            "--progress",
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         process.stderr.read(1)  # the progress bar: the simulation is under way
         process.send_signal(getattr(signal, stop))

@@ -18,8 +18,13 @@ simulation:
 
 
 def run_cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "drillsim", "simulate", *map(str, args)],
-                          cwd=cwd, capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "drillsim", "simulate", *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 @pytest.fixture
@@ -31,8 +36,9 @@ def config(tmp_path):
 
 def test_simulate_writes_cf_dataset_and_prints_scalars(config, tmp_path):
     out = tmp_path / "run.nc"
-    result = run_cli(config, "--V0", "35m/h", "--Omega", "60rpm", "--out", out, "--json",
-                     cwd=tmp_path)
+    result = run_cli(
+        config, "--V0", "35m/h", "--Omega", "60rpm", "--out", out, "--json", cwd=tmp_path
+    )
     assert result.returncode == 0, result.stderr
     scalars = json.loads(result.stdout)
     assert scalars["status"] == 0
@@ -43,7 +49,10 @@ def test_simulate_writes_cf_dataset_and_prints_scalars(config, tmp_path):
         assert float(ds["Omega"]) == pytest.approx(2 * 3.141592653589793)
         assert float(ds["rop"][0]) == pytest.approx(scalars["rop_m_per_s"])
         for name, variable in ds.variables.items():
-            if name not in ("realization", "failure_reason", "station_x") and variable.dtype.kind == "f":
+            if (
+                name not in ("realization", "failure_reason", "station_x")
+                and variable.dtype.kind == "f"
+            ):
                 assert "units" in variable.attrs and "long_name" in variable.attrs, name
         assert ds["bit_velocity"].attrs["units"] == "m s-1"
         assert ds.attrs["config_fingerprint"]
@@ -51,28 +60,34 @@ def test_simulate_writes_cf_dataset_and_prints_scalars(config, tmp_path):
 
 
 def test_tf_overrides_the_config_window(config, tmp_path):
-    result = run_cli(config, "--V0", "0.005", "--Omega", "6.0", "--tf", "0.01", "--json",
-                     cwd=tmp_path)
+    result = run_cli(
+        config, "--V0", "0.005", "--Omega", "6.0", "--tf", "0.01", "--json", cwd=tmp_path
+    )
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout)["status"] == 0
 
 
-@pytest.mark.parametrize("arguments, message", [
-    (["--V0", "0", "--Omega", "60rpm"], "--V0: a speed must be positive, got 0 m/s"),
-    (["--V0=-1m/h", "--Omega", "60rpm"], "--V0: a speed must be positive, got -1 m/h"),
-    (["--V0", "-1m/h", "--Omega", "60rpm"], "--V0: a speed must be positive, got -1 m/h"),
-    (["--V0", "20m/h", "--Omega", "0rpm"], "--Omega: a speed must be positive, got 0 rpm"),
-    (["--V0", "20m/h", "--Omega", "-5rpm"], "--Omega: a speed must be positive, got -5 rpm"),
-    (["--V0", "20m/h", "--Omega", "-5"], "--Omega: a speed must be positive, got -5 rad/s"),
-    (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "-1"], "--tf: must be a finite number > 0"),
-    (["--V0", "20m/h", "--Omega", "60rpm", "--model", "missing.nc"],
-     "--model: no such file: missing.nc"),
-    (["--V0", "nan", "--Omega", "60rpm"], "--V0: must be a number"),
-    (["--V0", "20mph", "--Omega", "60rpm"], "--V0: unknown unit"),
-    (["--V0", "20m/h", "--Omega", "60 rev"], "--Omega: unknown unit"),
-    (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "0"], "--tf: must be a finite number > 0"),
-    (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "nan"], "--tf: must be a finite number > 0"),
-])
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["--V0", "0", "--Omega", "60rpm"], "--V0: a speed must be positive, got 0 m/s"),
+        (["--V0=-1m/h", "--Omega", "60rpm"], "--V0: a speed must be positive, got -1 m/h"),
+        (["--V0", "-1m/h", "--Omega", "60rpm"], "--V0: a speed must be positive, got -1 m/h"),
+        (["--V0", "20m/h", "--Omega", "0rpm"], "--Omega: a speed must be positive, got 0 rpm"),
+        (["--V0", "20m/h", "--Omega", "-5rpm"], "--Omega: a speed must be positive, got -5 rpm"),
+        (["--V0", "20m/h", "--Omega", "-5"], "--Omega: a speed must be positive, got -5 rad/s"),
+        (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "-1"], "--tf: must be a finite number > 0"),
+        (
+            ["--V0", "20m/h", "--Omega", "60rpm", "--model", "missing.nc"],
+            "--model: no such file: missing.nc",
+        ),
+        (["--V0", "nan", "--Omega", "60rpm"], "--V0: must be a number"),
+        (["--V0", "20mph", "--Omega", "60rpm"], "--V0: unknown unit"),
+        (["--V0", "20m/h", "--Omega", "60 rev"], "--Omega: unknown unit"),
+        (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "0"], "--tf: must be a finite number > 0"),
+        (["--V0", "20m/h", "--Omega", "60rpm", "--tf", "nan"], "--tf: must be a finite number > 0"),
+    ],
+)
 def test_bad_input_is_one_line_error_and_no_file(config, tmp_path, arguments, message):
     out = tmp_path / "never.nc"
     result = run_cli(config, *arguments, "--out", out, cwd=tmp_path)
@@ -97,13 +112,32 @@ def test_a_negative_speed_after_its_option_is_a_speed_error_not_a_usage_error(co
 
 
 def test_a_missing_model_file_exits_2_with_one_line(config, tmp_path):
-    result = run_cli(config, "--V0", "20m/h", "--Omega", "60rpm", "--model",
-                     tmp_path / "nope.nc", cwd=tmp_path)
+    result = run_cli(
+        config, "--V0", "20m/h", "--Omega", "60rpm", "--model", tmp_path / "nope.nc", cwd=tmp_path
+    )
     assert result.returncode == 2
     assert result.stderr == f"drillsim: error: --model: no such file: {tmp_path / 'nope.nc'}\n"
-    cell = subprocess.run([sys.executable, "-m", "drillsim", "cell", str(config), "--model",
-                           "nope.nc", "--V0", "20m/h", "--Omega", "60rpm", "--out", "x.nc"],
-                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    cell = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "drillsim",
+            "cell",
+            str(config),
+            "--model",
+            "nope.nc",
+            "--V0",
+            "20m/h",
+            "--Omega",
+            "60rpm",
+            "--out",
+            "x.nc",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert cell.returncode == 2
     assert cell.stderr == "drillsim: error: --model: no such file: nope.nc\n"
     assert not (tmp_path / "x.nc").exists()
@@ -112,12 +146,16 @@ def test_a_missing_model_file_exits_2_with_one_line(config, tmp_path):
 def test_speeds_far_outside_drilling_practice_are_warned_about(config, tmp_path):
     # 100 m/s = 360000 m/h: the model runs (efficiency > 1 from the initial kinetic
     # energy), with one warning line per far-out speed.
-    result = run_cli(config, "--V0", "100", "--Omega", "400rpm", "--tf", "0.002", "--json",
-                     cwd=tmp_path)
-    warnings = [line for line in result.stderr.splitlines() if line.startswith("drillsim: warning:")]
+    result = run_cli(
+        config, "--V0", "100", "--Omega", "400rpm", "--tf", "0.002", "--json", cwd=tmp_path
+    )
+    warnings = [
+        line for line in result.stderr.splitlines() if line.startswith("drillsim: warning:")
+    ]
     assert len(warnings) == 2, result.stderr
-    assert warnings[0].startswith("drillsim: warning: --V0 = 360000 m/h is far outside "
-                                  "drilling practice (<= 200 m/h)")
+    assert warnings[0].startswith(
+        "drillsim: warning: --V0 = 360000 m/h is far outside drilling practice (<= 200 m/h)"
+    )
     assert warnings[1].startswith("drillsim: warning: --Omega = 400 rpm is far outside")
     quiet = run_cli(config, "--V0", "35m/h", "--Omega", "60rpm", "--tf", "0.002", cwd=tmp_path)
     assert "warning" not in quiet.stderr

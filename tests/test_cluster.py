@@ -29,8 +29,9 @@ def slurm_unavailable() -> str | None:
         if shutil.which(command) is None:
             return f"{command} not found (no SLURM client installed)"
     try:
-        result = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True,
-                                timeout=20)
+        result = subprocess.run(
+            ["sinfo", "-h", "-o", "%T"], capture_output=True, text=True, timeout=20
+        )
     except subprocess.TimeoutExpired:
         return "sinfo did not answer within 20 s (slurmctld not reachable)"
     if result.returncode != 0:
@@ -47,14 +48,16 @@ if REASON and os.environ.get("DRILLSIM_REQUIRE_SLURM") == "1":
     raise RuntimeError(f"DRILLSIM_REQUIRE_SLURM=1 but no SLURM cluster: {REASON}")
 pytestmark = pytest.mark.skipif(
     REASON is not None,
-    reason=f"no SLURM cluster ({REASON}); `make cluster-test` brings one up on this machine")
+    reason=f"no SLURM cluster ({REASON}); `make cluster-test` brings one up on this machine",
+)
 
 
 def test_the_tiny_study_through_slurm_gives_the_local_numbers(completed, tmp_path):
     workdir = make_workdir(tmp_path / "slurm")
     # The repository's profile as a user runs it; the local cluster has no accounts.
-    result = snakemake(workdir, "--profile", "profiles/slurm", "--slurm-no-account", "all",
-                       timeout=1800)
+    result = snakemake(
+        workdir, "--profile", "profiles/slurm", "--slurm-no-account", "all", timeout=1800
+    )
     text = result.stdout + result.stderr
     assert result.returncode == 0, text[-5000:]
     # Every job but the local `all` and `plots` went to SLURM, as one sbatch job each.

@@ -35,8 +35,14 @@ print(json.dumps({k: float(getattr(r, k)[0]) for k in
 
 def _run(state: str, disable_jit: bool) -> dict:
     env = dict(os.environ, NUMBA_DISABLE_JIT="1" if disable_jit else "0")
-    out = subprocess.run([sys.executable, "-c", SCRIPT, state], env=env, capture_output=True,
-                         text=True, check=True, timeout=900)
+    out = subprocess.run(
+        [sys.executable, "-c", SCRIPT, state],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=900,
+    )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -50,8 +56,9 @@ def test_compiled_loop_matches_interpreted_reference(state):
     for name in ("rop", "efficiency", "max_von_mises", "work_input"):
         assert compiled[name] == pytest.approx(reference[name], rel=1e-9), name
     # The residual is a small difference of the audit's terms: compared on their scale.
-    assert abs(compiled["energy_residual"] - reference["energy_residual"]) \
-        <= 1e-9 * abs(reference["work_input"])
+    assert abs(compiled["energy_residual"] - reference["energy_residual"]) <= 1e-9 * abs(
+        reference["work_input"]
+    )
 
 
 def test_kernel_cache_directory_follows_every_source_file(tmp_path):
@@ -87,17 +94,31 @@ def test_edited_callee_is_recompiled_not_loaded_stale(tmp_path):
     root = tmp_path / "src"
     shutil.copytree(package, root / "drillsim", ignore=shutil.ignore_patterns("__pycache__"))
     env = dict(os.environ, PYTHONPATH=str(root), DRILLSIM_KERNEL_CACHE=str(tmp_path / "cache"))
-    probe = ("import numpy as np; from drillsim.mechanics.forces import total_force, N_SCALARS;"
-             "from drillsim.mechanics.contact import wall_constants; from drillsim.config import ModelParameters;"
-             "p = ModelParameters.from_dict({'n_elements': 4}); n = 30;"
-             "q = np.zeros(n); q[2::6] = -0.02; f = np.zeros(n); nn = np.zeros(5); s = np.zeros(N_SCALARS);"
-             "total_force(q, np.zeros(n), np.zeros(n), 0.25, np.ones(6), wall_constants(p), np.zeros(n),"
-             " np.zeros(5), 400.0, 0.0, 0.4, 0.095, f, nn, s); print(s[3])")
-    first = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
-                           text=True, check=True, timeout=600).stdout.split()[-1]
+    probe = (
+        "import numpy as np; from drillsim.mechanics.forces import total_force, N_SCALARS;"
+        "from drillsim.mechanics.contact import wall_constants; from drillsim.config import ModelParameters;"
+        "p = ModelParameters.from_dict({'n_elements': 4}); n = 30;"
+        "q = np.zeros(n); q[2::6] = -0.02; f = np.zeros(n); nn = np.zeros(5); s = np.zeros(N_SCALARS);"
+        "total_force(q, np.zeros(n), np.zeros(n), 0.25, np.ones(6), wall_constants(p), np.zeros(n),"
+        " np.zeros(5), 400.0, 0.0, 0.4, 0.095, f, nn, s); print(s[3])"
+    )
+    first = subprocess.run(
+        [sys.executable, "-c", probe],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+    ).stdout.split()[-1]
     contact = root / "drillsim" / "contact.py"
     contact.write_text(contact.read_text().replace("n_contacts += 1", "n_contacts += 2"))
-    second = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
-                            text=True, check=True, timeout=600).stdout.split()[-1]
+    second = subprocess.run(
+        [sys.executable, "-c", probe],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+    ).stdout.split()[-1]
     assert float(second) == 2 * float(first) > 0
     assert len(list((tmp_path / "cache").iterdir())) == 2

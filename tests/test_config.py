@@ -12,7 +12,12 @@ REPO = Path(__file__).resolve().parents[1]
 
 def test_defaults_are_the_paper_values():
     p = ModelParameters()
-    assert (p.length, p.inner_radius, p.outer_radius, p.borehole_radius) == (100.0, 0.05, 0.08, 0.095)
+    assert (p.length, p.inner_radius, p.outer_radius, p.borehole_radius) == (
+        100.0,
+        0.05,
+        0.08,
+        0.095,
+    )
     assert (p.density, p.young_modulus, p.poisson_ratio) == (7900.0, 203e9, 0.3)
     assert p.shear_factor == 6 / 7 and p.gravity == 9.81 and p.damping == 0.01
     assert p.n_elements == 500 and p.n_dofs == 3006
@@ -41,8 +46,9 @@ def test_config_file_model_section_is_the_defaults():
 
 
 def test_round_trip_through_plain_dict():
-    p = ModelParameters.from_dict({"length": 30.0, "reduced_basis": {
-        "static_corrections": ["bit_force"], "cutoff_hz": 25}})
+    p = ModelParameters.from_dict(
+        {"length": 30.0, "reduced_basis": {"static_corrections": ["bit_force"], "cutoff_hz": 25}}
+    )
     assert ModelParameters.from_dict(p.to_dict()) == p
     assert p.reduced_basis.static_corrections == ("bit_force",)
     assert isinstance(p.reduced_basis.cutoff_hz, float)
@@ -55,24 +61,30 @@ def test_yaml_exponent_without_dot_is_read_as_a_number(tmp_path):
     assert load_model_parameters(path).wall.stiffness_linear == 1e10
 
 
-@pytest.mark.parametrize("section, key", [
-    ({"length": -1.0}, "model.length"),
-    ({"length": 0}, "model.length"),
-    ({"inner_radius": 0.08}, "model.outer_radius"),       # R_int = R_ext
-    ({"inner_radius": 0.09, "borehole_radius": 0.2}, "model.outer_radius"),
-    ({"borehole_radius": 0.08}, "model.borehole_radius"),  # borehole = pipe
-    ({"borehole_radius": 0.07}, "model.borehole_radius"),
-    ({"n_elements": "ten"}, "model.n_elements"),
-    ({"n_elements": 10.5}, "model.n_elements"),
-    ({"density": "heavy"}, "model.density"),
-    ({"lenght": 100.0}, "model.lenght"),
-    ({"wall": {"friction": -0.1}}, "model.wall.friction"),
-    ({"wall": {"stifness_linear": 1.0}}, "model.wall.stifness_linear"),
-    ({"bit_rock": {"mu": 1.5}}, "model.bit_rock.mu"),
-    ({"reduced_basis": {"static_corrections": ["bit_moment"]}}, "model.reduced_basis.static_corrections"),
-    ({"initial_state": "bent"}, "model.initial_state"),
-    ({"young_modulus": float("nan")}, "model.young_modulus"),
-])
+@pytest.mark.parametrize(
+    "section, key",
+    [
+        ({"length": -1.0}, "model.length"),
+        ({"length": 0}, "model.length"),
+        ({"inner_radius": 0.08}, "model.outer_radius"),  # R_int = R_ext
+        ({"inner_radius": 0.09, "borehole_radius": 0.2}, "model.outer_radius"),
+        ({"borehole_radius": 0.08}, "model.borehole_radius"),  # borehole = pipe
+        ({"borehole_radius": 0.07}, "model.borehole_radius"),
+        ({"n_elements": "ten"}, "model.n_elements"),
+        ({"n_elements": 10.5}, "model.n_elements"),
+        ({"density": "heavy"}, "model.density"),
+        ({"lenght": 100.0}, "model.lenght"),
+        ({"wall": {"friction": -0.1}}, "model.wall.friction"),
+        ({"wall": {"stifness_linear": 1.0}}, "model.wall.stifness_linear"),
+        ({"bit_rock": {"mu": 1.5}}, "model.bit_rock.mu"),
+        (
+            {"reduced_basis": {"static_corrections": ["bit_moment"]}},
+            "model.reduced_basis.static_corrections",
+        ),
+        ({"initial_state": "bent"}, "model.initial_state"),
+        ({"young_modulus": float("nan")}, "model.young_modulus"),
+    ],
+)
 def test_errors_name_the_key_in_one_line(section, key):
     with pytest.raises(ConfigError) as info:
         ModelParameters.from_dict(section)
@@ -82,7 +94,9 @@ def test_errors_name_the_key_in_one_line(section, key):
 
 
 def test_unknown_key_lists_the_expected_ones():
-    with pytest.raises(ConfigError, match=r"model\.lenght: unknown key \(expected one of: .*length"):
+    with pytest.raises(
+        ConfigError, match=r"model\.lenght: unknown key \(expected one of: .*length"
+    ):
         ModelParameters.from_dict({"lenght": 100.0})
 
 

@@ -34,8 +34,8 @@ from drillsim.mechanics.bitrock import bit_force, bit_torque, xi, xi_derivative
 from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM
 
-V0 = 20 * M_PER_H      # the paper's nominal 1/180 m/s
-OMEGA = 60 * RPM       # 2π rad/s
+V0 = 20 * M_PER_H  # the paper's nominal 1/180 m/s
+OMEGA = 60 * RPM  # 2π rad/s
 
 
 @pytest.fixture(scope="module")
@@ -54,26 +54,40 @@ def run_1s(paper_model, default_settings):
 
 
 def _energy(record):
-    return record.kinetic_energy + record.strain_energy + record.gravity_energy + record.contact_energy
+    return (
+        record.kinetic_energy + record.strain_energy + record.gravity_energy + record.contact_energy
+    )
 
 
 # --------------------------------------------------------------------------------------
 # Conservation: contact, damping and bit off.
 
+
 @pytest.fixture(scope="module")
 def conservative_model():
-    parameters = ModelParameters.from_dict({
-        "n_elements": 40, "damping": 0.0, "gravity": 0.0, "initial_state": "straight",
-        "wall": {"stiffness_linear": 0.0, "stiffness_cubic": 0.0, "damping": 0.0},
-        "reduced_basis": {"n_modes": 40, "static_corrections": []},
-    })
+    parameters = ModelParameters.from_dict(
+        {
+            "n_elements": 40,
+            "damping": 0.0,
+            "gravity": 0.0,
+            "initial_state": "straight",
+            "wall": {"stiffness_linear": 0.0, "stiffness_cubic": 0.0, "damping": 0.0},
+            "reduced_basis": {"n_modes": 40, "static_corrections": []},
+        }
+    )
     return build_model(parameters)
 
 
 def _energy_drift(model, dt, duration=0.1):
     """Relative energy error of a free, conservative run with fixed steps dt."""
-    settings = SimulationSettings(t_final=duration, time_step=dt, step_control="fixed",
-                                  tolerance=1e-13, max_iterations=200, output_stride=1)
+    settings = SimulationSettings(
+        t_final=duration,
+        time_step=dt,
+        step_control="fixed",
+        tolerance=1e-13,
+        max_iterations=200,
+        output_stride=1,
+    )
     system = reduced_system(model, 0.0, 0.0, settings)
     control = step_control(settings)
     # Large initial velocities in every mode family, so that the geometric stiffness
@@ -81,8 +95,9 @@ def _energy_drift(model, dt, duration=0.1):
     amplitude = {"axial": 2.0, "torsional": 60.0, "bending": 30.0}
     velocity = np.array([amplitude[k] for k in model.basis.kinds])
     outputs = _outputs(system, control)
-    integrate_realisation(system, control, 400.0, 0.0, 0.4, np.zeros(model.basis.size),
-                          velocity, *outputs)
+    integrate_realisation(
+        system, control, 400.0, 0.0, 0.4, np.zeros(model.basis.size), velocity, *outputs
+    )
     run = outputs[-1]
     assert run[R_STATUS] == 0
     kinetic = 0.5 * velocity @ velocity
@@ -91,9 +106,13 @@ def _energy_drift(model, dt, duration=0.1):
 
 def _outputs(system, control):
     n_st = system.station_nodes.size
-    return (np.full((len(SERIES), control.n_out), np.nan),
-            np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
-            np.zeros((len(STATION_SCALARS), n_st)), np.zeros(len(INTEGRALS)), np.zeros(len(RUN)))
+    return (
+        np.full((len(SERIES), control.n_out), np.nan),
+        np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
+        np.zeros((len(STATION_SCALARS), n_st)),
+        np.zeros(len(INTEGRALS)),
+        np.zeros(len(RUN)),
+    )
 
 
 def test_conservative_model_has_every_mode_family(conservative_model):
@@ -110,6 +129,7 @@ def test_newmark_energy_error_is_second_order(conservative_model):
 
 # --------------------------------------------------------------------------------------
 # Energy audit, everything on.
+
 
 def test_energy_audit_closes_within_one_percent(run_1s):
     assert run_1s.status[0] == STATUS_OK
@@ -133,18 +153,26 @@ def test_drive_reaction_balances_bit_and_friction_in_steady_sliding(run_1s):
 # --------------------------------------------------------------------------------------
 # Time step and reduced basis.
 
+
 def test_observables_converged_in_time_step(paper_model, default_settings, run_1s):
-    halved = simulate(paper_model, V0, OMEGA,
-                      dataclasses.replace(default_settings, time_step=default_settings.time_step / 2))
+    halved = simulate(
+        paper_model,
+        V0,
+        OMEGA,
+        dataclasses.replace(default_settings, time_step=default_settings.time_step / 2),
+    )
     for name in ("rop", "efficiency", "max_von_mises"):
         coarse, fine = getattr(run_1s, name)[0], getattr(halved, name)[0]
         assert abs(coarse - fine) < 0.01 * abs(fine), name
 
 
 def test_reduced_basis_49_against_70_modes(paper_model, default_settings, run_1s):
-    rich = build_model(dataclasses.replace(
-        paper_model.parameters,
-        reduced_basis=dataclasses.replace(paper_model.parameters.reduced_basis, n_modes=70)))
+    rich = build_model(
+        dataclasses.replace(
+            paper_model.parameters,
+            reduced_basis=dataclasses.replace(paper_model.parameters.reduced_basis, n_modes=70),
+        )
+    )
     result = simulate(rich, V0, OMEGA, default_settings)
     # Measured (docs/model.md): 0.06 % on rop, 1.6 % on efficiency, 0.8 % on stress.
     bounds = {"rop": 0.01, "efficiency": 0.03, "max_von_mises": 0.05}
@@ -155,6 +183,7 @@ def test_reduced_basis_49_against_70_modes(paper_model, default_settings, run_1s
 
 # --------------------------------------------------------------------------------------
 # Drilling physics over 2 s.
+
 
 @pytest.fixture(scope="module")
 def run_2s(paper_model):
@@ -200,6 +229,7 @@ def test_torsional_oscillation_grows_from_velocity_weakening(run_2s):
 # --------------------------------------------------------------------------------------
 # Bit-rock law (eqs. 5–6).
 
+
 def test_bit_rock_law_values():
     # Nominal law at the paper's V0 = 1/180 m/s: |F_BR| = 26.7 kN (model.md §6).
     assert bit_force(1 / 180, 400.0, 30e3) == pytest.approx(-26.74e3, rel=1e-3)
@@ -219,10 +249,12 @@ def test_bit_rock_law_values():
 # --------------------------------------------------------------------------------------
 # Reproducibility, batching, errors.
 
+
 @pytest.fixture(scope="module")
 def small_model():
-    return build_model(ModelParameters.from_dict({"n_elements": 60,
-                                                  "reduced_basis": {"n_modes": 16}}))
+    return build_model(
+        ModelParameters.from_dict({"n_elements": 60, "reduced_basis": {"n_modes": 16}})
+    )
 
 
 def test_same_inputs_identical_outputs(small_model):
@@ -247,34 +279,50 @@ def test_realisation_is_bit_identical_in_any_batch(small_model):
     assert batch.n_rejected > 0
     assert (batch.status == STATUS_OK).sum() >= 2
     for b in range(4):
-        single = simulate(small_model, V0, OMEGA, settings, alpha=alpha[b:b + 1],
-                          gamma=gamma[b:b + 1], mu=mu[b:b + 1])
+        single = simulate(
+            small_model,
+            V0,
+            OMEGA,
+            settings,
+            alpha=alpha[b : b + 1],
+            gamma=gamma[b : b + 1],
+            mu=mu[b : b + 1],
+        )
         assert batch.status[b] == single.status[0]
         for name in ("rop", "efficiency", "max_von_mises", "energy_residual"):
             # NaN (a failed realisation) compares equal to NaN here.
-            np.testing.assert_array_equal(getattr(batch, name)[b], getattr(single, name)[0],
-                                          err_msg=f"{b} {name}")
+            np.testing.assert_array_equal(
+                getattr(batch, name)[b], getattr(single, name)[0], err_msg=f"{b} {name}"
+            )
             if b >= 2:
-                np.testing.assert_array_equal(getattr(pair, name)[b - 2],
-                                              getattr(single, name)[0], err_msg=f"{b} {name}")
+                np.testing.assert_array_equal(
+                    getattr(pair, name)[b - 2], getattr(single, name)[0], err_msg=f"{b} {name}"
+                )
         np.testing.assert_array_equal(batch.series["bit_speed"][b], single.series["bit_speed"][0])
 
 
 def test_failed_realisation_gets_status_and_reason(small_model):
     # Two iterations and no halving cannot converge a step: the run ends with a failure
     # status and a reason, not an exception.
-    settings = SimulationSettings(t_final=0.01, max_iterations=1, tolerance=1e-14,
-                                  min_time_step=1e-4, output_stride=10)
+    settings = SimulationSettings(
+        t_final=0.01, max_iterations=1, tolerance=1e-14, min_time_step=1e-4, output_stride=10
+    )
     result = simulate(small_model, V0, OMEGA, settings)
     assert result.status[0] == STATUS_FAILED
     assert "did not converge" in result.failure_reason[0]
     assert np.isnan(result.rop[0])
 
 
-@pytest.mark.parametrize("v0, omega, t_final, key", [
-    (0.0, OMEGA, 0.1, "V0"), (-1e-3, OMEGA, 0.1, "V0"), (V0, 0.0, 0.1, "Omega"),
-    (np.nan, OMEGA, 0.1, "V0"), (V0, np.inf, 0.1, "Omega"),
-])
+@pytest.mark.parametrize(
+    "v0, omega, t_final, key",
+    [
+        (0.0, OMEGA, 0.1, "V0"),
+        (-1e-3, OMEGA, 0.1, "V0"),
+        (V0, 0.0, 0.1, "Omega"),
+        (np.nan, OMEGA, 0.1, "V0"),
+        (V0, np.inf, 0.1, "Omega"),
+    ],
+)
 def test_bad_operating_point_is_a_clear_error(small_model, v0, omega, t_final, key):
     with pytest.raises(ValueError, match=f"^{key}: "):
         simulate(small_model, v0, omega, SimulationSettings(t_final=t_final))
@@ -284,10 +332,12 @@ def test_failed_row_in_a_batch_has_nan_series_like_alone(small_model):
     # An absurd bit law (α = 4000 s/m, Γ = 290 kN) makes one realisation fail within the
     # halving budget of the paper's fixed point at fixed steps; its series must end in NaN in the batch as they do alone, and the
     # other realisation is untouched.
-    settings = SimulationSettings(t_final=0.1, output_stride=5, step_control="fixed",
-                                  iteration="fixed_point", max_halvings=1)
-    batch = simulate(small_model, V0, OMEGA, settings, alpha=[400.0, 4000.0],
-                     gamma=[30e3, 290e3], mu=[0.4, 0.4])
+    settings = SimulationSettings(
+        t_final=0.1, output_stride=5, step_control="fixed", iteration="fixed_point", max_halvings=1
+    )
+    batch = simulate(
+        small_model, V0, OMEGA, settings, alpha=[400.0, 4000.0], gamma=[30e3, 290e3], mu=[0.4, 0.4]
+    )
     alone = simulate(small_model, V0, OMEGA, settings, alpha=[4000.0], gamma=[290e3], mu=[0.4])
     good = simulate(small_model, V0, OMEGA, settings, alpha=[400.0], gamma=[30e3], mu=[0.4])
     assert list(batch.status) == [STATUS_OK, STATUS_FAILED] and alone.status[0] == STATUS_FAILED
@@ -298,11 +348,23 @@ def test_failed_row_in_a_batch_has_nan_series_like_alone(small_model):
     assert np.isnan(batch.station_series["contact_force"][1, -1]).all()
 
 
-@pytest.mark.parametrize("alpha, gamma, mu, key", [
-    ([400.0], [-3e4], [0.4], r"gamma\[0\]"), ([-400.0], [3e4], [0.4], r"alpha\[0\]"),
-    ([400.0, 400.0], [3e4, 3e4], [0.4, 1.5], r"mu\[1\]"), ([np.nan], [3e4], [0.4], r"alpha\[0\]"),
-])
+@pytest.mark.parametrize(
+    "alpha, gamma, mu, key",
+    [
+        ([400.0], [-3e4], [0.4], r"gamma\[0\]"),
+        ([-400.0], [3e4], [0.4], r"alpha\[0\]"),
+        ([400.0, 400.0], [3e4, 3e4], [0.4, 1.5], r"mu\[1\]"),
+        ([np.nan], [3e4], [0.4], r"alpha\[0\]"),
+    ],
+)
 def test_bad_bit_rock_parameters_are_clear_errors(small_model, alpha, gamma, mu, key):
     with pytest.raises(ValueError, match=f"^{key}: bit-rock parameter"):
-        simulate(small_model, V0, OMEGA, SimulationSettings(t_final=0.01), alpha=alpha,
-                 gamma=gamma, mu=mu)
+        simulate(
+            small_model,
+            V0,
+            OMEGA,
+            SimulationSettings(t_final=0.01),
+            alpha=alpha,
+            gamma=gamma,
+            mu=mu,
+        )

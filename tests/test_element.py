@@ -29,10 +29,15 @@ H = 0.2  # m, the paper's element length
 
 def pipe(length, outer_radius, n_elements, inner_fraction=0.5):
     """A pipe model of the given geometry (borehole 20 % wider than the pipe)."""
-    return ModelParameters.from_dict({
-        "length": length, "outer_radius": outer_radius,
-        "inner_radius": inner_fraction * outer_radius,
-        "borehole_radius": 1.2 * outer_radius, "n_elements": n_elements})
+    return ModelParameters.from_dict(
+        {
+            "length": length,
+            "outer_radius": outer_radius,
+            "inner_radius": inner_fraction * outer_radius,
+            "borehole_radius": 1.2 * outer_radius,
+            "n_elements": n_elements,
+        }
+    )
 
 
 def first_bending_hz(parameters):
@@ -43,8 +48,11 @@ def first_bending_hz(parameters):
 
 def euler_bernoulli_first_hz(p):
     beta_l = brentq(lambda b: np.tan(b) - np.tanh(b), 3.5, 4.2, xtol=1e-14)  # clamped–pinned
-    return beta_l**2 / (2 * np.pi * p.length**2) * np.sqrt(
-        p.young_modulus * p.second_moment / (p.density * p.area))
+    return (
+        beta_l**2
+        / (2 * np.pi * p.length**2)
+        * np.sqrt(p.young_modulus * p.second_moment / (p.density * p.area))
+    )
 
 
 def rigid_body_vectors(h):
@@ -63,6 +71,7 @@ def rigid_body_vectors(h):
 
 
 # --------------------------------------------------------------------- element matrices
+
 
 @pytest.mark.parametrize("h", [H, 1.0, 5.0])
 def test_element_matrices_are_symmetric_and_mass_is_positive(h):
@@ -92,6 +101,7 @@ def test_free_element_has_exactly_the_six_rigid_body_modes(h):
 
 # ------------------------------------------------------------------- Timoshenko → E–B
 
+
 def test_thin_beam_limit_tends_to_euler_bernoulli():
     # Fixed mesh (L = 10 m, 200 elements), pipe radius decreasing: the FE frequency must
     # approach the Euler–Bernoulli one. A shear-locking element would stiffen instead.
@@ -109,14 +119,16 @@ def test_mesh_convergence_is_second_order():
     length = 2.0
     reference = first_bending_hz(pipe(length, 0.1, 1024))
     counts = [4, 8, 16, 32, 64]
-    errors = np.array([abs(first_bending_hz(pipe(length, 0.1, n)) - reference) / reference
-                       for n in counts])
+    errors = np.array(
+        [abs(first_bending_hz(pipe(length, 0.1, n)) - reference) / reference for n in counts]
+    )
     assert np.all(np.diff(errors) < 0), errors
     slope, _ = np.polyfit(np.log(length / np.array(counts)), np.log(errors), 1)
     assert slope == pytest.approx(2.0, abs=0.3), (slope, errors)
 
 
 # ---------------------------------------------------------------- nonlinear internal force
+
 
 def small_mesh(n_elements):
     p = ModelParameters.from_dict({"n_elements": n_elements, "length": float(n_elements)})
@@ -184,8 +196,11 @@ def test_internal_force_is_the_gradient_of_the_strain_energy():
 
 def test_rigid_translation_and_spin_are_strain_free():
     fe = small_mesh(6)
-    for shift in (fe.rigid_translation(), fe.rigid_spin(), 3.0 * fe.rigid_translation()
-                  + 250.0 * fe.rigid_spin()):
+    for shift in (
+        fe.rigid_translation(),
+        fe.rigid_spin(),
+        3.0 * fe.rigid_translation() + 250.0 * fe.rigid_spin(),
+    ):
         force, energy = force_and_energy(fe, shift)
         assert energy == 0.0
         np.testing.assert_array_equal(force, 0.0)
@@ -201,6 +216,7 @@ def test_rigid_translation_and_spin_are_strain_free():
 # --------------------------------------------------------------------------------------
 # Strain measure switch (model.strain_measure, issue 10).
 
+
 def _bent_pipe(measure):
     from drillsim.fe.assembly import build_finite_element_model
 
@@ -208,7 +224,7 @@ def _bent_pipe(measure):
     fe = build_finite_element_model(p)
     q = np.zeros(fe.n_dofs)
     amplitude = 0.01
-    q[1::6] = amplitude * np.sin(np.pi * fe.x / p.length)                   # v
+    q[1::6] = amplitude * np.sin(np.pi * fe.x / p.length)  # v
     q[5::6] = amplitude * np.pi / p.length * np.cos(np.pi * fe.x / p.length)  # θz ≈ v'
     return fe, q
 
@@ -256,8 +272,10 @@ def test_literal_internal_force_is_the_gradient_of_its_energy():
         plus, minus = q.copy(), q.copy()
         plus[dof] += step
         minus[dof] -= step
-        numeric = (internal_force(plus, fe.element_length, fe.section.as_array(), scratch)
-                   - internal_force(minus, fe.element_length, fe.section.as_array(), scratch)) / (2 * step)
+        numeric = (
+            internal_force(plus, fe.element_length, fe.section.as_array(), scratch)
+            - internal_force(minus, fe.element_length, fe.section.as_array(), scratch)
+        ) / (2 * step)
         assert force[dof] == pytest.approx(numeric, rel=1e-5, abs=1e-3), dof
 
 
@@ -265,6 +283,7 @@ def test_strain_measures_agree_without_spin():
     fe_o, q = _bent_pipe("objective")
     fe_l, _ = _bent_pipe("literal")
     f_o, f_l = np.zeros(fe_o.n_dofs), np.zeros(fe_l.n_dofs)
-    assert internal_force(q, fe_o.element_length, fe_o.section.as_array(), f_o) == \
-        internal_force(q, fe_l.element_length, fe_l.section.as_array(), f_l)
+    assert internal_force(q, fe_o.element_length, fe_o.section.as_array(), f_o) == internal_force(
+        q, fe_l.element_length, fe_l.section.as_array(), f_l
+    )
     np.testing.assert_array_equal(f_o, f_l)

@@ -9,7 +9,7 @@ deliberate, explained commit.
 from __future__ import annotations
 
 import json
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -25,18 +25,33 @@ CASES = {
     "static_35_60": {"initial_state": "static"},
     "straight_35_60": {"initial_state": "straight"},
 }
-QUANTITIES = ("rop", "efficiency", "max_von_mises", "relative_energy_residual", "n_impacts",
-              "max_contact_force", "work_input")
+QUANTITIES = (
+    "rop",
+    "efficiency",
+    "max_von_mises",
+    "relative_energy_residual",
+    "n_impacts",
+    "max_contact_force",
+    "work_input",
+)
 #: Relative tolerances: the static start is smooth; the bouncing one amplifies round-off.
 TOLERANCE = {"static_35_60": 1e-7, "straight_35_60": 1e-5}
 
 
-@lru_cache(maxsize=None)
+@cache
 def observables(name: str) -> dict:
-    model = build_model(ModelParameters.from_dict({"n_elements": 40, **CASES[name],
-                                                   "reduced_basis": {"n_modes": 16}}))
-    result = simulate(model, 35 * M_PER_H, 60 * RPM, SimulationSettings(t_final=0.3, output_stride=5),
-                      progress=False)
+    model = build_model(
+        ModelParameters.from_dict(
+            {"n_elements": 40, **CASES[name], "reduced_basis": {"n_modes": 16}}
+        )
+    )
+    result = simulate(
+        model,
+        35 * M_PER_H,
+        60 * RPM,
+        SimulationSettings(t_final=0.3, output_stride=5),
+        progress=False,
+    )
     return {q: float(np.asarray(getattr(result, q))[0]) for q in QUANTITIES}
 
 
@@ -50,6 +65,8 @@ def test_dynamics_match_golden_values(name):
             # A small difference of large terms: compared on the scale of the input work.
             assert abs(ours[quantity] - expected) <= 1e-6, quantity
         else:
-            assert ours[quantity] == pytest.approx(expected, rel=TOLERANCE[name], abs=1e-12), quantity
+            assert ours[quantity] == pytest.approx(expected, rel=TOLERANCE[name], abs=1e-12), (
+                quantity
+            )
     if name.startswith("straight"):
         assert ours["n_impacts"] > 0

@@ -22,15 +22,23 @@ from drillsim.mechanics.forces import N_SCALARS, total_force
 
 @pytest.mark.parametrize("spin", [50.0, 200.0])
 def test_whirl_split_of_a_spinning_span(spin):
-    p = ModelParameters.from_dict({"length": 4.0, "n_elements": 40, "gravity": 0.0,
-                                   "damping": 0.0})
+    p = ModelParameters.from_dict({"length": 4.0, "n_elements": 40, "gravity": 0.0, "damping": 0.0})
     fe = build_finite_element_model(p)
     n = fe.n_dofs
     weights = np.full(fe.n_nodes, fe.element_length)
     weights[[0, -1]] *= 0.5
     rho_j_nodal = fe.section.rho_j * weights
-    args = (fe.element_length, fe.section.as_array(), wall_constants(p), np.zeros(n),
-            rho_j_nodal, 400.0, 0.0, 0.4, p.borehole_radius)
+    args = (
+        fe.element_length,
+        fe.section.as_array(),
+        wall_constants(p),
+        np.zeros(n),
+        rho_j_nodal,
+        400.0,
+        0.0,
+        0.4,
+        p.borehole_radius,
+    )
     q = np.zeros(n)
     base_velocity = np.zeros(n)
     base_velocity[3::6] = spin
@@ -55,8 +63,9 @@ def test_whirl_split_of_a_spinning_span(spin):
     g = gyro[np.ix_(keep, keep)]
     size = keep.size
     # First-order form of M q̈ + G q̇ + K q = 0, eigenvalues λ = iω.
-    a = np.block([[np.zeros((size, size)), np.eye(size)],
-                  [-la.solve(mass, stiffness), -la.solve(mass, g)]])
+    a = np.block(
+        [[np.zeros((size, size)), np.eye(size)], [-la.solve(mass, stiffness), -la.solve(mass, g)]]
+    )
     omegas = np.sort(np.abs(la.eigvals(a).imag))
     positive = np.unique(np.round(omegas[omegas > 1e-6], 9))
     backward, forward = positive[0], positive[1]
@@ -66,5 +75,5 @@ def test_whirl_split_of_a_spinning_span(spin):
     assert forward - backward == pytest.approx(expected_split, rel=0.02)
     # And the mean is the non-spinning bending frequency EI k⁴ / (ρA + ρI k²) (Timoshenko
     # shear lowers it slightly).
-    rayleigh = np.sqrt(section.ei * k ** 4 / (section.rho_a + section.rho_i * k * k))
+    rayleigh = np.sqrt(section.ei * k**4 / (section.rho_a + section.rho_i * k * k))
     assert 0.5 * (forward + backward) == pytest.approx(rayleigh, rel=0.01)

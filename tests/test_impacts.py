@@ -45,11 +45,17 @@ DROP_SPEED = 1.0  # m/s, uniform downward velocity at t = 0
 
 @pytest.fixture(scope="module")
 def drop_model():
-    parameters = ModelParameters.from_dict({
-        "length": 10.0, "n_elements": 10, "gravity": 0.0, "damping": 0.0,
-        "initial_state": "straight", "wall": {"friction": 0.0},
-        "reduced_basis": {"n_modes": 12, "static_corrections": []},
-    })
+    parameters = ModelParameters.from_dict(
+        {
+            "length": 10.0,
+            "n_elements": 10,
+            "gravity": 0.0,
+            "damping": 0.0,
+            "initial_state": "straight",
+            "wall": {"friction": 0.0},
+            "reduced_basis": {"n_modes": 12, "static_corrections": []},
+        }
+    )
     return build_model(parameters)
 
 
@@ -69,8 +75,17 @@ def drop_reference(drop_model):
 
     weights = np.full(fe.n_nodes, fe.element_length)
     weights[[0, -1]] *= 0.5
-    args = (fe.element_length, fe.section.as_array(), wall_constants(p), fe.gravity_load,
-            fe.section.rho_j * weights, 400.0, 0.0, 0.4, p.borehole_radius)
+    args = (
+        fe.element_length,
+        fe.section.as_array(),
+        wall_constants(p),
+        fe.gravity_load,
+        fe.section.rho_j * weights,
+        400.0,
+        0.0,
+        0.4,
+        p.borehole_radius,
+    )
     force = np.zeros(fe.n_dofs)
     normal = np.zeros(fe.n_nodes)
     scalars = np.zeros(N_SCALARS)
@@ -83,8 +98,16 @@ def drop_reference(drop_model):
         return np.concatenate([qd, phi.T @ force])
 
     y0 = np.concatenate([np.zeros(m), _drop_velocity(model)])
-    solution = solve_ivp(rhs, (0.0, 0.06), y0, method="DOP853", rtol=1e-11, atol=1e-13,
-                         dense_output=True, max_step=2e-5)
+    solution = solve_ivp(
+        rhs,
+        (0.0, 0.06),
+        y0,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-13,
+        dense_output=True,
+        max_step=2e-5,
+    )
     assert solution.success
     mid = 6 * (fe.n_nodes // 2)
     times = np.linspace(0.0, 0.06, 60001)
@@ -95,27 +118,43 @@ def drop_reference(drop_model):
         total_force(phi @ states[:m, k], phi @ states[m:, k], zero, *args, force, normal, scalars)
         peak = max(peak, -normal.min())
     in_contact = np.abs(w_mid) > p.gap
-    return {"sol": solution, "phi_w_mid": phi[mid + 2], "m": m, "times": times,
-            "w_mid": w_mid, "peak": peak, "contact_time": in_contact.mean() * 0.06}
+    return {
+        "sol": solution,
+        "phi_w_mid": phi[mid + 2],
+        "m": m,
+        "times": times,
+        "w_mid": w_mid,
+        "peak": peak,
+        "contact_time": in_contact.mean() * 0.06,
+    }
 
 
 @pytest.fixture(scope="module")
 def drop_run(drop_model):
-    settings = SimulationSettings(t_final=0.06, time_step=1e-5, output_stride=50,
-                                  stations=(0.5,), step_tolerance=1e-9)
+    settings = SimulationSettings(
+        t_final=0.06, time_step=1e-5, output_stride=50, stations=(0.5,), step_tolerance=1e-9
+    )
     system = reduced_system(drop_model, 0.0, 0.0, settings)
     control = step_control(settings)
     n_st = system.station_nodes.size
-    outputs = (np.full((len(SERIES), control.n_out), np.nan),
-               np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
-               np.zeros((len(STATION_SCALARS), n_st)), np.zeros(len(INTEGRALS)),
-               np.zeros(len(RUN)))
+    outputs = (
+        np.full((len(SERIES), control.n_out), np.nan),
+        np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
+        np.zeros((len(STATION_SCALARS), n_st)),
+        np.zeros(len(INTEGRALS)),
+        np.zeros(len(RUN)),
+    )
     q0 = np.zeros(drop_model.basis.size)
-    integrate_realisation(system, control, 400.0, 0.0, 0.4, q0, _drop_velocity(drop_model),
-                          *outputs)
+    integrate_realisation(
+        system, control, 400.0, 0.0, 0.4, q0, _drop_velocity(drop_model), *outputs
+    )
     times = np.arange(control.n_out) * control.output_interval
-    return {"times": times, "w_mid": outputs[1][ST_W, :, 0], "run": outputs[4],
-            "contact_time": outputs[2][SS_CONTACT_TIME, 0]}
+    return {
+        "times": times,
+        "w_mid": outputs[1][ST_W, :, 0],
+        "run": outputs[4],
+        "contact_time": outputs[2][SS_CONTACT_TIME, 0],
+    }
 
 
 def test_dropped_beam_hits_the_wall_once(drop_reference):
@@ -157,16 +196,17 @@ V0, OMEGA = 35 * M_PER_H, 60 * RPM
 
 @pytest.fixture(scope="module")
 def straight_model():
-    return build_model(ModelParameters.from_dict({"initial_state": "straight",
-                                                  "n_elements": 100}))
+    return build_model(ModelParameters.from_dict({"initial_state": "straight", "n_elements": 100}))
 
 
 @pytest.fixture(scope="module")
 def straight_runs(straight_model):
     settings = SimulationSettings(t_final=1.0, output_stride=5)
     finer = dataclasses.replace(settings, step_tolerance=settings.step_tolerance / 2)
-    return (simulate(straight_model, V0, OMEGA, settings),
-            simulate(straight_model, V0, OMEGA, finer))
+    return (
+        simulate(straight_model, V0, OMEGA, settings),
+        simulate(straight_model, V0, OMEGA, finer),
+    )
 
 
 def test_straight_start_reaches_the_impact_regime(straight_runs):
@@ -174,10 +214,10 @@ def test_straight_start_reaches_the_impact_regime(straight_runs):
     assert run.status[0] == STATUS_OK
     assert abs(run.relative_energy_residual[0]) < 0.01
     assert run.n_impacts[0] > 0
-    assert np.nanmin(run.series["bit_velocity"][0]) < 0.0          # bit bounce
+    assert np.nanmin(run.series["bit_velocity"][0]) < 0.0  # bit bounce
     assert run.max_contact_force[0] > 1e3
     lateral = run.station_series["lateral_displacement"][0]
-    assert np.nanmax(lateral) > 0.015                                  # on the wall at times
+    assert np.nanmax(lateral) > 0.015  # on the wall at times
     # Small steps at impacts, large ones between (the step control is really adaptive).
     assert run.max_step[0] > 20 * run.min_step[0]
     assert run.step_counts["rejected_contact"][0] > 0
@@ -195,24 +235,39 @@ def test_bit_identical_alone_and_in_a_batch_in_the_impact_regime(straight_model)
     settings = SimulationSettings(t_final=0.1, output_stride=5)
     alpha, gamma, mu = [390.0, 410.0, 400.0], [29e3, 31e3, 30e3], [0.39, 0.41, 0.4]
     batch = simulate(straight_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu)
-    alone = simulate(straight_model, V0, OMEGA, settings, alpha=alpha[1:2], gamma=gamma[1:2],
-                     mu=mu[1:2])
+    alone = simulate(
+        straight_model, V0, OMEGA, settings, alpha=alpha[1:2], gamma=gamma[1:2], mu=mu[1:2]
+    )
     assert batch.n_impacts[1] > 0
-    for name in ("rop", "efficiency", "max_von_mises", "energy_residual", "n_impacts",
-                 "max_contact_force"):
+    for name in (
+        "rop",
+        "efficiency",
+        "max_von_mises",
+        "energy_residual",
+        "n_impacts",
+        "max_contact_force",
+    ):
         np.testing.assert_array_equal(getattr(batch, name)[1], getattr(alone, name)[0], name)
-    np.testing.assert_array_equal(batch.station_series["lateral_w"][1],
-                                  alone.station_series["lateral_w"][0])
+    np.testing.assert_array_equal(
+        batch.station_series["lateral_w"][1], alone.station_series["lateral_w"][0]
+    )
 
 
 # --------------------------------------------------------------------------------------
 # Divergence is reported, never accepted.
 
+
 def test_diverging_case_is_reported_failed(straight_model):
     # The first wave's failure: the paper's fixed point at a fixed 2e-4 s step through
     # the landing of the pipe, with no halving allowed.
-    settings = SimulationSettings(t_final=0.3, step_control="fixed", iteration="fixed_point",
-                                  max_halvings=0, max_iterations=100, output_stride=5)
+    settings = SimulationSettings(
+        t_final=0.3,
+        step_control="fixed",
+        iteration="fixed_point",
+        max_halvings=0,
+        max_iterations=100,
+        output_stride=5,
+    )
     result = simulate(straight_model, V0, OMEGA, settings)
     assert result.status[0] == STATUS_FAILED
     assert result.failure_reason[0]
@@ -224,8 +279,9 @@ def test_diverging_case_is_reported_failed(straight_model):
 def test_energy_growth_guard_rejects_steps(straight_model):
     # With the guard made absurdly strict, steps that close the energy balance less well
     # than 1e-12 of the flow are rejected and counted (and the run fails or crawls).
-    settings = SimulationSettings(t_final=0.08, energy_tolerance=1e-12, min_time_step=1e-6,
-                                  output_stride=5)
+    settings = SimulationSettings(
+        t_final=0.08, energy_tolerance=1e-12, min_time_step=1e-6, output_stride=5
+    )
     result = simulate(straight_model, V0, OMEGA, settings)
     assert result.step_counts["rejected_energy"][0] > 0
 
@@ -233,12 +289,17 @@ def test_energy_growth_guard_rejects_steps(straight_model):
 # --------------------------------------------------------------------------------------
 # The static start against the previous release (fixed Δt = 2e-4 s, issue 3).
 
+
 def test_static_start_matches_the_fixed_step_release():
     reference = json.loads((DATA / "static_start_fixed_step.json").read_text())
     model = build_model(ModelParameters())
     for case in reference["cases"]:
-        result = simulate(model, case["V0_m_per_h"] * M_PER_H, case["Omega_rpm"] * RPM,
-                          SimulationSettings(t_final=case["t_final"], output_stride=25))
+        result = simulate(
+            model,
+            case["V0_m_per_h"] * M_PER_H,
+            case["Omega_rpm"] * RPM,
+            SimulationSettings(t_final=case["t_final"], output_stride=25),
+        )
         assert result.status[0] == STATUS_OK
         for name in ("rop", "efficiency", "max_von_mises"):
             assert getattr(result, name)[0] == pytest.approx(case[name], rel=0.005), name
@@ -247,22 +308,27 @@ def test_static_start_matches_the_fixed_step_release():
 # --------------------------------------------------------------------------------------
 # Settings.
 
-@pytest.mark.parametrize("data, key", [
-    ({"step_control": "sometimes"}, "simulation.step_control"),
-    ({"iteration": "guess"}, "simulation.iteration"),
-    ({"min_time_step": 1e-2, "max_time_step": 1e-3}, "simulation.min_time_step"),
-    ({"initial_velocity": "rest"}, "simulation.drive_ramp_time"),
-    ({"drive_ramp_time": 0.5}, "simulation.drive_ramp_time"),
-    ({"step_tolerance": 0.0}, "simulation.step_tolerance"),
-])
+
+@pytest.mark.parametrize(
+    "data, key",
+    [
+        ({"step_control": "sometimes"}, "simulation.step_control"),
+        ({"iteration": "guess"}, "simulation.iteration"),
+        ({"min_time_step": 1e-2, "max_time_step": 1e-3}, "simulation.min_time_step"),
+        ({"initial_velocity": "rest"}, "simulation.drive_ramp_time"),
+        ({"drive_ramp_time": 0.5}, "simulation.drive_ramp_time"),
+        ({"step_tolerance": 0.0}, "simulation.step_tolerance"),
+    ],
+)
 def test_bad_step_settings_are_clear_errors(data, key):
     with pytest.raises(ConfigError, match=f"^{key}: "):
         SimulationSettings.from_dict(data)
 
 
 def test_rest_start_is_at_rest_and_ramps_the_drive(straight_model):
-    settings = SimulationSettings(t_final=0.2, output_stride=5, initial_velocity="rest",
-                                  drive_ramp_time=0.1)
+    settings = SimulationSettings(
+        t_final=0.2, output_stride=5, initial_velocity="rest", drive_ramp_time=0.1
+    )
     result = simulate(straight_model, V0, OMEGA, settings)
     assert result.status[0] == STATUS_OK
     assert result.series["bit_velocity"][0, 0] == 0.0
@@ -276,8 +342,9 @@ def test_threads_do_not_change_the_numbers(straight_model):
     settings = SimulationSettings(t_final=0.08, output_stride=5)
     alpha, gamma, mu = [390.0, 410.0, 400.0], [29e3, 31e3, 30e3], [0.39, 0.41, 0.4]
     serial = simulate(straight_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu)
-    threaded = simulate(straight_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu,
-                        threads=2)
+    threaded = simulate(
+        straight_model, V0, OMEGA, settings, alpha=alpha, gamma=gamma, mu=mu, threads=2
+    )
     for name in ("rop", "efficiency", "max_von_mises", "energy_residual", "n_impacts"):
         np.testing.assert_array_equal(getattr(serial, name), getattr(threaded, name), name)
     np.testing.assert_array_equal(serial.series["bit_velocity"], threaded.series["bit_velocity"])

@@ -17,8 +17,13 @@ from drillsim.fe.reduction import mode_kind, natural_modes, reduced_basis, stati
 
 GEOMETRIES = {
     "paper": {},  # L = 100 m, R_int 0.05, R_ext 0.08, 500 elements
-    "short": {"length": 30.0, "inner_radius": 0.03, "outer_radius": 0.06,
-              "borehole_radius": 0.07, "n_elements": 150},
+    "short": {
+        "length": 30.0,
+        "inner_radius": 0.03,
+        "outer_radius": 0.06,
+        "borehole_radius": 0.07,
+        "n_elements": 150,
+    },
 }
 RELATIVE_TOLERANCE = 5e-3  # 0.5 %
 
@@ -36,14 +41,18 @@ def clamped_pinned_frequencies(p: ModelParameters, count):
         # The n-th root lies in ((n + 1/4)π − 0.5, (n + 1/4)π + 0.5): tan − tanh changes sign
         # once there and the bracket avoids the poles of tan at (n + 1/2)π.
         centre = (n + 0.25) * np.pi
-        roots.append(brentq(lambda b: np.tan(b) - np.tanh(b), centre - 0.5, centre + 0.5,
-                            xtol=1e-14))
+        roots.append(
+            brentq(lambda b: np.tan(b) - np.tanh(b), centre - 0.5, centre + 0.5, xtol=1e-14)
+        )
     beta_l = np.array(roots)
-    return beta_l**2 / (2 * np.pi * p.length**2) * np.sqrt(
-        p.young_modulus * p.second_moment / (p.density * p.area))
+    return (
+        beta_l**2
+        / (2 * np.pi * p.length**2)
+        * np.sqrt(p.young_modulus * p.second_moment / (p.density * p.area))
+    )
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def compute_modes(geometry: str):
     """Every natural mode up to just beyond the 3rd axial one, with kinds."""
     p = ModelParameters.from_dict(GEOMETRIES[geometry])
@@ -64,8 +73,13 @@ def test_beta_roots_are_the_known_values():
     # Guard on the analytic reference itself (β_n L of a clamped–pinned beam).
     p = ModelParameters()
     f = clamped_pinned_frequencies(p, 2)
-    beta_l = np.sqrt(f * 2 * np.pi * p.length**2 / np.sqrt(
-        p.young_modulus * p.second_moment / (p.density * p.area)))
+    beta_l = np.sqrt(
+        f
+        * 2
+        * np.pi
+        * p.length**2
+        / np.sqrt(p.young_modulus * p.second_moment / (p.density * p.area))
+    )
     np.testing.assert_allclose(beta_l, [3.926602, 7.068583], rtol=1e-6)
 
 
@@ -90,8 +104,9 @@ def test_bending_frequencies_come_in_pairs_and_match_euler_bernoulli(modes):
     bending = frequencies[kinds == "bending"][:8]
     # y and z planes are identical: each value twice.
     np.testing.assert_allclose(bending[0::2], bending[1::2], rtol=1e-8)
-    np.testing.assert_allclose(bending[0::2], clamped_pinned_frequencies(p, 4),
-                               rtol=RELATIVE_TOLERANCE)
+    np.testing.assert_allclose(
+        bending[0::2], clamped_pinned_frequencies(p, 4), rtol=RELATIVE_TOLERANCE
+    )
 
 
 def test_paper_check_values():
@@ -99,11 +114,13 @@ def test_paper_check_values():
     _, frequencies, kinds = compute_modes("paper")
     np.testing.assert_allclose(frequencies[kinds == "torsional"][:3], [7.86, 23.6, 39.3], rtol=3e-3)
     np.testing.assert_allclose(frequencies[kinds == "axial"][:3], [12.67, 38.0, 63.4], rtol=3e-3)
-    np.testing.assert_allclose(frequencies[kinds == "bending"][0:8:2], [0.0587, 0.190, 0.397, 0.678],
-                               rtol=3e-3)
+    np.testing.assert_allclose(
+        frequencies[kinds == "bending"][0:8:2], [0.0587, 0.190, 0.397, 0.678], rtol=3e-3
+    )
 
 
 # ------------------------------------------------------------------------ reduced basis
+
 
 @pytest.fixture(scope="module")
 def paper_model():
@@ -139,11 +156,17 @@ def test_paper_basis_has_49_orthonormal_modes(paper_model):
 def test_default_basis_is_49_modes_and_4_static_corrections(paper_model):
     default = ModelParameters().reduced_basis
     assert default.n_modes == 49
-    assert default.static_corrections == ("bit_force", "bit_torque", "uniform_axial",
-                                          "uniform_torque")
+    assert default.static_corrections == (
+        "bit_force",
+        "bit_torque",
+        "uniform_axial",
+        "uniform_torque",
+    )
     basis = reduced_basis(paper_model, default)
     assert basis.size == 53
-    np.testing.assert_array_equal(basis.vectors[:, :49], reduced_basis(paper_model, PAPER_BASIS).vectors)
+    np.testing.assert_array_equal(
+        basis.vectors[:, :49], reduced_basis(paper_model, PAPER_BASIS).vectors
+    )
     assert basis.kinds[49:] == ("static-correction",) * 4
 
 
@@ -158,7 +181,7 @@ def test_static_corrections_are_orthonormal_and_span_their_loads(paper_model):
     for name in names:
         response = static_correction(paper_model, name)
 
-        def residual(phi):
+        def residual(phi, response=response):
             rest = response - phi @ (phi.T @ (mass @ response))
             return np.sqrt(rest @ (mass @ rest) / (response @ (mass @ response)))
 

@@ -27,8 +27,9 @@ def dense_maximum(q, h):
         phi = np.linspace(0.0, 2.0 * np.pi, 20001)[None, :]
         y, z = radius * np.cos(phi), radius * np.sin(phi)
         strain = stretch + 0.5 * radius**2 * kappa**2 - y * dthz + z * dthy
-        sigma = np.sqrt((E * strain) ** 2 + 3 * G**2 * ((gam_y - z * kappa) ** 2
-                                                        + (gam_z + y * kappa) ** 2))
+        sigma = np.sqrt(
+            (E * strain) ** 2 + 3 * G**2 * ((gam_y - z * kappa) ** 2 + (gam_z + y * kappa) ** 2)
+        )
         best = max(best, sigma.max())
     return best
 

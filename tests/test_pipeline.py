@@ -34,16 +34,18 @@ from pipeline_support import (
 )
 
 PLOT_RULES = {"plot_maps", "plot_time_histories", "plot_convergence", "plot_sensitivity"}
-DOWNSTREAM = {"aggregate", "optimize", "convergence", "sensitivity", "summary", *PLOT_RULES,
-              "all"}
+DOWNSTREAM = {"aggregate", "optimize", "convergence", "sensitivity", "summary", *PLOT_RULES, "all"}
 TINY_CELLS = {"nominal": 7, "stochastic": 4, "blocks_per_cell": 2}
 
 #: Snakemake's own info line whenever --configfile is given (not an error line).
-SNAKEMAKE_CONFIG_NOTICE = ("Config file config/config.yaml is extended by additional config "
-                           "specified via the command line.")
+SNAKEMAKE_CONFIG_NOTICE = (
+    "Config file config/config.yaml is extended by additional config "
+    "specified via the command line."
+)
 #: ... and whenever the workflow profile (profiles/default) is picked up.
-SNAKEMAKE_PROFILE_NOTICE = ("Using workflow specific profile profiles/default for setting "
-                            "default command line arguments.")
+SNAKEMAKE_PROFILE_NOTICE = (
+    "Using workflow specific profile profiles/default for setting default command line arguments."
+)
 SNAKEMAKE_NOTICES = {SNAKEMAKE_CONFIG_NOTICE, SNAKEMAKE_PROFILE_NOTICE}
 
 pytestmark = pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")
@@ -76,22 +78,40 @@ def test_cell_files_and_logs(completed):
     with xr.open_dataset(blocks[0]) as block:
         assert block.sizes["realization"] == 2
         assert {"rop", "max_von_mises", "status", "alpha_br"} <= set(block.data_vars)
-    log = (workdir / "logs" / "cells" / cells[0].relative_to(workdir / "results" / "cells")
-           / "nominal.log").read_text()
+    log = (
+        workdir
+        / "logs"
+        / "cells"
+        / cells[0].relative_to(workdir / "results" / "cells")
+        / "nominal.log"
+    ).read_text()
     assert "wrote results/cells/" in log
 
 
 def test_maps_carry_documented_variables_with_units(completed):
     workdir = completed
     expected = {
-        "deterministic": ({"V0", "Omega"}, {"rop", "efficiency", "max_von_mises", "stress_margin",
-                                            "status"}),
-        "stochastic": ({"V0", "Omega", "realization"}, {"rop", "efficiency", "max_von_mises",
-                                                        "status", "alpha_br", "gamma_br", "mu_br"}),
-        "statistics": ({"V0", "Omega", "quantile"}, {"mean_rop", "mean_rop_se", "mean_rop_low",
-                                                     "mean_rop_high", "p_constraint",
-                                                     "p_constraint_low", "p_constraint_high",
-                                                     "n_failed"}),
+        "deterministic": (
+            {"V0", "Omega"},
+            {"rop", "efficiency", "max_von_mises", "stress_margin", "status"},
+        ),
+        "stochastic": (
+            {"V0", "Omega", "realization"},
+            {"rop", "efficiency", "max_von_mises", "status", "alpha_br", "gamma_br", "mu_br"},
+        ),
+        "statistics": (
+            {"V0", "Omega", "quantile"},
+            {
+                "mean_rop",
+                "mean_rop_se",
+                "mean_rop_low",
+                "mean_rop_high",
+                "p_constraint",
+                "p_constraint_low",
+                "p_constraint_high",
+                "n_failed",
+            },
+        ),
     }
     for name, (dims, variables) in expected.items():
         with xr.open_dataset(workdir / "results" / "maps" / f"{name}.nc") as ds:
@@ -159,10 +179,10 @@ class _Tables(HTMLParser):
 def report_parts(path: Path) -> tuple[str, dict]:
     """The front page (workflow description) and the result records of a report.html."""
     text = path.read_text()
-    description = json.loads(re.search(r"var workflow_desc = (\".*?\");\s*</script>", text,
-                                       re.S).group(1))
-    results = json.loads(re.search(r"var results = (\{.*?\});\s*</script>", text,
-                                   re.S).group(1))
+    description = json.loads(
+        re.search(r"var workflow_desc = (\".*?\");\s*</script>", text, re.S).group(1)
+    )
+    results = json.loads(re.search(r"var results = (\{.*?\});\s*</script>", text, re.S).group(1))
     return description, results
 
 
@@ -174,22 +194,31 @@ def test_report_front_page_holds_the_tables(completed):
     parser = _Tables()
     parser.feed(description)
     robust = json.loads((workdir / "results" / "optima.json").read_text())["robust_rop_optimum"]
-    at = f"Sobol' indices at {robust['optimum']['V0_m_per_h']:g} m/h, " \
-         f"{robust['optimum']['Omega_rpm']:g} rpm (the robust optimum)"
-    prefixes = ("Optima", "Comparison with Cunha Jr, Soize & Sampaio",
-                "Monte Carlo convergence", at, "Dominant parameter", "Provenance")
-    tables = {prefix: [t for t in parser.tables if t["caption"].startswith(prefix)]
-              for prefix in prefixes}
+    at = (
+        f"Sobol' indices at {robust['optimum']['V0_m_per_h']:g} m/h, "
+        f"{robust['optimum']['Omega_rpm']:g} rpm (the robust optimum)"
+    )
+    prefixes = (
+        "Optima",
+        "Comparison with Cunha Jr, Soize & Sampaio",
+        "Monte Carlo convergence",
+        at,
+        "Dominant parameter",
+        "Provenance",
+    )
+    tables = {
+        prefix: [t for t in parser.tables if t["caption"].startswith(prefix)] for prefix in prefixes
+    }
     assert all(len(found) == 1 for found in tables.values()), parser.tables
     tables = {prefix: found[0] for prefix, found in tables.items()}
     assert tables["Optima"]["header"][:3] == ["optimum", "V0 (m/h)", "Ω (rpm)"]
     assert "95 % interval" in tables["Optima"]["header"]
-    assert tables["Optima"]["rows"] == 4              # header + 3 optima
+    assert tables["Optima"]["rows"] == 4  # header + 3 optima
     assert tables["Comparison with Cunha Jr, Soize & Sampaio"]["rows"] == 10
     assert "verdict" in tables["Monte Carlo convergence"]["header"]
     sobol = tables[at]
     assert sobol["header"][:4] == ["observable", "S α_BR", "S Γ_BR", "S μ_BR"]
-    assert sobol["rows"] == 4                         # header + rop, efficiency, max σ_VM
+    assert sobol["rows"] == 4  # header + rop, efficiency, max σ_VM
     assert "robust rop optimum" in description and "not fitted: 4 samples" in description
     assert "config/tiny.yaml" in description
     # Every figure has a caption naming what is plotted and the config it came from.
@@ -200,7 +229,8 @@ def test_report_front_page_holds_the_tables(completed):
         assert "overlaid by config/tiny.yaml" in record["caption"], name
         assert "confidence level 95 %" in record["caption"], name
     assert "95 % Student-t confidence band" in " ".join(
-        figures["results/figures/convergence.png"]["caption"].split())
+        figures["results/figures/convergence.png"]["caption"].split()
+    )
     summary = results["results/report/summary.html"]
     assert summary["caption"].count("<table") == 6
 
@@ -212,7 +242,7 @@ def test_every_dataset_has_units_and_long_names_everywhere(completed):
     missing = []
     for path in paths:
         with xr.open_dataset(path) as ds:
-            for name, variable in ds.variables.items():   # data variables and coordinates
+            for name, variable in ds.variables.items():  # data variables and coordinates
                 for attribute in ("units", "long_name"):
                     if not variable.attrs.get(attribute):
                         missing.append(f"{path.relative_to(workdir)}: {name}.{attribute}")
@@ -229,8 +259,11 @@ def test_tables_spell_units_as_the_datasets(completed):
         comparison = list(csv.DictReader(handle))
     with xr.open_dataset(workdir / "results" / "maps" / "statistics.nc") as ds:
         dataset_units = {ds[name].attrs["units"] for name in ds.variables}
-    table_units = ({row["si_unit"] for row in optima} | {row["display_unit"] for row in optima}
-                   | {row["unit"] for row in comparison})
+    table_units = (
+        {row["si_unit"] for row in optima}
+        | {row["display_unit"] for row in optima}
+        | {row["unit"] for row in comparison}
+    )
     assert table_units == {"1", "m s-1", "%", "m h-1", "rpm"}
     assert {"m s-1", "m h-1", "rpm", "1"} <= dataset_units
 
@@ -243,7 +276,8 @@ def test_sensitivity_with_too_few_realisations_is_nan_with_the_reason(completed)
         assert (ds["fit_status"].values == 2).all()
         assert set(ds["fit_reason"].values.ravel()) == {
             "not fitted: 4 samples: a degree-1 expansion of 3 inputs has 4 terms and needs "
-            "at least 5"}
+            "at least 5"
+        }
     assert (workdir / "results" / "figures" / "sensitivity.png").stat().st_size > 10_000
 
 
@@ -261,12 +295,15 @@ def test_sensitivity_map_end_to_end_reusing_the_cached_cells(completed, tmp_path
         fitted = ds["fit_status"].values < 2
         assert fitted.any()
         for k, i, j in zip(*np.nonzero(fitted)):
-            assert np.all((0 <= first[k, i, j]) & (first[k, i, j] <= total[k, i, j] + 1e-12)
-                          & (total[k, i, j] <= 1)), (first[k, i, j], total[k, i, j])
+            assert np.all(
+                (0 <= first[k, i, j])
+                & (first[k, i, j] <= total[k, i, j] + 1e-12)
+                & (total[k, i, j] <= 1)
+            ), (first[k, i, j], total[k, i, j])
             assert first[k, i, j].sum() <= 1 + 1e-9 and total[k, i, j].sum() >= 1 - 1e-9
             assert ds["degree"].values[k, i, j] == 1 and ds["n_samples"].values[k, i, j] == 8
             assert np.isfinite(ds["loo_error"].values[k, i, j])
-        for k, i, j in zip(*np.nonzero(~fitted)):   # only for lack of spread
+        for k, i, j in zip(*np.nonzero(~fitted)):  # only for lack of spread
             assert "does not vary" in str(ds["fit_reason"].values[k, i, j])
         assert set(ds["dominant_parameter"].values[fitted].ravel()) <= {0, 1, 2}
     rows = (workdir / "results" / "sensitivity.csv").read_text().splitlines()
@@ -283,28 +320,30 @@ def test_a_complete_run_has_nothing_left_to_do(completed):
 
 def test_adding_a_grid_point_runs_only_the_new_cells(completed):
     workdir = completed
-    config = write_variant(workdir, "more_v0",
-                           lambda c: c["study"]["rop_window"].update(n_V0=3))  # + V0 = 25 m/h
+    config = write_variant(
+        workdir, "more_v0", lambda c: c["study"]["rop_window"].update(n_V0=3)
+    )  # + V0 = 25 m/h
     jobs = planned_jobs(workdir, config)
-    assert jobs == {"simulate_nominal": 2, "simulate_block": 4,
-                    **{rule: 1 for rule in DOWNSTREAM}}
+    assert jobs == {"simulate_nominal": 2, "simulate_block": 4, **{rule: 1 for rule in DOWNSTREAM}}
 
 
 def test_changing_a_model_parameter_reruns_the_model_and_every_cell(completed):
     workdir = completed
     config = write_variant(workdir, "damping", lambda c: c["model"].update(damping=0.02))
     jobs = planned_jobs(workdir, config)
-    assert jobs == {"model": 1, "simulate_nominal": 7, "simulate_block": 8,
-                    **{rule: 1 for rule in DOWNSTREAM}}
+    assert jobs == {
+        "model": 1,
+        "simulate_nominal": 7,
+        "simulate_block": 8,
+        **{rule: 1 for rule in DOWNSTREAM},
+    }
 
 
 def test_changing_a_simulation_setting_reruns_every_cell_but_not_the_model(completed):
     workdir = completed
-    config = write_variant(workdir, "tolerance",
-                           lambda c: c["simulation"].update(tolerance=1.0e-7))
+    config = write_variant(workdir, "tolerance", lambda c: c["simulation"].update(tolerance=1.0e-7))
     jobs = planned_jobs(workdir, config)
-    assert jobs == {"simulate_nominal": 7, "simulate_block": 8,
-                    **{rule: 1 for rule in DOWNSTREAM}}
+    assert jobs == {"simulate_nominal": 7, "simulate_block": 8, **{rule: 1 for rule in DOWNSTREAM}}
 
 
 def test_changing_a_plot_option_reruns_only_the_plots(completed):
@@ -315,7 +354,7 @@ def test_changing_a_plot_option_reruns_only_the_plots(completed):
 
 def test_changing_the_uts_reruns_no_simulation(completed):
     workdir = completed
-    config = write_variant(workdir, "uts", lambda c: c["study"].update(uts_pa=600.0e+6))
+    config = write_variant(workdir, "uts", lambda c: c["study"].update(uts_pa=600.0e6))
     assert planned_jobs(workdir, config) == {rule: 1 for rule in DOWNSTREAM}
 
 
@@ -328,8 +367,12 @@ def test_editing_the_physics_source_reruns_the_model_and_every_cell(completed):
         jobs = planned_jobs(workdir)
     finally:
         forces.write_text(original)
-    assert jobs == {"model": 1, "simulate_nominal": 7, "simulate_block": 8,
-                    **{rule: 1 for rule in DOWNSTREAM}}
+    assert jobs == {
+        "model": 1,
+        "simulate_nominal": 7,
+        "simulate_block": 8,
+        **{rule: 1 for rule in DOWNSTREAM},
+    }
     assert planned_jobs(workdir) == {}
 
 
@@ -347,8 +390,9 @@ def test_editing_the_plotting_source_reruns_only_the_plots(completed):
 
 def test_raising_n_realizations_adds_only_new_blocks(completed):
     workdir = completed
-    config = write_variant(workdir, "more_realizations",
-                           lambda c: c["monte_carlo"].update(n_realizations=6))
+    config = write_variant(
+        workdir, "more_realizations", lambda c: c["monte_carlo"].update(n_realizations=6)
+    )
     jobs = planned_jobs(workdir, config)
     assert jobs == {"simulate_block": 4, **{rule: 1 for rule in DOWNSTREAM}}
 
@@ -360,10 +404,15 @@ def start_tiny_run(workdir):
     """`snakemake --cores 2 all` on tiny.yaml in the background, in its own session (so
     that a signal sent to its PID reaches Snakemake alone, as from a job manager)."""
     log = open(workdir / "run.log", "w")
-    return subprocess.Popen([str(SNAKEMAKE), "--cores", "2", "all", "--configfile",
-                             "config/tiny.yaml"], cwd=workdir, env=pipeline_env(workdir),
-                            stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                            start_new_session=True)
+    return subprocess.Popen(
+        [str(SNAKEMAKE), "--cores", "2", "all", "--configfile", "config/tiny.yaml"],
+        cwd=workdir,
+        env=pipeline_env(workdir),
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,
+    )
 
 
 def wait_for_a_running_block_job(process):
@@ -427,8 +476,7 @@ def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop)
     if stop == signal.SIGINT:
         # Snakemake lets its running jobs finish but does not record them: their outputs
         # are flagged incomplete, which stops a plain run without the workflow profile...
-        bare = snakemake(workdir, "--cores", "2", "all", "--dry-run", "--workflow-profile",
-                         "none")
+        bare = snakemake(workdir, "--cores", "2", "all", "--dry-run", "--workflow-profile", "none")
         assert bare.returncode != 0
         assert "IncompleteFilesException" in bare.stderr + bare.stdout
     # ... and with it (profiles/default: rerun-incomplete) the plain rerun completes.
@@ -473,8 +521,9 @@ def test_deleted_cells_are_redone_when_asked_for(completed, tmp_path):
     shutil.copytree(completed, workdir, symlinks=True)
     shutil.rmtree(workdir / "results" / "cells")
     assert planned_jobs(workdir) == {}
-    forced = snakemake(workdir, "all", "--dry-run", "--forcerun", "simulate_nominal",
-                       "simulate_block")
+    forced = snakemake(
+        workdir, "all", "--dry-run", "--forcerun", "simulate_nominal", "simulate_block"
+    )
     assert forced.returncode == 0, forced.stderr
     stats = job_stats(forced.stdout + forced.stderr)
     assert stats["simulate_nominal"] == 7 and stats["simulate_block"] == 8
@@ -484,17 +533,24 @@ def test_deleted_cells_are_redone_when_asked_for(completed, tmp_path):
 # ------------------------------------------------------------------------ bad configs
 
 
-@pytest.mark.parametrize("edit, key", [
-    (lambda c: c["model"].update(n_elements="many"), "model.n_elements"),
-    (lambda c: c["study"].update(p_risk=1.5), "study.p_risk"),
-    (lambda c: c["study"]["rop_window"].update(V0_m_per_h=[40.0, 10.0]),
-     "study.rop_window.V0_m_per_h"),
-    (lambda c: c["study"].update(colour="red"), "study.colour"),
-    (lambda c: c["model"].update(borehole_radius=0.07), "model.borehole_radius"),
-    (lambda c: c["uncertainty"].update(mu={"mean": 0.8, "dispersion": 0.6}),
-     "uncertainty.mu.dispersion"),
-], ids=["wrong-type", "out-of-range", "inverted-window", "unknown-key", "cross-field",
-        "beta-law"])
+@pytest.mark.parametrize(
+    "edit, key",
+    [
+        (lambda c: c["model"].update(n_elements="many"), "model.n_elements"),
+        (lambda c: c["study"].update(p_risk=1.5), "study.p_risk"),
+        (
+            lambda c: c["study"]["rop_window"].update(V0_m_per_h=[40.0, 10.0]),
+            "study.rop_window.V0_m_per_h",
+        ),
+        (lambda c: c["study"].update(colour="red"), "study.colour"),
+        (lambda c: c["model"].update(borehole_radius=0.07), "model.borehole_radius"),
+        (
+            lambda c: c["uncertainty"].update(mu={"mean": 0.8, "dispersion": 0.6}),
+            "uncertainty.mu.dispersion",
+        ),
+    ],
+    ids=["wrong-type", "out-of-range", "inverted-window", "unknown-key", "cross-field", "beta-law"],
+)
 def test_a_bad_config_stops_before_any_job(tmp_path, edit, key):
     workdir = make_workdir(tmp_path / "work")
 
@@ -515,8 +571,11 @@ def test_numbers_written_as_strings_are_read_as_numbers(completed, tmp_path):
     # YAML 1.1 reads 2e-4 as the string "2e-4"; the pipeline reads it as 2.0e-4: the
     # same jobs as with 2.0e-4, i.e. nothing to do on the completed run.
     workdir = completed
-    text = (workdir / "config" / "tiny.yaml").read_text().replace("time_step: 2.0e-4",
-                                                                  "time_step: 2e-4")
+    text = (
+        (workdir / "config" / "tiny.yaml")
+        .read_text()
+        .replace("time_step: 2.0e-4", "time_step: 2e-4")
+    )
     assert "time_step: 2e-4" in text and yaml.safe_load(text)["simulation"]["time_step"] == "2e-4"
     (workdir / "config" / "string_step.yaml").write_text(text)
     assert planned_jobs(workdir, "config/string_step.yaml") == {}
@@ -530,9 +589,14 @@ def test_numbers_written_as_strings_are_read_as_numbers(completed, tmp_path):
 
 def test_far_out_windows_are_warned_about(tmp_path):
     workdir = make_workdir(tmp_path / "work")
-    config = write_variant(workdir, "fast", lambda c: c["study"]["rop_window"].update(
-        V0_m_per_h=[10.0, 400.0], Omega_rpm=[45.0, 350.0]) or c["study"].update(
-        convergence_cells=[]))
+    config = write_variant(
+        workdir,
+        "fast",
+        lambda c: (
+            c["study"]["rop_window"].update(V0_m_per_h=[10.0, 400.0], Omega_rpm=[45.0, 350.0])
+            or c["study"].update(convergence_cells=[])
+        ),
+    )
     result = snakemake(workdir, "-n", "all", config=config)
     assert result.returncode == 0, result.stderr
     warnings = [line for line in result.stderr.splitlines() if "warning" in line]
@@ -542,15 +606,22 @@ def test_far_out_windows_are_warned_about(tmp_path):
         "exceed 1) and stress are not meaningful there",
         "drillsim: warning: study.rop_window.Omega_rpm: upper edge = 350 rpm is far outside "
         "drilling practice (<= 300 rpm); the model runs but its rop, efficiency (it can "
-        "exceed 1) and stress are not meaningful there"]
+        "exceed 1) and stress are not meaningful there",
+    ]
 
 
 def test_a_run_without_drillsim_on_path_stops_before_any_job(tmp_path):
     workdir = make_workdir(tmp_path / "work")
     env = dict(pipeline_env(workdir), PATH=os.pathsep.join(["/usr/bin", "/bin"]))
-    result = subprocess.run([str(SNAKEMAKE), "--cores", "1", "all", "--configfile",
-                             "config/tiny.yaml"], cwd=workdir, env=env, capture_output=True,
-                            text=True, timeout=300, stdin=subprocess.DEVNULL)
+    result = subprocess.run(
+        [str(SNAKEMAKE), "--cores", "1", "all", "--configfile", "config/tiny.yaml"],
+        cwd=workdir,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        stdin=subprocess.DEVNULL,
+    )
     assert result.returncode != 0
     assert "drillsim: command not found on PATH" in result.stderr + result.stdout
     assert not (workdir / "results").exists()

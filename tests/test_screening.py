@@ -19,8 +19,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_reduced_screening_end_to_end():
     chosen = [h for h in HYPOTHESES if h.name in ("baseline", "straight", "literal_straight")]
-    rows = screen(chosen, [(35.0, 60.0)], 0.15,
-                  model_base={"n_elements": 20, "reduced_basis": {"n_modes": 12}})
+    rows = screen(
+        chosen,
+        [(35.0, 60.0)],
+        0.15,
+        model_base={"n_elements": 20, "reduced_basis": {"n_modes": 12}},
+    )
     assert [r["hypothesis"] for r in rows] == ["baseline", "straight", "literal_straight"]
     by_name = {r["hypothesis"]: r for r in rows}
     assert all(r["status"] == 0 for r in rows)
@@ -38,8 +42,12 @@ def test_reduced_screening_end_to_end():
 def test_screening_command_runs_and_writes_json(tmp_path):
     out = tmp_path / "screening.json"
     script = ROOT / "benchmarks" / "screen_paper_regime.py"
-    result = subprocess.run([sys.executable, str(script), "--tf", "0.02", "--only", "baseline",
-                             "--out", str(out)], capture_output=True, text=True, timeout=900)
+    result = subprocess.run(
+        [sys.executable, str(script), "--tf", "0.02", "--only", "baseline", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
     assert result.returncode == 0, result.stderr
     data = json.loads(out.read_text())
     assert len(data["full"]) == 4 and data["ranking_full"] == ["baseline"]
@@ -54,8 +62,9 @@ def test_documented_tables_are_the_command_output():
     for key in ("full", "cheap"):
         if key not in data:
             continue
-        block = re.search(rf"<!-- screening:{key}:begin -->\n(.*?)\n<!-- screening:{key}:end -->",
-                          text, re.S)
+        block = re.search(
+            rf"<!-- screening:{key}:begin -->\n(.*?)\n<!-- screening:{key}:end -->", text, re.S
+        )
         assert block is not None, key
         assert block.group(1) == markdown_table(data[key]), key
     # Every regime of the table closes its energy audit.

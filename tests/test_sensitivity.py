@@ -36,9 +36,13 @@ ISHIGAMI_TOTAL = np.array([0.5576, 0.4424, 0.2437])
 
 
 def laws(alpha=0.005, gamma=0.01, mu=0.005):
-    return BitRockLaws.from_config({"alpha": {"mean": 400.0, "dispersion": alpha},
-                                    "gamma": {"mean": 30.0e3, "dispersion": gamma},
-                                    "mu": {"mean": 0.4, "dispersion": mu}})
+    return BitRockLaws.from_config(
+        {
+            "alpha": {"mean": 400.0, "dispersion": alpha},
+            "gamma": {"mean": 30.0e3, "dispersion": gamma},
+            "mu": {"mean": 0.4, "dispersion": mu},
+        }
+    )
 
 
 def draws(bit_rock_laws, n, seed=2015):
@@ -61,8 +65,9 @@ def test_ishigami_indices_within_2_percent_absolute():
     assert result.std**2 == pytest.approx(13.8446, rel=0.01)
 
 
-@pytest.mark.parametrize("dispersions", [(0.005, 0.01, 0.005), (0.1, 0.2, 0.15)],
-                         ids=["paper", "wide"])
+@pytest.mark.parametrize(
+    "dispersions", [(0.005, 0.01, 0.005), (0.1, 0.2, 0.15)], ids=["paper", "wide"]
+)
 def test_linear_model_under_the_bit_rock_laws(dispersions):
     bit_rock = laws(*dispersions)
     x = draws(bit_rock, 64)
@@ -81,17 +86,20 @@ def test_product_has_the_known_interaction_under_gamma_laws():
     bit_rock = laws(0.2, 0.3, 0.1)
     x = draws(bit_rock, 200)
     y = x[:, 0] * x[:, 1]
-    (m1, s1), (m2, s2) = [(bit_rock.law(n).mean, bit_rock.law(n).standard_deviation)
-                          for n in ("alpha", "gamma")]
+    (m1, s1), (m2, s2) = [
+        (bit_rock.law(n).mean, bit_rock.law(n).standard_deviation) for n in ("alpha", "gamma")
+    ]
     variance = s1**2 * s2**2 + m2**2 * s1**2 + m1**2 * s2**2
     result = sobol_indices(x, y, joint_distribution(bit_rock), max_degree=3)
     assert result.degree == 2 and result.loo_error < 1e-10
-    np.testing.assert_allclose(result.first_order,
-                               [m2**2 * s1**2 / variance, m1**2 * s2**2 / variance, 0.0],
-                               atol=1e-8)
-    np.testing.assert_allclose(result.total_order[:2],
-                               [(m2**2 * s1**2 + s1**2 * s2**2) / variance,
-                                (m1**2 * s2**2 + s1**2 * s2**2) / variance], atol=1e-8)
+    np.testing.assert_allclose(
+        result.first_order, [m2**2 * s1**2 / variance, m1**2 * s2**2 / variance, 0.0], atol=1e-8
+    )
+    np.testing.assert_allclose(
+        result.total_order[:2],
+        [(m2**2 * s1**2 + s1**2 * s2**2) / variance, (m1**2 * s2**2 + s1**2 * s2**2) / variance],
+        atol=1e-8,
+    )
     assert result.std**2 == pytest.approx(variance, rel=1e-8)
 
 
@@ -112,18 +120,19 @@ def test_degree_is_chosen_by_leave_one_out_and_bounded_by_the_samples():
     z = (x - x.mean(axis=0)) / x.std(axis=0)
     y = z[:, 0] + 0.5 * z[:, 1] ** 2
     result = sobol_indices(x, y, joint_distribution(bit_rock), max_degree=5)
-    assert result.degree == 2            # degree 3 has 20 terms, 4 has 35 > 30 samples
+    assert result.degree == 2  # degree 3 has 20 terms, 4 has 35 > 30 samples
     assert result.n_terms == 10 < result.n_samples == 30
     pce = fit_pce(x, y, joint_distribution(bit_rock), 1)
-    assert pce.loo_error > 0.05           # a plane misses the parabola
+    assert pce.loo_error > 0.05  # a plane misses the parabola
     # Closed-form LOO equals refitting without each sample.
     errors = []
     for i in range(x.shape[0]):
         keep = np.arange(x.shape[0]) != i
         refit = fit_pce(x[keep], y[keep], joint_distribution(bit_rock), 1)
-        errors.append(y[i] - refit(x[i:i + 1])[0])
-    assert pce.loo_error == pytest.approx(np.sum(np.square(errors)) / np.sum((y - y.mean()) ** 2),
-                                          rel=1e-9)
+        errors.append(y[i] - refit(x[i : i + 1])[0])
+    assert pce.loo_error == pytest.approx(
+        np.sum(np.square(errors)) / np.sum((y - y.mean()) ** 2), rel=1e-9
+    )
 
 
 def test_too_few_samples_or_no_spread_give_nan_and_the_reason():
@@ -131,8 +140,9 @@ def test_too_few_samples_or_no_spread_give_nan_and_the_reason():
     x = draws(bit_rock, 4)
     result = sobol_indices(x, x[:, 0], joint_distribution(bit_rock))
     assert result.status == FIT_NONE and np.all(np.isnan(result.first_order))
-    assert result.reason == ("not fitted: 4 samples: a degree-1 expansion of 3 inputs has 4 "
-                             "terms and needs at least 5")
+    assert result.reason == (
+        "not fitted: 4 samples: a degree-1 expansion of 3 inputs has 4 terms and needs at least 5"
+    )
     assert result.dominant == -1
     flat = sobol_indices(draws(bit_rock, 20), np.full(20, 0.01), joint_distribution(bit_rock))
     assert flat.status == FIT_NONE and "does not vary" in flat.reason
@@ -194,10 +204,18 @@ def test_sensitivity_map_on_a_synthetic_stochastic_map():
     status[1, 1, :22] = 1  # only 2 successful realisations in one cell
     coords = {"V0": v0, "Omega": omega, "realization": np.arange(24)}
     dims = ("V0", "Omega", "realization")
-    stochastic = xr.Dataset({"rop": (dims, rop), "efficiency": (dims, efficiency),
-                             "max_von_mises": (dims, stress), "status": (dims, status),
-                             "alpha_br": (dims, alpha), "gamma_br": (dims, gamma),
-                             "mu_br": (dims, mu)}, coords=coords)
+    stochastic = xr.Dataset(
+        {
+            "rop": (dims, rop),
+            "efficiency": (dims, efficiency),
+            "max_von_mises": (dims, stress),
+            "status": (dims, status),
+            "alpha_br": (dims, alpha),
+            "gamma_br": (dims, gamma),
+            "mu_br": (dims, mu),
+        },
+        coords=coords,
+    )
     ds = sensitivity.sensitivity_map(stochastic, bit_rock, SensitivitySettings(max_degree=2))
     assert ds["first_order"].dims == ("observable", "V0", "Omega", "parameter")
     dominant = ds["dominant_parameter"].sel(V0=v0[0], Omega=omega[0]).values.tolist()

@@ -112,8 +112,12 @@ def test_clopper_pearson_is_conservative():
 
 @pytest.mark.parametrize(
     "successes, n, message",
-    [(5, 4, "successes: must be in"), (-1, 4, "successes: must be in"),
-     (1.5, 4, "successes: must be integer"), (0, -2, "n: must be >= 0")],
+    [
+        (5, 4, "successes: must be in"),
+        (-1, 4, "successes: must be in"),
+        (1.5, 4, "successes: must be integer"),
+        (0, -2, "n: must be >= 0"),
+    ],
 )
 def test_bad_counts_are_rejected(successes, n, message):
     with pytest.raises(ValueError, match=message):

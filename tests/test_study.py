@@ -18,7 +18,6 @@ from drillsim.pipeline.grids import Cell, StudyPlan
 from drillsim.units import M_PER_H, RPM
 from drillsim.uq import montecarlo
 
-
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = REPO / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -28,8 +27,11 @@ def window(v0=(10.0, 40.0), omega=(45.0, 70.0), n_v0=3, n_omega=3):
 
 
 def config(**study_overrides):
-    section = {"efficiency_window": window((10, 30), (45, 60)), "rop_window": window(),
-               "p_risk": 0.1}
+    section = {
+        "efficiency_window": window((10, 30), (45, 60)),
+        "rop_window": window(),
+        "p_risk": 0.1,
+    }
     section.update(study_overrides)
     return {"study": section, "monte_carlo": {"n_realizations": 10, "block_size": 4}}
 
@@ -62,13 +64,16 @@ def test_grid_values_include_both_edges_and_match_the_paper_steps():
     assert grids.grid_values(20, 20, 1, "k.V0_m_per_h") == (20.0,)
 
 
-@pytest.mark.parametrize("lo, hi, n, message", [
-    (40, 10, 3, "study.rop_window.V0_m_per_h: inverted window"),
-    (10, 40, 1, "study.rop_window.n_V0: must be >= 2"),
-    (20, 20, 3, "study.rop_window.n_V0: must be 1"),
-    (10, 10.001, 5, "study.rop_window.n_V0: 5 points"),
-    (0.0004, 10, 3, "study.rop_window.V0_m_per_h: edges must be > 0"),
-])
+@pytest.mark.parametrize(
+    "lo, hi, n, message",
+    [
+        (40, 10, 3, "study.rop_window.V0_m_per_h: inverted window"),
+        (10, 40, 1, "study.rop_window.n_V0: must be >= 2"),
+        (20, 20, 3, "study.rop_window.n_V0: must be 1"),
+        (10, 10.001, 5, "study.rop_window.n_V0: 5 points"),
+        (0.0004, 10, 3, "study.rop_window.V0_m_per_h: edges must be > 0"),
+    ],
+)
 def test_bad_grids_name_the_key(lo, hi, n, message):
     with pytest.raises(ConfigError, match=message.replace("[", r"\[")):
         grids.grid_values(lo, hi, n, "study.rop_window.V0_m_per_h")
@@ -96,7 +101,9 @@ def test_paper_grids_have_the_expected_size():
 def test_unknown_colormap_is_named():
     repository = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     repository["plots"]["colormap"] = "viridiss"
-    with pytest.raises(ConfigError, match=r"plots.colormap: unknown matplotlib colormap 'viridiss'"):
+    with pytest.raises(
+        ConfigError, match=r"plots.colormap: unknown matplotlib colormap 'viridiss'"
+    ):
         checks.check_config(repository)
 
 
@@ -106,8 +113,9 @@ def test_inverted_omega_window_is_named():
 
 
 def test_convergence_cells_must_be_on_the_rop_grid():
-    assert StudyPlan.from_config(config(convergence_cells=[[25, 57.5]])).convergence_cells == \
-        (Cell(25, 57.5),)
+    assert StudyPlan.from_config(config(convergence_cells=[[25, 57.5]])).convergence_cells == (
+        Cell(25, 57.5),
+    )
     with pytest.raises(ConfigError, match="study.convergence_cells: .*not a cell"):
         StudyPlan.from_config(config(convergence_cells=[[26, 57.5]]))
 
@@ -122,7 +130,9 @@ def test_uts_defaults_to_the_model_value():
 
 def test_blocks_cover_the_realisations_once_in_order():
     size, n = 4, 10
-    blocks = [list(montecarlo.block_realizations(k, size, n)) for k in range(montecarlo.n_blocks(n, size))]
+    blocks = [
+        list(montecarlo.block_realizations(k, size, n)) for k in range(montecarlo.n_blocks(n, size))
+    ]
     assert blocks == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9]]
 
 
@@ -134,11 +144,17 @@ def test_raising_n_realizations_keeps_every_full_block():
 
 
 def test_block_job_config_does_not_depend_on_the_number_of_realisations():
-    base = {"simulation": {"t_final": 0.1}, "monte_carlo": {"n_realizations": 8, "block_size": 4},
-            "uncertainty": {"alpha": {"mean": 400.0, "dispersion": 0.005},
-                            "gamma": {"mean": 3e4, "dispersion": 0.01},
-                            "mu": {"mean": 0.4, "dispersion": 0.005},
-                            "seed": 1, "design": "random"}}
+    base = {
+        "simulation": {"t_final": 0.1},
+        "monte_carlo": {"n_realizations": 8, "block_size": 4},
+        "uncertainty": {
+            "alpha": {"mean": 400.0, "dispersion": 0.005},
+            "gamma": {"mean": 3e4, "dispersion": 0.01},
+            "mu": {"mean": 0.4, "dispersion": 0.005},
+            "seed": 1,
+            "design": "random",
+        },
+    }
     more = json.loads(json.dumps(base))
     more["monte_carlo"]["n_realizations"] = 256
     assert jobs.block_job_config(base) == jobs.block_job_config(more)
@@ -148,8 +164,10 @@ def test_block_job_config_does_not_depend_on_the_number_of_realisations():
 
 
 def test_job_config_text_round_trips_through_yaml():
-    data = {"simulation": SimulationSettings(tolerance=1e-6, time_step=2e-4).to_dict(),
-            "model": ModelParameters().to_dict()}
+    data = {
+        "simulation": SimulationSettings(tolerance=1e-6, time_step=2e-4).to_dict(),
+        "model": ModelParameters().to_dict(),
+    }
     text = jobs.job_config_text(data)
     assert "\n" not in text
     assert yaml.safe_load(text) == json.loads(json.dumps(data))
@@ -203,16 +221,20 @@ def _update(target, source):
             target[key] = value
 
 
-@pytest.mark.parametrize("instance, expected", [
-    ({"study": {"p_risk": "high"}}, "study.p_risk: 'high' is not of type 'number'"),
-    ({"study": {"colour": 1}}, "study.colour: unknown key"),
-    ({"model": {"n_elements": 0}}, "model.n_elements: 0 is less than the minimum of 4"),
-    ({"plots": {"dpi": 1.5}}, "plots.dpi: 1.5 is not of type 'integer'"),
-])
+@pytest.mark.parametrize(
+    "instance, expected",
+    [
+        ({"study": {"p_risk": "high"}}, "study.p_risk: 'high' is not of type 'number'"),
+        ({"study": {"colour": 1}}, "study.colour: unknown key"),
+        ({"model": {"n_elements": 0}}, "model.n_elements: 0 is less than the minimum of 4"),
+        ({"plots": {"dpi": 1.5}}, "plots.dpi: 1.5 is not of type 'integer'"),
+    ],
+)
 def test_validation_errors_name_the_key(instance, expected):
     schema = yaml.safe_load(SCHEMA.read_text())
     error = jsonschema.exceptions.best_match(
-        jsonschema.Draft202012Validator(schema).iter_errors(instance))
+        jsonschema.Draft202012Validator(schema).iter_errors(instance)
+    )
     assert checks.describe_validation_error(error).startswith(expected)
 
 
@@ -220,8 +242,9 @@ def test_validation_errors_name_the_key(instance, expected):
 def source_copy(tmp_path):
     """An editable copy of the package sources."""
     copy = tmp_path / "drillsim"
-    shutil.copytree(provenance.package_source_dir(), copy,
-                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(
+        provenance.package_source_dir(), copy, ignore=shutil.ignore_patterns("__pycache__")
+    )
     return copy
 
 
@@ -229,8 +252,7 @@ def test_physics_fingerprint_follows_the_imports_of_the_cell_job(source_copy):
     before = provenance.source_fingerprint(directory=source_copy)
     optimize = REPO / "workflow" / "scripts" / "optimize.py"
     tables_before = provenance.script_fingerprint(optimize, directory=source_copy)
-    for name in ("plots.py", "cli.py", "report.py", "pipeline/tables.py",
-                 "analysis/optima.py"):
+    for name in ("plots.py", "cli.py", "report.py", "pipeline/tables.py", "analysis/optima.py"):
         (source_copy / name).write_text((source_copy / name).read_text() + "\n# edited\n")
     assert provenance.source_fingerprint(directory=source_copy) == before
     assert provenance.script_fingerprint(optimize, directory=source_copy) != tables_before
@@ -246,15 +268,23 @@ def test_physics_fingerprint_follows_the_imports_of_the_cell_job(source_copy):
 def test_physics_closure_is_the_simulation_layers(source_copy):
     closure = provenance.import_closure([provenance.PHYSICS_ENTRY], source_copy)
     layers = {name.split(".")[1] for name in closure if name.count(".")}
-    assert layers == {"_kernel_cache", "config", "units", "fe", "mechanics", "model", "io",
-                      "dynamics", "uq"}
+    assert layers == {
+        "_kernel_cache",
+        "config",
+        "units",
+        "fe",
+        "mechanics",
+        "model",
+        "io",
+        "dynamics",
+        "uq",
+    }
 
 
 def test_source_fingerprint_follows_the_environment(source_copy, monkeypatch):
     monkeypatch.setenv(provenance.SOURCE_DIR_ENV, str(source_copy))
     assert provenance.package_source_dir() == source_copy
-    assert provenance.source_fingerprint() == provenance.source_fingerprint(
-        directory=source_copy)
+    assert provenance.source_fingerprint() == provenance.source_fingerprint(directory=source_copy)
 
 
 # ------------------------------------------------------------------------ aggregation
@@ -263,20 +293,28 @@ def test_source_fingerprint_follows_the_environment(source_copy, monkeypatch):
 def synthetic_cell(cell, realizations, rop_m_per_h, stress=300e6, status=0):
     """A cell file as drillsim.io.files.simulation_dataset writes it (scalars only)."""
     n = len(realizations)
+
     def per(value, units):
         return ("realization", np.full(n, value, dtype=float), {"units": units, "long_name": "x"})
 
     ds = xr.Dataset(
-        {"rop": per(rop_m_per_h * M_PER_H, "m s-1"), "efficiency": per(0.1, "1"),
-         "max_von_mises": per(stress, "Pa"),
-         "status": ("realization", np.full(n, status, np.int8), {"units": "1"}),
-         "failure_reason": ("realization", np.array([""] * n, dtype=object)),
-         "alpha_br": per(400.0, "s m-1"), "gamma_br": per(3e4, "N"), "mu_br": per(0.4, "1"),
-         "bit_velocity": (("realization", "time"), np.zeros((n, 3)))},
-        coords={"realization": ("realization", np.asarray(realizations)),
-                "time": ("time", np.arange(3.0)),
-                "V0": ((), cell.V0, {"units": "m s-1"}),
-                "Omega": ((), cell.Omega, {"units": "rad s-1"})},
+        {
+            "rop": per(rop_m_per_h * M_PER_H, "m s-1"),
+            "efficiency": per(0.1, "1"),
+            "max_von_mises": per(stress, "Pa"),
+            "status": ("realization", np.full(n, status, np.int8), {"units": "1"}),
+            "failure_reason": ("realization", np.array([""] * n, dtype=object)),
+            "alpha_br": per(400.0, "s m-1"),
+            "gamma_br": per(3e4, "N"),
+            "mu_br": per(0.4, "1"),
+            "bit_velocity": (("realization", "time"), np.zeros((n, 3))),
+        },
+        coords={
+            "realization": ("realization", np.asarray(realizations)),
+            "time": ("time", np.arange(3.0)),
+            "V0": ((), cell.V0, {"units": "m s-1"}),
+            "Omega": ((), cell.Omega, {"units": "rad s-1"}),
+        },
         attrs={"config_fingerprint": "abc", "drillsim_version": "0"},
     )
     return ds
@@ -289,8 +327,11 @@ def rop_of(cell):
 
 @pytest.fixture
 def written_cells(tmp_path):
-    plan = StudyPlan.from_config(config(rop_window=window(n_v0=2, n_omega=2),
-                                        efficiency_window=window((10, 30), (45, 60), 2, 2)))
+    plan = StudyPlan.from_config(
+        config(
+            rop_window=window(n_v0=2, n_omega=2), efficiency_window=window((10, 30), (45, 60), 2, 2)
+        )
+    )
     nominal = {}
     for cell in plan.nominal_cells:
         path = tmp_path / grids.nominal_path(cell)
@@ -310,8 +351,9 @@ def written_cells(tmp_path):
 
 def test_deterministic_map_joins_both_windows_and_flags_unsimulated_cells(written_cells):
     plan, nominal, _ = written_cells
-    det = aggregation.deterministic_map(nominal, plan.efficiency_window.cells, plan.rop_window.cells,
-                                  plan.uts)
+    det = aggregation.deterministic_map(
+        nominal, plan.efficiency_window.cells, plan.rop_window.cells, plan.uts
+    )
     assert det["V0_m_per_h"].values.tolist() == [10, 30, 40]
     assert det["Omega_rpm"].values.tolist() == [45, 60, 70]
     status = det["status"].sel(V0=Cell(40, 60).V0, Omega=Cell(40, 60).Omega)
@@ -340,8 +382,9 @@ def test_stochastic_map_stacks_blocks_by_realisation(written_cells, tmp_path):
 
 def test_optima_respect_the_stress_limit(written_cells, tmp_path):
     plan, nominal, blocks = written_cells
-    det = aggregation.deterministic_map(nominal, plan.efficiency_window.cells, plan.rop_window.cells,
-                                  plan.uts)
+    det = aggregation.deterministic_map(
+        nominal, plan.efficiency_window.cells, plan.rop_window.cells, plan.uts
+    )
     stats = aggregation.statistics_map(aggregation.stochastic_map(blocks), plan.uts)
     optima = tables.find_optima(det, stats, plan)
     deterministic = optima["deterministic_rop_optimum"]
@@ -350,8 +393,11 @@ def test_optima_respect_the_stress_limit(written_cells, tmp_path):
     assert (robust["optimum"]["V0_m_per_h"], robust["optimum"]["Omega_rpm"]) == (40, 70)
     assert optima["efficiency_optimum"]["feasible"]
     rows = tables.optima_rows(optima)
-    assert [r["optimum"] for r in rows] == ["efficiency_optimum", "deterministic_rop_optimum",
-                                            "robust_rop_optimum"]
+    assert [r["optimum"] for r in rows] == [
+        "efficiency_optimum",
+        "deterministic_rop_optimum",
+        "robust_rop_optimum",
+    ]
     comparison = tables.comparison_rows(optima)
     assert len(comparison) == 9
     tables.write_table(rows, tables.OPTIMA_FIELDS, tmp_path / "o.csv", tmp_path / "o.md")
@@ -363,10 +409,12 @@ def test_optima_respect_the_stress_limit(written_cells, tmp_path):
 def test_convergence_at_the_robust_optimum_and_configured_cells(written_cells):
     plan, _, blocks = written_cells
     stochastic = aggregation.stochastic_map(blocks)
-    optima = {"robust_rop_optimum": {"feasible": True,
-                                     "optimum": {"V0_m_per_h": 40.0, "Omega_rpm": 70.0}}}
+    optima = {
+        "robust_rop_optimum": {"feasible": True, "optimum": {"V0_m_per_h": 40.0, "Omega_rpm": 70.0}}
+    }
     cells = convergence.convergence_cells(
-        dataclasses.replace(plan, convergence_cells=(Cell(10, 45), Cell(40, 70))), optima)
+        dataclasses.replace(plan, convergence_cells=(Cell(10, 45), Cell(40, 70))), optima
+    )
     assert cells == [(Cell(40, 70), "robust_optimum"), (Cell(10, 45), "configured")]
     dataset, verdicts = convergence.convergence_study(stochastic, cells)
     assert dataset["conv"].shape == (2, 10)
@@ -405,14 +453,19 @@ def tiny_run(tmp_path_factory):
     from drillsim.model.build import build_model
 
     root = tmp_path_factory.mktemp("cells")
-    model = build_model(ModelParameters.from_dict({"n_elements": 40,
-                                                   "reduced_basis": {"n_modes": 12}}))
+    model = build_model(
+        ModelParameters.from_dict({"n_elements": 40, "reduced_basis": {"n_modes": 12}})
+    )
     save_model(model, root / "model.nc")
     config = {
         "simulation": {"t_final": 0.01, "time_step": 2.0e-4, "output_stride": 10},
-        "uncertainty": {"alpha": {"mean": 400.0, "dispersion": 0.05},
-                        "gamma": {"mean": 3.0e+4, "dispersion": 0.05},
-                        "mu": {"mean": 0.4, "dispersion": 0.05}, "seed": 7, "design": "random"},
+        "uncertainty": {
+            "alpha": {"mean": 400.0, "dispersion": 0.05},
+            "gamma": {"mean": 3.0e4, "dispersion": 0.05},
+            "mu": {"mean": 0.4, "dispersion": 0.05},
+            "seed": 7,
+            "design": "random",
+        },
         "monte_carlo": {"n_realizations": 4, "block_size": 2},
     }
     (root / "config.yaml").write_text(yaml.safe_dump(config))
@@ -421,8 +474,9 @@ def tiny_run(tmp_path_factory):
 
 def test_cell_command_writes_a_nominal_cell(tiny_run):
     out = tiny_run / "nominal.nc"
-    message = montecarlo.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
-                                 "25m/h", "50rpm", out=str(out))
+    message = montecarlo.cell_command(
+        str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"), "25m/h", "50rpm", out=str(out)
+    )
     assert message.startswith(f"wrote {out}")
     with xr.open_dataset(out) as ds:
         assert float(ds["V0"]) == 25 * M_PER_H and float(ds["Omega"]) == 50 * RPM
@@ -434,8 +488,9 @@ def test_cell_command_writes_a_nominal_cell(tiny_run):
 def test_a_realisation_is_the_same_in_any_block_layout(tiny_run):
     config, model = str(tiny_run / "config.yaml"), str(tiny_run / "model.nc")
     montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b1.nc"), block=1)
-    montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "r3.nc"),
-                       realizations="3:4")
+    montecarlo.cell_command(
+        config, model, "25m/h", "50rpm", out=str(tiny_run / "r3.nc"), realizations="3:4"
+    )
     with xr.open_dataset(tiny_run / "b1.nc") as block, xr.open_dataset(tiny_run / "r3.nc") as one:
         assert block["realization"].values.tolist() == [2, 3]
         assert "time" not in block.dims  # monte_carlo.time_series is false
@@ -446,25 +501,43 @@ def test_a_realisation_is_the_same_in_any_block_layout(tiny_run):
 
 def test_cell_command_rejects_a_block_beyond_the_study(tiny_run):
     with pytest.raises(ValueError, match="block"):
-        montecarlo.cell_command(str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"),
-                           "25m/h", "50rpm", out=str(tiny_run / "x.nc"), block=2)
+        montecarlo.cell_command(
+            str(tiny_run / "config.yaml"),
+            str(tiny_run / "model.nc"),
+            "25m/h",
+            "50rpm",
+            out=str(tiny_run / "x.nc"),
+            block=2,
+        )
     assert not (tiny_run / "x.nc").exists()
 
 
 # ------------------------------------------------------------------------ messages
 
 
-@pytest.mark.parametrize("text, number", [("2e-4", 2e-4), ("1E10", 1e10), ("+3.5", 3.5),
-                                          ("nan", None), ("inf", None), ("two", None),
-                                          ("2e-4s", None)])
+@pytest.mark.parametrize(
+    "text, number",
+    [
+        ("2e-4", 2e-4),
+        ("1E10", 1e10),
+        ("+3.5", 3.5),
+        ("nan", None),
+        ("inf", None),
+        ("two", None),
+        ("2e-4s", None),
+    ],
+)
 def test_numbers_written_as_strings_follow_the_library_rule(text, number):
     # The schema side (checks.coerce_numeric_strings) and the library loader
     # (drillsim.config) accept the same strings: float() reads them as a finite number.
     schema = yaml.safe_load(SCHEMA.read_text())
-    config = {"simulation": {"time_step": text}, "plots": {"time_history_cell": [text, "7"]},
-              "model": {"n_elements": "40"}}
+    config = {
+        "simulation": {"time_step": text},
+        "plots": {"time_history_cell": [text, "7"]},
+        "model": {"n_elements": "40"},
+    }
     converted = checks.coerce_numeric_strings(config, schema)
-    assert config["model"]["n_elements"] == "40"          # integers are never read from text
+    assert config["model"]["n_elements"] == "40"  # integers are never read from text
     if number is None:
         assert config["simulation"]["time_step"] == text and "simulation.time_step" not in converted
         with pytest.raises(ConfigError, match="simulation.time_step"):
@@ -472,7 +545,9 @@ def test_numbers_written_as_strings_follow_the_library_rule(text, number):
     else:
         assert config["simulation"]["time_step"] == number
         assert config["plots"]["time_history_cell"] == [number, 7.0]
-        assert SimulationSettings.from_dict({"time_step": text, "t_final": 1.0e11}).time_step == number
+        assert (
+            SimulationSettings.from_dict({"time_step": text, "t_final": 1.0e11}).time_step == number
+        )
 
 
 def test_speed_warnings_beyond_drilling_practice():
@@ -480,7 +555,8 @@ def test_speed_warnings_beyond_drilling_practice():
     (line,) = checks.speed_warning(360000.0, 70.0, ("--V0", "--Omega"))
     assert line.startswith("--V0 = 360000 m/h is far outside drilling practice (<= 200 m/h)")
     assert checks.config_warnings(config(rop_window=window(omega=(45.0, 400.0))))[0].startswith(
-        "study.rop_window.Omega_rpm: upper edge = 400 rpm is far outside")
+        "study.rop_window.Omega_rpm: upper edge = 400 rpm is far outside"
+    )
 
 
 # ------------------------------------------------------------------------ damaged cell files
@@ -517,19 +593,25 @@ def test_a_truncated_cell_file_is_unreadable(real_cells, tmp_path):
 def test_a_cell_file_of_another_cell_or_block_is_named(real_cells, tmp_path):
     nominal, block = real_cells
     assert "not the" in aggregation.check_cell_file(nominal, Cell(25, 60))
-    assert aggregation.check_cell_file(block, Cell(25, 50), range(2, 4)) == \
-        "holds realisations [0, 1], expected [2, 3]"
+    assert (
+        aggregation.check_cell_file(block, Cell(25, 50), range(2, 4))
+        == "holds realisations [0, 1], expected [2, 3]"
+    )
     with xr.open_dataset(nominal) as ds:
         stripped = ds.load()
     del stripped.attrs["source_fingerprint"]
     stripped.to_netcdf(tmp_path / "stripped.nc")
     assert aggregation.check_cell_file(tmp_path / "stripped.nc", Cell(25, 50)) == (
-        "provenance attribute source_fingerprint missing (not a finished drillsim cell file)")
+        "provenance attribute source_fingerprint missing (not a finished drillsim cell file)"
+    )
 
 
 def test_check_cell_files_lists_every_damaged_file_of_the_plan(tmp_path):
-    plan = StudyPlan.from_config(config(rop_window=window(n_v0=2, n_omega=2),
-                                        efficiency_window=window((10, 30), (45, 60), 2, 2)))
+    plan = StudyPlan.from_config(
+        config(
+            rop_window=window(n_v0=2, n_omega=2), efficiency_window=window((10, 30), (45, 60), 2, 2)
+        )
+    )
     root = str(tmp_path)
     problems = aggregation.check_cell_files(plan, root=root)
     assert len(problems) == len(plan.nominal_cells) + len(plan.stochastic_cells) * plan.n_blocks
@@ -548,13 +630,16 @@ def test_simulation_estimates_follow_the_measured_costs():
     assert 16 * 8.6 <= jobs.simulation_seconds(paper, batch=16) <= 16 * 20
     straight = {"simulation": {"t_final": 10.0}, "model": {"initial_state": "straight"}}
     assert jobs.simulation_seconds(straight, 1) >= 26
-    literal = {"simulation": {"t_final": 10.0},
-               "model": {"initial_state": "straight", "strain_measure": "literal"}}
+    literal = {
+        "simulation": {"t_final": 10.0},
+        "model": {"initial_state": "straight", "strain_measure": "literal"},
+    }
     assert jobs.simulation_seconds(literal, 1) >= 300  # 120-300 s measured, loaded machine
-    finer = {"simulation": {"t_final": 10.0, "step_control": "fixed", "time_step": 1.0e-4},
-             "model": {"n_elements": 1000}}
-    assert jobs.simulation_seconds(finer, 1) == pytest.approx(
-        4 * jobs.simulation_seconds(paper, 1))
+    finer = {
+        "simulation": {"t_final": 10.0, "step_control": "fixed", "time_step": 1.0e-4},
+        "model": {"n_elements": 1000},
+    }
+    assert jobs.simulation_seconds(finer, 1) == pytest.approx(4 * jobs.simulation_seconds(paper, 1))
 
 
 def test_runtime_has_a_start_up_budget_and_grows_with_the_attempt():

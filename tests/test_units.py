@@ -16,43 +16,49 @@ def test_constants():
     assert 70 * RPM == pytest.approx(7 * math.pi / 3)
 
 
-@pytest.mark.parametrize("text, kind, expected", [
-    (0.0097, "V0", 0.0097),
-    (1, "V0", 1.0),
-    ("0.0097", "V0", 0.0097),
-    ("35m/h", "V0", 35 / 3600),
-    ("35 m/h", "V0", 35 / 3600),
-    (" 35 M/H ", "V0", 35 / 3600),
-    ("0.0097m/s", "V0", 0.0097),
-    ("1e-2 m/s", "V0", 0.01),
-    (6.28, "Omega", 6.28),
-    ("60rpm", "Omega", 2 * math.pi),
-    ("60 RPM", "Omega", 2 * math.pi),
-    ("6.28rad/s", "Omega", 6.28),
-    (".5 rad/s", "Omega", 0.5),
-])
+@pytest.mark.parametrize(
+    "text, kind, expected",
+    [
+        (0.0097, "V0", 0.0097),
+        (1, "V0", 1.0),
+        ("0.0097", "V0", 0.0097),
+        ("35m/h", "V0", 35 / 3600),
+        ("35 m/h", "V0", 35 / 3600),
+        (" 35 M/H ", "V0", 35 / 3600),
+        ("0.0097m/s", "V0", 0.0097),
+        ("1e-2 m/s", "V0", 0.01),
+        (6.28, "Omega", 6.28),
+        ("60rpm", "Omega", 2 * math.pi),
+        ("60 RPM", "Omega", 2 * math.pi),
+        ("6.28rad/s", "Omega", 6.28),
+        (".5 rad/s", "Omega", 0.5),
+    ],
+)
 def test_parse_speed_to_si(text, kind, expected):
     assert parse_speed(text, kind) == pytest.approx(expected, rel=1e-14)
 
 
-@pytest.mark.parametrize("value, kind, fragment", [
-    ("35 km/h", "V0", "unknown unit 'km/h'"),
-    ("60rpm", "V0", "unknown unit 'rpm'"),
-    ("35m/h", "Omega", "unknown unit 'm/h'"),
-    ("fast", "V0", "cannot read 'fast'"),
-    ("", "V0", "cannot read ''"),
-    ("3 4 m/h", "V0", "cannot read"),
-    ("nan", "V0", "NaN"),
-    (float("nan"), "Omega", "NaN"),
-    ("inf rpm", "Omega", "must be finite"),
-    (float("inf"), "V0", "must be finite"),
-    ("0", "V0", "a speed must be positive, got 0 m/s"),
-    ("-35m/h", "V0", "a speed must be positive, got -35 m/h"),
-    ("-5rpm", "Omega", "a speed must be positive, got -5 rpm"),
-    (-1.0, "Omega", "a speed must be positive, got -1 rad/s"),
-    (True, "V0", "expected a number"),
-    (None, "V0", "expected a number or a string"),
-])
+@pytest.mark.parametrize(
+    "value, kind, fragment",
+    [
+        ("35 km/h", "V0", "unknown unit 'km/h'"),
+        ("60rpm", "V0", "unknown unit 'rpm'"),
+        ("35m/h", "Omega", "unknown unit 'm/h'"),
+        ("fast", "V0", "cannot read 'fast'"),
+        ("", "V0", "cannot read ''"),
+        ("3 4 m/h", "V0", "cannot read"),
+        ("nan", "V0", "NaN"),
+        (float("nan"), "Omega", "NaN"),
+        ("inf rpm", "Omega", "must be finite"),
+        (float("inf"), "V0", "must be finite"),
+        ("0", "V0", "a speed must be positive, got 0 m/s"),
+        ("-35m/h", "V0", "a speed must be positive, got -35 m/h"),
+        ("-5rpm", "Omega", "a speed must be positive, got -5 rpm"),
+        (-1.0, "Omega", "a speed must be positive, got -1 rad/s"),
+        (True, "V0", "expected a number"),
+        (None, "V0", "expected a number or a string"),
+    ],
+)
 def test_parse_speed_errors_are_one_line_naming_the_option(value, kind, fragment):
     with pytest.raises(ValueError) as info:
         parse_speed(value, kind)

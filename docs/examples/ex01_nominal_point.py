@@ -26,8 +26,10 @@ def main(t_final: float = T_FINAL) -> dict:
     for f, kind in list(zip(basis.frequencies_hz, basis.kinds))[:6]:
         print(f"  {f:8.4f}  {kind}")
     on_wall = model.static.contact_force < 0
-    print(f"static state: {on_wall.sum()} of {on_wall.size} nodes on the wall, "
-          f"from x = {model.fe.x[on_wall][0]:.1f} m to {model.fe.x[on_wall][-1]:.1f} m")
+    print(
+        f"static state: {on_wall.sum()} of {on_wall.size} nodes on the wall, "
+        f"from x = {model.fe.x[on_wall][0]:.1f} m to {model.fe.x[on_wall][-1]:.1f} m"
+    )
 
     result = simulate(model, 20 * M_PER_H, 60 * RPM, SimulationSettings(t_final=t_final))
     summary = {
@@ -36,14 +38,18 @@ def main(t_final: float = T_FINAL) -> dict:
         "max_von_mises_mpa": float(result.max_von_mises[0] / 1e6),
         "max_von_mises_x_m": float(result.max_von_mises_position[0]),
         "energy_residual": float(result.relative_energy_residual[0]),
-        "bit_speed_range_rad_s": (float(np.nanmin(result.series["bit_speed"][0])),
-                                  float(np.nanmax(result.series["bit_speed"][0]))),
+        "bit_speed_range_rad_s": (
+            float(np.nanmin(result.series["bit_speed"][0])),
+            float(np.nanmax(result.series["bit_speed"][0])),
+        ),
     }
-    print(f"over {t_final:g} s: rop {summary['rop_m_per_h']:.3f} m/h, "
-          f"efficiency {summary['efficiency']:.4f}, "
-          f"max von Mises {summary['max_von_mises_mpa']:.2f} MPa at x = "
-          f"{summary['max_von_mises_x_m']:.1f} m, energy audit residual "
-          f"{summary['energy_residual']:.1e}")
+    print(
+        f"over {t_final:g} s: rop {summary['rop_m_per_h']:.3f} m/h, "
+        f"efficiency {summary['efficiency']:.4f}, "
+        f"max von Mises {summary['max_von_mises_mpa']:.2f} MPa at x = "
+        f"{summary['max_von_mises_x_m']:.1f} m, energy audit residual "
+        f"{summary['energy_residual']:.1e}"
+    )
     low, high = summary["bit_speed_range_rad_s"]
     print(f"bit speed between {low:.2f} and {high:.2f} rad/s (imposed {60 * RPM:.2f})")
     return summary

@@ -30,8 +30,8 @@ import argparse
 import json
 import re
 import sys
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -66,13 +66,18 @@ def _positive_int(text: str) -> int:
 
 
 def _add_config_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("config", metavar="CONFIG",
-                        help="YAML configuration file (its model: section is used)")
+    parser.add_argument(
+        "config", metavar="CONFIG", help="YAML configuration file (its model: section is used)"
+    )
 
 
 def _add_out_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", required=True, metavar="FILE.nc",
-                        help="output NetCDF file (written atomically; parent directories are created)")
+    parser.add_argument(
+        "--out",
+        required=True,
+        metavar="FILE.nc",
+        help="output NetCDF file (written atomically; parent directories are created)",
+    )
 
 
 def read_model_parameters(path: str) -> ModelParameters:
@@ -82,13 +87,21 @@ def read_model_parameters(path: str) -> ModelParameters:
 
 # ------------------------------------------------------------------------------ modes
 
+
 def _configure_modes(parser: argparse.ArgumentParser) -> None:
     _add_config_argument(parser)
-    parser.add_argument("--count", type=_positive_int, metavar="N",
-                        help="number of modes (default: the reduced basis of the config, "
-                             "model.reduced_basis.n_modes or every mode below cutoff_hz)")
-    parser.add_argument("--json", action="store_true",
-                        help='print a JSON list of {"frequency_hz": ..., "kind": ...}')
+    parser.add_argument(
+        "--count",
+        type=_positive_int,
+        metavar="N",
+        help="number of modes (default: the reduced basis of the config, "
+        "model.reduced_basis.n_modes or every mode below cutoff_hz)",
+    )
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help='print a JSON list of {"frequency_hz": ..., "kind": ...}',
+    )
 
 
 def _run_modes(args: argparse.Namespace) -> int:
@@ -100,8 +113,10 @@ def _run_modes(args: argparse.Namespace) -> int:
     available = fe.free_dofs.size - 2  # the sparse eigensolver's limit
     if args.count is not None:
         if args.count > available:
-            raise ValueError(f"--count: at most {available} modes for {parameters.n_elements} "
-                             f"elements, got {args.count}")
+            raise ValueError(
+                f"--count: at most {available} modes for {parameters.n_elements} "
+                f"elements, got {args.count}"
+            )
         omega2, shapes = natural_modes(fe, args.count)
     else:
         settings = parameters.reduced_basis
@@ -109,11 +124,16 @@ def _run_modes(args: argparse.Namespace) -> int:
     frequencies = (np.sqrt(np.clip(omega2, 0.0, None)) / (2.0 * np.pi)).tolist()
     kinds = [mode_kind(fe, shapes[:, j]) for j in range(shapes.shape[1])]
     if args.json:
-        print(json.dumps([{"frequency_hz": f, "kind": k} for f, k in zip(frequencies, kinds)],
-                         indent=1))
+        print(
+            json.dumps(
+                [{"frequency_hz": f, "kind": k} for f, k in zip(frequencies, kinds)], indent=1
+            )
+        )
         return 0
-    print(f"# {len(frequencies)} lowest natural modes, {args.config} "
-          f"({parameters.n_elements} elements, {fe.free_dofs.size} free DOFs)")
+    print(
+        f"# {len(frequencies)} lowest natural modes, {args.config} "
+        f"({parameters.n_elements} elements, {fe.free_dofs.size} free DOFs)"
+    )
     print(f"{'mode':>4}  {'frequency_hz':>14}  kind")
     for index, (f, k) in enumerate(zip(frequencies, kinds), start=1):
         print(f"{index:>4}  {f:>14.6g}  {k}")
@@ -121,6 +141,7 @@ def _run_modes(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------ static
+
 
 def _configure_static(parser: argparse.ArgumentParser) -> None:
     _add_config_argument(parser)
@@ -136,12 +157,15 @@ def _run_static(args: argparse.Namespace) -> int:
     dataset = static_state_dataset(model)
     write_dataset_atomic(dataset, args.out)
     in_contact = dataset["contact_force"].values < 0.0
-    print(f"wrote {args.out}: {int(in_contact.sum())} of {in_contact.size} nodes on the wall, "
-          f"{model.static.iterations} Newton iterations")
+    print(
+        f"wrote {args.out}: {int(in_contact.sum())} of {in_contact.size} nodes on the wall, "
+        f"{model.static.iterations} Newton iterations"
+    )
     return 0
 
 
 # ------------------------------------------------------------------------------ model
+
 
 def _configure_model(parser: argparse.ArgumentParser) -> None:
     _add_config_argument(parser)
@@ -159,26 +183,44 @@ def _run_model(args: argparse.Namespace) -> int:
     compile_time = warm_up()
     print(f"integrator kernels ready in {compile_time:.1f} s (cache: {KERNEL_CACHE_DIR or 'none'})")
     basis = model.basis
-    print(f"wrote {args.out}: {basis.size} basis vectors "
-          f"({basis.frequencies_hz.min():.4g}-{basis.frequencies_hz.max():.4g} Hz), "
-          f"{model.fe.n_dofs} DOFs, static state in {model.static.iterations} Newton iterations")
+    print(
+        f"wrote {args.out}: {basis.size} basis vectors "
+        f"({basis.frequencies_hz.min():.4g}-{basis.frequencies_hz.max():.4g} Hz), "
+        f"{model.fe.n_dofs} DOFs, static state in {model.static.iterations} Newton iterations"
+    )
     return 0
 
 
 # ------------------------------------------------------------------------------ simulate
 
+
 def _configure_simulate(parser: argparse.ArgumentParser) -> None:
     _add_config_argument(parser)
-    parser.add_argument("--V0", required=True, metavar="V",
-                        help="imposed axial speed: m/s, or with a unit (35m/h, 0.0097m/s)")
-    parser.add_argument("--Omega", required=True, metavar="W",
-                        help="imposed rotation speed: rad/s, or with a unit (60rpm, 6.28rad/s)")
-    parser.add_argument("--tf", metavar="S",
-                        help="end of the analysis window, s (default: simulation.t_final)")
-    parser.add_argument("--model", metavar="MODEL.nc",
-                        help="saved model (drillsim model) to reuse instead of building one")
-    parser.add_argument("--out", metavar="FILE.nc",
-                        help="write the results (scalars and decimated time series) here, atomically")
+    parser.add_argument(
+        "--V0",
+        required=True,
+        metavar="V",
+        help="imposed axial speed: m/s, or with a unit (35m/h, 0.0097m/s)",
+    )
+    parser.add_argument(
+        "--Omega",
+        required=True,
+        metavar="W",
+        help="imposed rotation speed: rad/s, or with a unit (60rpm, 6.28rad/s)",
+    )
+    parser.add_argument(
+        "--tf", metavar="S", help="end of the analysis window, s (default: simulation.t_final)"
+    )
+    parser.add_argument(
+        "--model",
+        metavar="MODEL.nc",
+        help="saved model (drillsim model) to reuse instead of building one",
+    )
+    parser.add_argument(
+        "--out",
+        metavar="FILE.nc",
+        help="write the results (scalars and decimated time series) here, atomically",
+    )
     parser.add_argument("--json", action="store_true", help="print the scalar observables as JSON")
 
 
@@ -213,15 +255,20 @@ def _run_simulate(args: argparse.Namespace) -> int:
     if args.model:
         model = load_model(args.model)
         if model.parameters != parameters:
-            raise ValueError(f"--model: {args.model} was built from other model parameters "
-                             f"than the model: section of {args.config}")
+            raise ValueError(
+                f"--model: {args.model} was built from other model parameters "
+                f"than the model: section of {args.config}"
+            )
     else:
         model = build_model(parameters)
     result = simulate(model, drive_velocity, drive_speed, settings)
     scalars = {
-        "V0_m_per_s": drive_velocity, "Omega_rad_per_s": drive_speed,
-        "status": int(result.status[0]), "failure_reason": result.failure_reason[0],
-        "rop_m_per_s": float(result.rop[0]), "rop_m_per_h": float(result.rop[0] / M_PER_H),
+        "V0_m_per_s": drive_velocity,
+        "Omega_rad_per_s": drive_speed,
+        "status": int(result.status[0]),
+        "failure_reason": result.failure_reason[0],
+        "rop_m_per_s": float(result.rop[0]),
+        "rop_m_per_h": float(result.rop[0] / M_PER_H),
         "efficiency": float(result.efficiency[0]),
         "max_von_mises_pa": float(result.max_von_mises[0]),
         "max_von_mises_x_m": float(result.max_von_mises_position[0]),
@@ -233,8 +280,9 @@ def _run_simulate(args: argparse.Namespace) -> int:
         "n_steps": int(result.step_counts["n_steps"][0]),
         "min_step_s": float(result.min_step[0]),
         "max_step_s": float(result.max_step[0]),
-        "rejected_steps": {k: int(v[0]) for k, v in result.step_counts.items()
-                           if k.startswith("rejected")},
+        "rejected_steps": {
+            k: int(v[0]) for k, v in result.step_counts.items() if k.startswith("rejected")
+        },
         "wall_time_s": result.wall_time,
     }
     if args.out:
@@ -242,49 +290,88 @@ def _run_simulate(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(scalars, indent=1))
     else:
-        print(f"V0 = {drive_velocity / M_PER_H:.4g} m/h, Omega = {drive_speed * 30 / np.pi:.4g} rpm, "
-              f"t_f = {result.t_final:g} s, "
-              f"{'ok' if scalars['status'] == 0 else 'FAILED: ' + scalars['failure_reason']}")
-        print(f"  rate of penetration  {scalars['rop_m_per_h']:.4f} m/h ({scalars['rop_m_per_s']:.6g} m/s)")
+        print(
+            f"V0 = {drive_velocity / M_PER_H:.4g} m/h, Omega = {drive_speed * 30 / np.pi:.4g} rpm, "
+            f"t_f = {result.t_final:g} s, "
+            f"{'ok' if scalars['status'] == 0 else 'FAILED: ' + scalars['failure_reason']}"
+        )
+        print(
+            f"  rate of penetration  {scalars['rop_m_per_h']:.4f} m/h ({scalars['rop_m_per_s']:.6g} m/s)"
+        )
         print(f"  efficiency           {scalars['efficiency']:.4f}")
-        print(f"  max von Mises stress {scalars['max_von_mises_pa'] / 1e6:.3f} MPa at "
-              f"x = {scalars['max_von_mises_x_m']:.2f} m, t = {scalars['max_von_mises_t_s']:.4f} s")
+        print(
+            f"  max von Mises stress {scalars['max_von_mises_pa'] / 1e6:.3f} MPa at "
+            f"x = {scalars['max_von_mises_x_m']:.2f} m, t = {scalars['max_von_mises_t_s']:.4f} s"
+        )
         print(f"  bit off the rock     {100 * scalars['off_rock_fraction']:.2f} % of the window")
-        print(f"  energy audit         residual {scalars['energy_residual_relative']:.2e} of the input work")
-        print(f"  wall impacts         {scalars['n_impacts']:.0f}, largest contact force "
-              f"{scalars['max_contact_force_n'] / 1e3:.1f} kN")
-        rejected = ", ".join(f"{k.removeprefix('rejected_')} {v}"
-                             for k, v in scalars["rejected_steps"].items())
-        print(f"  time steps           {scalars['n_steps']} accepted "
-              f"({scalars['min_step_s']:.2g}-{scalars['max_step_s']:.2g} s), rejected: {rejected}")
-        print(f"  wall time            {result.wall_time:.1f} s"
-              + (f"; wrote {args.out}" if args.out else ""))
+        print(
+            f"  energy audit         residual {scalars['energy_residual_relative']:.2e} of the input work"
+        )
+        print(
+            f"  wall impacts         {scalars['n_impacts']:.0f}, largest contact force "
+            f"{scalars['max_contact_force_n'] / 1e3:.1f} kN"
+        )
+        rejected = ", ".join(
+            f"{k.removeprefix('rejected_')} {v}" for k, v in scalars["rejected_steps"].items()
+        )
+        print(
+            f"  time steps           {scalars['n_steps']} accepted "
+            f"({scalars['min_step_s']:.2g}-{scalars['max_step_s']:.2g} s), rejected: {rejected}"
+        )
+        print(
+            f"  wall time            {result.wall_time:.1f} s"
+            + (f"; wrote {args.out}" if args.out else "")
+        )
     return 0 if scalars["status"] == 0 else 1
 
 
 # ------------------------------------------------------------------------------ cell
 
+
 def _configure_cell(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("config", metavar="CONFIG",
-                        help="YAML configuration file (its simulation:, uncertainty: and "
-                             "monte_carlo: sections are used); /dev/stdin to pipe it in")
-    parser.add_argument("--model", required=True, metavar="MODEL.nc",
-                        help="model file written by 'drillsim model'")
-    parser.add_argument("--V0", required=True, metavar="SPEED",
-                        help="imposed axial velocity, e.g. 25m/h (a bare number is m/s)")
-    parser.add_argument("--Omega", required=True, metavar="SPEED",
-                        help="imposed rotation speed, e.g. 50rpm (a bare number is rad/s)")
+    parser.add_argument(
+        "config",
+        metavar="CONFIG",
+        help="YAML configuration file (its simulation:, uncertainty: and "
+        "monte_carlo: sections are used); /dev/stdin to pipe it in",
+    )
+    parser.add_argument(
+        "--model", required=True, metavar="MODEL.nc", help="model file written by 'drillsim model'"
+    )
+    parser.add_argument(
+        "--V0",
+        required=True,
+        metavar="SPEED",
+        help="imposed axial velocity, e.g. 25m/h (a bare number is m/s)",
+    )
+    parser.add_argument(
+        "--Omega",
+        required=True,
+        metavar="SPEED",
+        help="imposed rotation speed, e.g. 50rpm (a bare number is rad/s)",
+    )
     which = parser.add_mutually_exclusive_group()
-    which.add_argument("--block", type=int, metavar="K",
-                       help="run block K of realisations (monte_carlo.block_size of CONFIG)")
-    which.add_argument("--realizations", metavar="START:STOP",
-                       help="run realisations START .. STOP-1; default (and without --block): "
-                            "the nominal bit-rock parameters")
+    which.add_argument(
+        "--block",
+        type=int,
+        metavar="K",
+        help="run block K of realisations (monte_carlo.block_size of CONFIG)",
+    )
+    which.add_argument(
+        "--realizations",
+        metavar="START:STOP",
+        help="run realisations START .. STOP-1; default (and without --block): "
+        "the nominal bit-rock parameters",
+    )
     _add_out_argument(parser)
     parser.add_argument("--progress", action="store_true", help="progress bar on stderr")
-    parser.add_argument("--threads", type=int, default=1, metavar="N",
-                        help="realisations integrated at once (default 1; the numbers do not "
-                             "depend on it)")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        metavar="N",
+        help="realisations integrated at once (default 1; the numbers do not depend on it)",
+    )
 
 
 def _run_cell(args: argparse.Namespace) -> int:
@@ -294,18 +381,32 @@ def _run_cell(args: argparse.Namespace) -> int:
     _warn_far_speeds(parse_speed(args.V0, "V0"), parse_speed(args.Omega, "Omega"))
     _check_model_file(args.model)
 
-    print(cell_command(args.config, args.model, args.V0, args.Omega, out=args.out,
-                       block=args.block, realizations=args.realizations,
-                       progress=args.progress, threads=args.threads))
+    print(
+        cell_command(
+            args.config,
+            args.model,
+            args.V0,
+            args.Omega,
+            out=args.out,
+            block=args.block,
+            realizations=args.realizations,
+            progress=args.progress,
+            threads=args.threads,
+        )
+    )
     return 0
 
 
 # ------------------------------------------------------------------------------ pipeline
 
+
 def _configure_pipeline(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("snakemake_args", nargs=argparse.REMAINDER, metavar="ARGS",
-                        help="arguments of snakemake, e.g. --cores 2 all --configfile "
-                             "config/tiny.yaml")
+    parser.add_argument(
+        "snakemake_args",
+        nargs=argparse.REMAINDER,
+        metavar="ARGS",
+        help="arguments of snakemake, e.g. --cores 2 all --configfile config/tiny.yaml",
+    )
 
 
 def configfile_arguments(args: Sequence[str]) -> list[str]:
@@ -360,29 +461,50 @@ def _run_pipeline(args: argparse.Namespace) -> int:
 
 #: Registered subcommands, by name, in the order ``drillsim --help`` lists them.
 COMMANDS: dict[str, Command] = {
-    "modes": Command("print the lowest natural frequencies (Hz) of the constrained linear model",
-                     _configure_modes, _run_modes),
-    "static": Command("write the static state under gravity with wall contact (NetCDF)",
-                      _configure_static, _run_static),
-    "model": Command("build and save the FE model, reduced basis and static state (NetCDF)",
-                     _configure_model, _run_model),
-    "cell": Command("simulate one grid cell (V0, Omega), nominal or a block of realisations "
-                    "(NetCDF)", _configure_cell, _run_cell),
-    "simulate": Command("simulate one operating point (V0, Omega) and print rop, efficiency, "
-                        "max von Mises stress", _configure_simulate, _run_simulate),
-    "pipeline": Command("run the Snakemake pipeline (snakemake ARGS) after checking its "
-                        "--configfile files", _configure_pipeline, _run_pipeline),
+    "modes": Command(
+        "print the lowest natural frequencies (Hz) of the constrained linear model",
+        _configure_modes,
+        _run_modes,
+    ),
+    "static": Command(
+        "write the static state under gravity with wall contact (NetCDF)",
+        _configure_static,
+        _run_static,
+    ),
+    "model": Command(
+        "build and save the FE model, reduced basis and static state (NetCDF)",
+        _configure_model,
+        _run_model,
+    ),
+    "cell": Command(
+        "simulate one grid cell (V0, Omega), nominal or a block of realisations (NetCDF)",
+        _configure_cell,
+        _run_cell,
+    ),
+    "simulate": Command(
+        "simulate one operating point (V0, Omega) and print rop, efficiency, max von Mises stress",
+        _configure_simulate,
+        _run_simulate,
+    ),
+    "pipeline": Command(
+        "run the Snakemake pipeline (snakemake ARGS) after checking its --configfile files",
+        _configure_pipeline,
+        _run_pipeline,
+    ),
 }
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with one subparser per registered command."""
-    parser = _ArgumentParser(prog="drillsim",
-                             description="Nonlinear stochastic dynamics of horizontal drillstrings "
-                                         "(Cunha Jr, Soize & Sampaio 2015).")
+    parser = _ArgumentParser(
+        prog="drillsim",
+        description="Nonlinear stochastic dynamics of horizontal drillstrings "
+        "(Cunha Jr, Soize & Sampaio 2015).",
+    )
     parser.add_argument("--version", action="version", version=f"drillsim {__version__}")
-    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
-                                       parser_class=_ArgumentParser)
+    subparsers = parser.add_subparsers(
+        dest="command", metavar="COMMAND", required=True, parser_class=_ArgumentParser
+    )
     for name, cmd in COMMANDS.items():
         sub = subparsers.add_parser(name, help=cmd.help, description=cmd.help)
         cmd.configure(sub)
@@ -412,8 +534,11 @@ def join_negative_values(argv: Sequence[str]) -> list[str]:
     index = 0
     while index < len(tokens):
         token = tokens[index]
-        if (token in VALUE_OPTIONS and index + 1 < len(tokens)
-                and _NEGATIVE_VALUE.match(tokens[index + 1])):
+        if (
+            token in VALUE_OPTIONS
+            and index + 1 < len(tokens)
+            and _NEGATIVE_VALUE.match(tokens[index + 1])
+        ):
             out.append(f"{token}={tokens[index + 1]}")
             index += 2
             continue

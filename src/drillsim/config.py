@@ -18,9 +18,10 @@ import math
 import numbers
 import types
 import typing
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 
@@ -102,8 +103,12 @@ class ReducedBasisSettings:
 
     n_modes: int = 49
     cutoff_hz: float | None = None
-    static_corrections: tuple[str, ...] = ("bit_force", "bit_torque", "uniform_axial",
-                                           "uniform_torque")
+    static_corrections: tuple[str, ...] = (
+        "bit_force",
+        "bit_torque",
+        "uniform_axial",
+        "uniform_torque",
+    )
 
 
 @dataclass(frozen=True)
@@ -167,7 +172,7 @@ class ModelParameters:
     reduced_basis: ReducedBasisSettings = field(default_factory=ReducedBasisSettings)
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any] | None, prefix: str = "model") -> "ModelParameters":
+    def from_dict(cls, data: Mapping[str, Any] | None, prefix: str = "model") -> ModelParameters:
         """Build from the ``model:`` section of a config; missing keys take defaults."""
         params = _build(cls, data or {}, prefix)
         _check_model(params, prefix)
@@ -290,39 +295,58 @@ class SimulationSettings:
     drive_ramp_time: float = 0.0
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any] | None, prefix: str = "simulation") -> "SimulationSettings":
+    def from_dict(
+        cls, data: Mapping[str, Any] | None, prefix: str = "simulation"
+    ) -> SimulationSettings:
         settings = _build(cls, data or {}, prefix)
         _positive(settings, prefix, "t_final", "time_step", "tolerance")
         _positive(settings, prefix, "max_iterations", "output_stride")
-        _positive(settings, prefix, "max_time_step", "min_time_step", "step_tolerance",
-                  "energy_tolerance")
-        for key, allowed in (("step_control", ("adaptive", "fixed")),
-                             ("iteration", ("newton", "fixed_point")),
-                             ("initial_velocity", ("rigid", "rest"))):
+        _positive(
+            settings, prefix, "max_time_step", "min_time_step", "step_tolerance", "energy_tolerance"
+        )
+        for key, allowed in (
+            ("step_control", ("adaptive", "fixed")),
+            ("iteration", ("newton", "fixed_point")),
+            ("initial_velocity", ("rigid", "rest")),
+        ):
             if getattr(settings, key) not in allowed:
-                raise ConfigError(f"{prefix}.{key}: must be one of {', '.join(allowed)}, "
-                                  f"got {getattr(settings, key)!r}")
+                raise ConfigError(
+                    f"{prefix}.{key}: must be one of {', '.join(allowed)}, "
+                    f"got {getattr(settings, key)!r}"
+                )
         if settings.min_time_step > settings.max_time_step:
-            raise ConfigError(f"{prefix}.min_time_step: must not exceed {prefix}.max_time_step "
-                              f"({settings.max_time_step}), got {settings.min_time_step}")
+            raise ConfigError(
+                f"{prefix}.min_time_step: must not exceed {prefix}.max_time_step "
+                f"({settings.max_time_step}), got {settings.min_time_step}"
+            )
         if settings.drive_ramp_time < 0:
-            raise ConfigError(f"{prefix}.drive_ramp_time: must be >= 0, got {settings.drive_ramp_time}")
+            raise ConfigError(
+                f"{prefix}.drive_ramp_time: must be >= 0, got {settings.drive_ramp_time}"
+            )
         if settings.initial_velocity == "rest" and settings.drive_ramp_time <= 0:
-            raise ConfigError(f"{prefix}.drive_ramp_time: must be > 0 with initial_velocity: rest "
-                              f"(a drive jumping from rest to V0, Omega is an impulse), "
-                              f"got {settings.drive_ramp_time}")
+            raise ConfigError(
+                f"{prefix}.drive_ramp_time: must be > 0 with initial_velocity: rest "
+                f"(a drive jumping from rest to V0, Omega is an impulse), "
+                f"got {settings.drive_ramp_time}"
+            )
         if settings.initial_velocity == "rigid" and settings.drive_ramp_time != 0:
-            raise ConfigError(f"{prefix}.drive_ramp_time: must be 0 with initial_velocity: rigid "
-                              f"(the string already moves with the drive), got {settings.drive_ramp_time}")
+            raise ConfigError(
+                f"{prefix}.drive_ramp_time: must be 0 with initial_velocity: rigid "
+                f"(the string already moves with the drive), got {settings.drive_ramp_time}"
+            )
         if settings.time_step > settings.t_final:
-            raise ConfigError(f"{prefix}.time_step: must not exceed {prefix}.t_final "
-                              f"({settings.t_final}), got {settings.time_step}")
+            raise ConfigError(
+                f"{prefix}.time_step: must not exceed {prefix}.t_final "
+                f"({settings.t_final}), got {settings.time_step}"
+            )
         if settings.max_halvings < 0 or settings.tangent_refresh < 0:
             key = "max_halvings" if settings.max_halvings < 0 else "tangent_refresh"
             raise ConfigError(f"{prefix}.{key}: must be >= 0, got {getattr(settings, key)}")
         for s in settings.stations:
             if not 0.0 <= s <= 1.0:
-                raise ConfigError(f"{prefix}.stations: positions are fractions of L in [0, 1], got {s}")
+                raise ConfigError(
+                    f"{prefix}.stations: positions are fractions of L in [0, 1], got {s}"
+                )
         return settings
 
     def to_dict(self) -> dict[str, Any]:
@@ -355,6 +379,7 @@ def load_model_parameters(path: str | Path) -> ModelParameters:
 # ----------------------------------------------------------------------------------------
 # Generic typed loading from nested dicts.
 
+
 def _build(cls, data: Mapping[str, Any], prefix: str):
     if not isinstance(data, Mapping):
         raise ConfigError(f"{prefix}: must be a mapping, got {type(data).__name__}")
@@ -362,7 +387,9 @@ def _build(cls, data: Mapping[str, Any], prefix: str):
     names = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - names)
     if unknown:
-        raise ConfigError(f"{prefix}.{unknown[0]}: unknown key (expected one of: {', '.join(sorted(names))})")
+        raise ConfigError(
+            f"{prefix}.{unknown[0]}: unknown key (expected one of: {', '.join(sorted(names))})"
+        )
     values = {}
     for name in names & set(data):
         values[name] = _coerce(data[name], hints[name], f"{prefix}.{name}")
@@ -433,27 +460,47 @@ def _positive(obj, prefix: str, *names: str) -> None:
 
 
 def _check_model(p: ModelParameters, prefix: str) -> None:
-    _positive(p, prefix, "length", "inner_radius", "outer_radius", "borehole_radius",
-              "density", "young_modulus", "shear_factor", "n_elements",
-              "ultimate_tensile_strength")
+    _positive(
+        p,
+        prefix,
+        "length",
+        "inner_radius",
+        "outer_radius",
+        "borehole_radius",
+        "density",
+        "young_modulus",
+        "shear_factor",
+        "n_elements",
+        "ultimate_tensile_strength",
+    )
     if p.n_elements < 4:
-        raise ConfigError(f"{prefix}.n_elements: must be >= 4 (each field group needs free "
-                          f"DOFs for its modes), got {p.n_elements}")
+        raise ConfigError(
+            f"{prefix}.n_elements: must be >= 4 (each field group needs free "
+            f"DOFs for its modes), got {p.n_elements}"
+        )
     if p.inner_radius >= p.outer_radius:
-        raise ConfigError(f"{prefix}.outer_radius: must be greater than {prefix}.inner_radius "
-                          f"({p.inner_radius}), got {p.outer_radius}")
+        raise ConfigError(
+            f"{prefix}.outer_radius: must be greater than {prefix}.inner_radius "
+            f"({p.inner_radius}), got {p.outer_radius}"
+        )
     if p.borehole_radius <= p.outer_radius:
-        raise ConfigError(f"{prefix}.borehole_radius: must be greater than {prefix}.outer_radius "
-                          f"({p.outer_radius}): the borehole is smaller than the pipe, got {p.borehole_radius}")
+        raise ConfigError(
+            f"{prefix}.borehole_radius: must be greater than {prefix}.outer_radius "
+            f"({p.outer_radius}): the borehole is smaller than the pipe, got {p.borehole_radius}"
+        )
     if not -1.0 < p.poisson_ratio < 0.5:
         raise ConfigError(f"{prefix}.poisson_ratio: must be in (-1, 0.5), got {p.poisson_ratio}")
     for name in ("gravity", "damping"):
         if getattr(p, name) < 0:
             raise ConfigError(f"{prefix}.{name}: must be >= 0, got {getattr(p, name)}")
     if p.strain_measure not in ("objective", "literal"):
-        raise ConfigError(f"{prefix}.strain_measure: must be 'objective' or 'literal', got {p.strain_measure!r}")
+        raise ConfigError(
+            f"{prefix}.strain_measure: must be 'objective' or 'literal', got {p.strain_measure!r}"
+        )
     if p.initial_state not in ("static", "straight"):
-        raise ConfigError(f"{prefix}.initial_state: must be 'static' or 'straight', got {p.initial_state!r}")
+        raise ConfigError(
+            f"{prefix}.initial_state: must be 'static' or 'straight', got {p.initial_state!r}"
+        )
     w = p.wall
     _positive(w, f"{prefix}.wall", "sign_velocity")
     for name in ("stiffness_linear", "stiffness_cubic", "damping", "friction"):
@@ -470,5 +517,7 @@ def _check_model(p: ModelParameters, prefix: str) -> None:
         raise ConfigError(f"{prefix}.reduced_basis.cutoff_hz: must be > 0, got {rb.cutoff_hz}")
     for name in rb.static_corrections:
         if name not in STATIC_CORRECTION_NAMES:
-            raise ConfigError(f"{prefix}.reduced_basis.static_corrections: unknown correction {name!r} "
-                              f"(expected one of: {', '.join(STATIC_CORRECTION_NAMES)})")
+            raise ConfigError(
+                f"{prefix}.reduced_basis.static_corrections: unknown correction {name!r} "
+                f"(expected one of: {', '.join(STATIC_CORRECTION_NAMES)})"
+            )

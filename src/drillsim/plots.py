@@ -9,8 +9,9 @@ Monte Carlo convergence curves. Data come in SI (the maps and cell files of
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import matplotlib
 
@@ -47,15 +48,17 @@ class PlotOptions:
     time_history_cell: Any = "deterministic_optimum"
 
     @classmethod
-    def from_config(cls, section: Mapping[str, Any] | None) -> "PlotOptions":
+    def from_config(cls, section: Mapping[str, Any] | None) -> PlotOptions:
         section = dict(section or {})
         choice = section.get("time_history_cell", cls.time_history_cell)
         if not isinstance(choice, str):
             choice = tuple(float(v) for v in choice)
-        return cls(dpi=int(section.get("dpi", cls.dpi)),
-                   colormap=str(section.get("colormap", cls.colormap)),
-                   levels=int(section.get("levels", cls.levels)),
-                   time_history_cell=choice)
+        return cls(
+            dpi=int(section.get("dpi", cls.dpi)),
+            colormap=str(section.get("colormap", cls.colormap)),
+            levels=int(section.get("levels", cls.levels)),
+            time_history_cell=choice,
+        )
 
 
 def _save(figure, path: str, options: PlotOptions) -> None:
@@ -79,8 +82,10 @@ def contour_levels(vmin: float, vmax: float, n: int) -> np.ndarray:
     from matplotlib.ticker import MaxNLocator
 
     levels = MaxNLocator(nbins=n, steps=[1, 2, 2.5, 5, 10]).tick_values(vmin, vmax)
-    levels = levels[(levels >= levels[levels <= vmin].max(initial=levels[0]))
-                    & (levels <= levels[levels >= vmax].min(initial=levels[-1]))]
+    levels = levels[
+        (levels >= levels[levels <= vmin].max(initial=levels[0]))
+        & (levels <= levels[levels >= vmax].min(initial=levels[-1]))
+    ]
     return levels
 
 
@@ -92,8 +97,15 @@ def _pad_limits(ax, v0: np.ndarray, omega: np.ndarray, fraction: float = 0.06) -
         setter(lo - fraction * span, hi + fraction * span)
 
 
-def draw_map(ax, ds, values: np.ndarray, options: PlotOptions, label: str,
-             vmin: float | None = None, vmax: float | None = None):
+def draw_map(
+    ax,
+    ds,
+    values: np.ndarray,
+    options: PlotOptions,
+    label: str,
+    vmin: float | None = None,
+    vmax: float | None = None,
+):
     """Filled contours of ``values`` (dims V0, Omega of ``ds``) with the grid points.
 
     Contour levels and colour-bar ticks are at round values (:func:`contour_levels`);
@@ -119,13 +131,28 @@ def draw_map(ax, ds, values: np.ndarray, options: PlotOptions, label: str,
     contourable = v0.size >= 2 and omega.size >= 2 and finite.size >= 3
     if contourable:
         levels = contour_levels(vmin, vmax, options.levels)
-        mappable = ax.contourf(grid_v0, grid_omega, values, levels=levels,
-                               cmap=options.colormap, extend="neither")
+        mappable = ax.contourf(
+            grid_v0, grid_omega, values, levels=levels, cmap=options.colormap, extend="neither"
+        )
     else:
-        mappable = ax.pcolormesh(grid_v0, grid_omega, values, cmap=options.colormap,
-                                 vmin=vmin, vmax=vmax, shading="nearest")
-    ax.plot(grid_v0.ravel(), grid_omega.ravel(), ".", color="0.3", markersize=3, zorder=4,
-            label="grid point (simulated cell)")
+        mappable = ax.pcolormesh(
+            grid_v0,
+            grid_omega,
+            values,
+            cmap=options.colormap,
+            vmin=vmin,
+            vmax=vmax,
+            shading="nearest",
+        )
+    ax.plot(
+        grid_v0.ravel(),
+        grid_omega.ravel(),
+        ".",
+        color="0.3",
+        markersize=3,
+        zorder=4,
+        label="grid point (simulated cell)",
+    )
     ax.set_facecolor("0.9")
     _pad_limits(ax, v0, omega)
     colorbar = ax.figure.colorbar(mappable, ax=ax)
@@ -137,16 +164,30 @@ def draw_map(ax, ds, values: np.ndarray, options: PlotOptions, label: str,
 
 def _legend_below(ax) -> None:
     """The legend under the axes (off the data)."""
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=8,
-              frameon=False)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=8, frameon=False)
 
 
-def _mark(ax, entry: Mapping[str, Any] | None, label: str, color: str = "red",
-          marker: str = "x", size: float = 12) -> None:
+def _mark(
+    ax,
+    entry: Mapping[str, Any] | None,
+    label: str,
+    color: str = "red",
+    marker: str = "x",
+    size: float = 12,
+) -> None:
     if entry:
         style = {"markerfacecolor": "none"} if marker == "o" else {}
-        ax.plot([entry["V0_m_per_h"]], [entry["Omega_rpm"]], marker, color=color,
-                markersize=size, markeredgewidth=3, label=label, zorder=5, **style)
+        ax.plot(
+            [entry["V0_m_per_h"]],
+            [entry["Omega_rpm"]],
+            marker,
+            color=color,
+            markersize=size,
+            markeredgewidth=3,
+            label=label,
+            zorder=5,
+            **style,
+        )
     _legend_below(ax)
 
 
@@ -154,8 +195,16 @@ def _mark_failed(ax, ds, failed: np.ndarray) -> None:
     if np.any(failed):
         v0, omega = _axes_values(ds)
         i, j = np.nonzero(failed)
-        ax.plot(v0[i], omega[j], "s", markerfacecolor="none", markeredgecolor="black",
-                markersize=9, label="failed run", zorder=5)
+        ax.plot(
+            v0[i],
+            omega[j],
+            "s",
+            markerfacecolor="none",
+            markeredgecolor="black",
+            markersize=9,
+            label="failed run",
+            zorder=5,
+        )
         _legend_below(ax)
 
 
@@ -166,8 +215,14 @@ def _optimum(optima: Mapping[str, Any], name: str) -> Mapping[str, Any] | None:
     return entry["optimum"] if name == "robust_rop_optimum" else entry
 
 
-def map_figures(deterministic, statistics, optima: Mapping[str, Any], plan: StudyPlan,
-                options: PlotOptions, outputs: Mapping[str, str]) -> None:
+def map_figures(
+    deterministic,
+    statistics,
+    optima: Mapping[str, Any],
+    plan: StudyPlan,
+    options: PlotOptions,
+    outputs: Mapping[str, str],
+) -> None:
     """Write the map figures.
 
     Parameters
@@ -204,8 +259,14 @@ def map_figures(deterministic, statistics, optima: Mapping[str, Any], plan: Stud
     if infeasible.any() and rop.sizes["V0"] >= 2 and rop.sizes["Omega"] >= 2:
         v0, omega = _axes_values(rop)
         grid_v0, grid_omega = np.meshgrid(v0, omega, indexing="ij")
-        ax.contourf(grid_v0, grid_omega, np.where(np.isfinite(margin), margin, np.nan),
-                    levels=[np.nanmin(margin) - 1.0, 0.0], colors="none", hatches=["///"])
+        ax.contourf(
+            grid_v0,
+            grid_omega,
+            np.where(np.isfinite(margin), margin, np.nan),
+            levels=[np.nanmin(margin) - 1.0, 0.0],
+            colors="none",
+            hatches=["///"],
+        )
         ax.contour(grid_v0, grid_omega, margin, levels=[0.0], colors="black", linewidths=1.5)
     _mark_failed(ax, rop, rop["status"].values == 1)
     ax.set_title(f"Stress margin (UTS = {plan.uts / 1e6:.0f} MPa); hatched: UTS exceeded")
@@ -226,18 +287,27 @@ def map_figures(deterministic, statistics, optima: Mapping[str, Any], plan: Stud
     figure, ax = plt.subplots(figsize=(6, 4.5))
     draw_map(ax, statistics, mean_rop, options, "E[ROP] (m/h)")
     _mark(ax, rob_opt, "robust optimum", color="orange", marker="o", size=14)
-    ax.set_title(f"Expected rate of penetration E[ROP], {plan.n_realizations} realisations "
-                 "per cell")
+    ax.set_title(
+        f"Expected rate of penetration E[ROP], {plan.n_realizations} realisations per cell"
+    )
     _save(figure, outputs["mean_rop"], options)
 
     figure, ax = plt.subplots(figsize=(6, 4.5))
     probability = statistics["p_constraint"].transpose("V0", "Omega").values
     draw_map(ax, statistics, probability, options, "P(UTS − max σ_VM ≥ 0)", vmin=0.0, vmax=1.0)
-    if statistics.sizes["V0"] >= 2 and statistics.sizes["Omega"] >= 2 and \
-            np.nanmin(probability) < 1.0 - plan.p_risk <= np.nanmax(probability):
+    if (
+        statistics.sizes["V0"] >= 2
+        and statistics.sizes["Omega"] >= 2
+        and np.nanmin(probability) < 1.0 - plan.p_risk <= np.nanmax(probability)
+    ):
         v0, omega = _axes_values(statistics)
-        ax.contour(*np.meshgrid(v0, omega, indexing="ij"), probability,
-                   levels=[1.0 - plan.p_risk], colors="white", linewidths=1.5)
+        ax.contour(
+            *np.meshgrid(v0, omega, indexing="ij"),
+            probability,
+            levels=[1.0 - plan.p_risk],
+            colors="white",
+            linewidths=1.5,
+        )
     _mark(ax, rob_opt, "robust optimum", color="orange", marker="o", size=14)
     ax.set_title(f"Probability of meeting the stress limit (P_risk = {plan.p_risk:g})")
     _save(figure, outputs["p_constraint"], options)
@@ -266,8 +336,10 @@ def time_history_cell(options: PlotOptions, optima: Mapping[str, Any]) -> Cell:
     if choice == "deterministic_optimum":
         entry = _optimum(optima, "deterministic_rop_optimum")
         if entry is None:
-            raise ValueError("plots.time_history_cell: no deterministic optimum (no feasible "
-                             "cell); choose a cell [V0 m/h, Omega rpm]")
+            raise ValueError(
+                "plots.time_history_cell: no deterministic optimum (no feasible "
+                "cell); choose a cell [V0 m/h, Omega rpm]"
+            )
         return Cell(entry["V0_m_per_h"], entry["Omega_rpm"])
     return Cell(*choice)
 
@@ -295,15 +367,20 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
         if reference is not None:  # the key in a small title, off the data
             ax.axhline(reference, color="red", linestyle="--", linewidth=0.8)
             unit = "m/h" if reference_label == "V0" else "rpm"
-            ax.set_title(f"red dashed: imposed {reference_label} = {reference:g} {unit}",
-                         fontsize=8, loc="right")
+            ax.set_title(
+                f"red dashed: imposed {reference_label} = {reference:g} {unit}",
+                fontsize=8,
+                loc="right",
+            )
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
     rop = float(ds["rop"].values) / M_PER_H
     status = "ok" if int(ds["status"].values) == 0 else f"failed: {ds['failure_reason'].values}"
-    figure.suptitle(f"Nominal dynamics at V0 = {cell.V0_m_per_h:g} m/h, "
-                    f"Ω = {cell.Omega_rpm:g} rpm (rop = {rop:.3g} m/h, {status})")
+    figure.suptitle(
+        f"Nominal dynamics at V0 = {cell.V0_m_per_h:g} m/h, "
+        f"Ω = {cell.Omega_rpm:g} rpm (rop = {rop:.3g} m/h, {status})"
+    )
     _save(figure, out, options)
 
 
@@ -321,8 +398,13 @@ def _orbit_panels(figure, grid, ds, n_rows: int) -> None:
         ax.plot(v[:1], w[:1], "o", color="green", markersize=3, label="start")
         if np.isfinite(gap):
             angle = np.linspace(0.0, 2.0 * np.pi, 200)
-            ax.plot(1e3 * gap * np.cos(angle), 1e3 * gap * np.sin(angle), color="black",
-                    linewidth=0.8, label="wall (gap)")
+            ax.plot(
+                1e3 * gap * np.cos(angle),
+                1e3 * gap * np.sin(angle),
+                color="black",
+                linewidth=0.8,
+                label="wall (gap)",
+            )
         impacts = ds["station_impacts"].values[k] if "station_impacts" in ds else np.nan
         ax.set_title(f"orbit at x = {x:.1f} m ({impacts:.0f} impacts)", fontsize=9)
         ax.set_xlabel("v (mm)", fontsize=8)
@@ -330,16 +412,22 @@ def _orbit_panels(figure, grid, ds, n_rows: int) -> None:
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(alpha=0.3)
         if k == 0:  # the key in the title, off the data
-            ax.set_title(f"orbit at x = {x:.1f} m ({impacts:.0f} impacts)\n"
-                         "black: wall (gap), green dot: start", fontsize=9)
+            ax.set_title(
+                f"orbit at x = {x:.1f} m ({impacts:.0f} impacts)\n"
+                "black: wall (gap), green dot: start",
+                fontsize=9,
+            )
 
 
-_ROLE_TITLES = {"robust_optimum": "Robust optimum",
-                "configured": "Configured cell (study.convergence_cells)"}
+_ROLE_TITLES = {
+    "robust_optimum": "Robust optimum",
+    "configured": "Configured cell (study.convergence_cells)",
+}
 
 
-def convergence_figure(dataset, verdicts: Sequence[Mapping[str, Any]], options: PlotOptions,
-                       out: str) -> None:
+def convergence_figure(
+    dataset, verdicts: Sequence[Mapping[str, Any]], options: PlotOptions, out: str
+) -> None:
     """Monte Carlo convergence, one row per cell.
 
     Left: the running mean of the ROP with its confidence band (level from the
@@ -351,8 +439,13 @@ def convergence_figure(dataset, verdicts: Sequence[Mapping[str, Any]], options: 
     n_cells = dataset.sizes["cell"]
     if n_cells == 0:
         figure, ax = plt.subplots(figsize=(7, 3))
-        ax.text(0.5, 0.5, "no cell to show: no robust optimum and no study.convergence_cells",
-                ha="center", va="center")
+        ax.text(
+            0.5,
+            0.5,
+            "no cell to show: no robust optimum and no study.convergence_cells",
+            ha="center",
+            va="center",
+        )
         ax.set_axis_off()
         _save(figure, out, options)
         return
@@ -365,8 +458,15 @@ def convergence_figure(dataset, verdicts: Sequence[Mapping[str, Any]], options: 
         mean = dataset["running_mean"].values[k] / M_PER_H
         low = dataset["running_mean_low"].values[k] / M_PER_H
         high = dataset["running_mean_high"].values[k] / M_PER_H
-        left.fill_between(n, low, high, alpha=0.25, color="C0", linewidth=0,
-                          label=f"{100 * confidence:g} % confidence band of the mean (Student t)")
+        left.fill_between(
+            n,
+            low,
+            high,
+            alpha=0.25,
+            color="C0",
+            linewidth=0,
+            label=f"{100 * confidence:g} % confidence band of the mean (Student t)",
+        )
         left.plot(n, mean, "-o", color="C0", markersize=3, label="running mean of ROP")
         left.set_xlabel("number of realisations N")
         left.set_ylabel("ROP (m/h)")
@@ -381,13 +481,30 @@ def convergence_figure(dataset, verdicts: Sequence[Mapping[str, Any]], options: 
             count = int(finite.sum())
             relative = 100.0 * (conv / final - 1.0)
             start = (count + 1) // 2
-            right.axvspan(start - 0.5, count + 0.5, color="0.9", zorder=0,
-                          label="last half of N (checked by the verdict)")
-            right.fill_between([start - 0.5, count + 0.5], -100 * tolerance, 100 * tolerance,
-                               color="C2", alpha=0.25, linewidth=0,
-                               label=f"±{100 * tolerance:g} % tolerance")
-            right.plot(n, relative, "-s", color="C1", markersize=3,
-                       label="conv(N) = √(mean of ROP²) relative to conv(n)")
+            right.axvspan(
+                start - 0.5,
+                count + 0.5,
+                color="0.9",
+                zorder=0,
+                label="last half of N (checked by the verdict)",
+            )
+            right.fill_between(
+                [start - 0.5, count + 0.5],
+                -100 * tolerance,
+                100 * tolerance,
+                color="C2",
+                alpha=0.25,
+                linewidth=0,
+                label=f"±{100 * tolerance:g} % tolerance",
+            )
+            right.plot(
+                n,
+                relative,
+                "-s",
+                color="C1",
+                markersize=3,
+                label="conv(N) = √(mean of ROP²) relative to conv(n)",
+            )
             right.axhline(0.0, color="0.4", linewidth=0.8)
         from matplotlib.ticker import MaxNLocator
 
@@ -397,19 +514,25 @@ def convergence_figure(dataset, verdicts: Sequence[Mapping[str, Any]], options: 
         right.set_xlabel("number of realisations N")
         right.set_ylabel("conv(N) / conv(n) − 1 (%)")
         right.grid(alpha=0.3)
-        right.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False,
-                     ncol=2)
+        right.legend(
+            loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False, ncol=2
+        )
 
         change = verdict.get("relative_change")
         text = "converged" if verdict.get("converged") else "not converged"
         if change is not None and not (isinstance(change, float) and math.isnan(change)):
-            text += (f" (largest change of conv(N) over the last half {_percent(change)} "
-                     f"{'≤' if verdict.get('converged') else '>'} {100 * tolerance:g} %)")
+            text += (
+                f" (largest change of conv(N) over the last half {_percent(change)} "
+                f"{'≤' if verdict.get('converged') else '>'} {100 * tolerance:g} %)"
+            )
         role = str(dataset["role"].values[k])
         v0 = float(dataset["cell_V0_m_per_h"].values[k])
         omega = float(dataset["cell_Omega_rpm"].values[k])
-        left.set_title(f"{_ROLE_TITLES.get(role, role)}, V0 = {v0:g} m/h, Ω = {omega:g} rpm: "
-                       f"{text}", fontsize=9, loc="left")
+        left.set_title(
+            f"{_ROLE_TITLES.get(role, role)}, V0 = {v0:g} m/h, Ω = {omega:g} rpm: {text}",
+            fontsize=9,
+            loc="left",
+        )
     figure.tight_layout()
     _save(figure, out, options)
 
@@ -430,8 +553,7 @@ def _sensitivity_cell(dataset, optima: Mapping[str, Any]) -> tuple[int, int, str
     return v0.size - 1, omega.size - 1, "corner cell"
 
 
-def sensitivity_figure(dataset, optima: Mapping[str, Any], options: PlotOptions,
-                       out: str) -> None:
+def sensitivity_figure(dataset, optima: Mapping[str, Any], options: PlotOptions, out: str) -> None:
     """Dominant parameter per cell (top) and the indices at the robust optimum (bottom).
 
     Parameters
@@ -454,24 +576,47 @@ def sensitivity_figure(dataset, optima: Mapping[str, Any], options: PlotOptions,
     v0, omega = _axes_values(dataset)
     colours = ListedColormap([_NOT_FITTED_COLOUR] + [PARAMETER_COLOURS[p] for p in parameters])
     bar_i, bar_j, role = _sensitivity_cell(dataset, optima)
-    figure, axes = plt.subplots(2, len(observables), figsize=(4.2 * len(observables), 7.6),
-                                squeeze=False, gridspec_kw={"height_ratios": [1.15, 1.0]})
+    figure, axes = plt.subplots(
+        2,
+        len(observables),
+        figsize=(4.2 * len(observables), 7.6),
+        squeeze=False,
+        gridspec_kw={"height_ratios": [1.15, 1.0]},
+    )
     for k, name in enumerate(observables):
         ax = axes[0, k]
         dominant = dataset["dominant_parameter"].values[k].astype(float)
-        ax.pcolormesh(*_cell_edges(v0, omega), (dominant + 1).T, cmap=colours, vmin=-0.5,
-                      vmax=len(parameters) + 0.5, shading="flat", edgecolors="white",
-                      linewidth=1.5)
+        ax.pcolormesh(
+            *_cell_edges(v0, omega),
+            (dominant + 1).T,
+            cmap=colours,
+            vmin=-0.5,
+            vmax=len(parameters) + 0.5,
+            shading="flat",
+            edgecolors="white",
+            linewidth=1.5,
+        )
         total = dataset["total_order"].values[k]
         status = dataset["fit_status"].values[k]
         for i in range(v0.size):
             for j in range(omega.size):
                 d = int(dataset["dominant_parameter"].values[k, i, j])
-                text = ("n/a" if d < 0 else
-                        f"{PARAMETER_SYMBOLS[parameters[d]]}\nST {total[i, j, d]:.2f}"
-                        + ("\npoor fit" if status[i, j] == 1 else ""))
-                ax.text(v0[i], omega[j], text, ha="center", va="center", fontsize=7.5,
-                        color="black" if d < 0 else "white", fontweight="bold")
+                text = (
+                    "n/a"
+                    if d < 0
+                    else f"{PARAMETER_SYMBOLS[parameters[d]]}\nST {total[i, j, d]:.2f}"
+                    + ("\npoor fit" if status[i, j] == 1 else "")
+                )
+                ax.text(
+                    v0[i],
+                    omega[j],
+                    text,
+                    ha="center",
+                    va="center",
+                    fontsize=7.5,
+                    color="black" if d < 0 else "white",
+                    fontweight="bold",
+                )
         ax.set_title(f"{OBSERVABLE_NAMES[name]}: dominant parameter", fontsize=10)
         ax.set_xlabel("V0 (m/h)")
         if k == 0:
@@ -485,48 +630,86 @@ def sensitivity_figure(dataset, optima: Mapping[str, Any], options: PlotOptions,
         total = dataset["total_order"].values[k, bar_i, bar_j]
         positions = np.arange(len(parameters))
         if np.all(np.isfinite(total)):
-            ax.bar(positions - 0.18, first, 0.36, color=[PARAMETER_COLOURS[p] for p in parameters],
-                   label="first order S")
-            ax.bar(positions + 0.18, total, 0.36, facecolor="white",
-                   edgecolor=[PARAMETER_COLOURS[p] for p in parameters], hatch="///",
-                   linewidth=1.2, label="total ST")
+            ax.bar(
+                positions - 0.18,
+                first,
+                0.36,
+                color=[PARAMETER_COLOURS[p] for p in parameters],
+                label="first order S",
+            )
+            ax.bar(
+                positions + 0.18,
+                total,
+                0.36,
+                facecolor="white",
+                edgecolor=[PARAMETER_COLOURS[p] for p in parameters],
+                hatch="///",
+                linewidth=1.2,
+                label="total ST",
+            )
             loo = float(dataset["loo_error"].values[k, bar_i, bar_j])
             degree = int(dataset["degree"].values[k, bar_i, bar_j])
-            ax.set_title(f"LOO error {_percent(loo)}, degree {degree}, "
-                         f"{int(dataset['n_samples'].values[k, bar_i, bar_j])} samples",
-                         fontsize=9)
+            ax.set_title(
+                f"LOO error {_percent(loo)}, degree {degree}, "
+                f"{int(dataset['n_samples'].values[k, bar_i, bar_j])} samples",
+                fontsize=9,
+            )
         else:
             reason = str(dataset["fit_reason"].values[k, bar_i, bar_j])
-            ax.text(0.5, 0.5, "\n".join(_wrap(reason, 38)), ha="center", va="center",
-                    fontsize=8, transform=ax.transAxes)
+            ax.text(
+                0.5,
+                0.5,
+                "\n".join(_wrap(reason, 38)),
+                ha="center",
+                va="center",
+                fontsize=8,
+                transform=ax.transAxes,
+            )
             ax.set_title("no expansion", fontsize=9)
         ax.set_xticks(positions, [PARAMETER_SYMBOLS[p] for p in parameters])
         ax.set_ylim(0.0, 1.05)
         ax.set_yticks([0.0, 0.25, 0.5, 0.75, 1.0])
         ax.grid(axis="y", alpha=0.3)
         if k == 0:
-            ax.set_ylabel(f"Sobol' index at the {role}\n"
-                          f"(V0 = {v0[bar_i]:g} m/h, Ω = {omega[bar_j]:g} rpm)", fontsize=9)
-    handles = ([Patch(color=PARAMETER_COLOURS[p], label=f"{PARAMETER_SYMBOLS[p]} dominant")
-                for p in parameters]
-               + [Patch(color=_NOT_FITTED_COLOUR, label="not fitted"),
-                  Patch(facecolor="0.4", label="first order S (bars)"),
-                  Patch(facecolor="white", edgecolor="0.4", hatch="///", label="total ST (bars)")])
-    figure.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
-                  frameon=False, bbox_to_anchor=(0.5, 0.0))
-    dispersions = ", ".join(f"{PARAMETER_SYMBOLS[p]} {100 * dataset.attrs[f'dispersion_{p}']:g} %"
-                            for p in parameters if f"dispersion_{p}" in dataset.attrs)
-    figure.suptitle("Which random bit-rock parameter drives the spread: Sobol' indices from "
-                    "a polynomial chaos expansion on the realisations\n"
-                    f"dispersions {dispersions}; "
-                    f"{int(dataset.attrs.get('n_realizations', 0))} realisations per cell",
-                    fontsize=10)
+            ax.set_ylabel(
+                f"Sobol' index at the {role}\n(V0 = {v0[bar_i]:g} m/h, Ω = {omega[bar_j]:g} rpm)",
+                fontsize=9,
+            )
+    handles = [
+        Patch(color=PARAMETER_COLOURS[p], label=f"{PARAMETER_SYMBOLS[p]} dominant")
+        for p in parameters
+    ] + [
+        Patch(color=_NOT_FITTED_COLOUR, label="not fitted"),
+        Patch(facecolor="0.4", label="first order S (bars)"),
+        Patch(facecolor="white", edgecolor="0.4", hatch="///", label="total ST (bars)"),
+    ]
+    figure.legend(
+        handles=handles,
+        loc="lower center",
+        ncol=len(handles),
+        fontsize=8,
+        frameon=False,
+        bbox_to_anchor=(0.5, 0.0),
+    )
+    dispersions = ", ".join(
+        f"{PARAMETER_SYMBOLS[p]} {100 * dataset.attrs[f'dispersion_{p}']:g} %"
+        for p in parameters
+        if f"dispersion_{p}" in dataset.attrs
+    )
+    figure.suptitle(
+        "Which random bit-rock parameter drives the spread: Sobol' indices from "
+        "a polynomial chaos expansion on the realisations\n"
+        f"dispersions {dispersions}; "
+        f"{int(dataset.attrs.get('n_realizations', 0))} realisations per cell",
+        fontsize=10,
+    )
     figure.tight_layout(rect=(0, 0.05, 1, 1))
     _save(figure, out, options)
 
 
 def _cell_edges(v0: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cell edges (midpoints between grid values) for a flat pcolormesh."""
+
     def edges(values):
         if values.size == 1:
             half = max(abs(values[0]) * 0.05, 0.5)

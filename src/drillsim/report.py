@@ -11,7 +11,8 @@ standalone page. Display units (m/h, rpm, %, MPa) appear only here and in the fi
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from drillsim.units import M_PER_H
 
@@ -42,8 +43,12 @@ def _escape(text: Any) -> str:
     return text if text.strip() else "–"
 
 
-def list_table(title: str, header: Sequence[str], rows: Sequence[Sequence[Any]],
-               widths: Sequence[int] | None = None) -> str:
+def list_table(
+    title: str,
+    header: Sequence[str],
+    rows: Sequence[Sequence[Any]],
+    widths: Sequence[int] | None = None,
+) -> str:
     """An rst ``list-table`` with a header row (``–`` in empty cells)."""
     lines = [f".. list-table:: {title}", "   :header-rows: 1"]
     if widths:
@@ -63,66 +68,125 @@ def optima_table(optima: Mapping[str, Any]) -> str:
     for name, label in _OPTIMUM_NAMES.items():
         entry = optima.get(name) or {}
         if not entry.get("feasible"):
-            rows.append([label, "–", "–", "–", "–", "–",
-                         f"no feasible cell: {entry.get('reason', 'not computed')}"])
+            rows.append(
+                [
+                    label,
+                    "–",
+                    "–",
+                    "–",
+                    "–",
+                    "–",
+                    f"no feasible cell: {entry.get('reason', 'not computed')}",
+                ]
+            )
             continue
         if name == "robust_rop_optimum":
             best = entry["optimum"]
             paired = entry.get("paired_decisive")
-            rows.append([
-                label, _number(best["V0_m_per_h"]), _number(best["Omega_rpm"]),
-                f"E[ROP] = {best['mean_rop_m_per_h']:.4g} m/h",
-                f"[{best['mean_rop_low'] / M_PER_H:.4g}, {best['mean_rop_high'] / M_PER_H:.4g}] m/h",
-                f"P(UTS − max σ_VM ≥ 0) = {best['p_constraint']:.3f} "
-                f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}] "
-                f"(needs ≥ {1 - entry['p_risk']:g})",
-                f"{entry['verdict']} against the runner-up (separate intervals)"
-                + ("" if paired is None else
-                   f"; paired: {'decisive' if paired else 'not decisive'}")
-                + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
-            ])
+            rows.append(
+                [
+                    label,
+                    _number(best["V0_m_per_h"]),
+                    _number(best["Omega_rpm"]),
+                    f"E[ROP] = {best['mean_rop_m_per_h']:.4g} m/h",
+                    f"[{best['mean_rop_low'] / M_PER_H:.4g}, {best['mean_rop_high'] / M_PER_H:.4g}] m/h",
+                    f"P(UTS − max σ_VM ≥ 0) = {best['p_constraint']:.3f} "
+                    f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}] "
+                    f"(needs ≥ {1 - entry['p_risk']:g})",
+                    f"{entry['verdict']} against the runner-up (separate intervals)"
+                    + (
+                        ""
+                        if paired is None
+                        else f"; paired: {'decisive' if paired else 'not decisive'}"
+                    )
+                    + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
+                ]
+            )
             continue
         unit = _display_unit(entry["display_unit"])
-        rows.append([
-            label, _number(entry["V0_m_per_h"]), _number(entry["Omega_rpm"]),
-            f"{entry['objective']} = {entry['value_display']:.4g} {unit}", "–",
-            f"UTS − max σ_VM = {entry['stress_margin'] / 1e6:.1f} MPa"
-            + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
-            f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
-        ])
-    return list_table("Optima", ["optimum", "V0 (m/h)", "Ω (rpm)", "objective",
-                                 f"{100 * confidence:g} % interval", "constraint", "verdict"],
-                      rows, widths=[16, 7, 7, 14, 14, 22, 20])
+        rows.append(
+            [
+                label,
+                _number(entry["V0_m_per_h"]),
+                _number(entry["Omega_rpm"]),
+                f"{entry['objective']} = {entry['value_display']:.4g} {unit}",
+                "–",
+                f"UTS − max σ_VM = {entry['stress_margin'] / 1e6:.1f} MPa"
+                + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
+                f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
+            ]
+        )
+    return list_table(
+        "Optima",
+        [
+            "optimum",
+            "V0 (m/h)",
+            "Ω (rpm)",
+            "objective",
+            f"{100 * confidence:g} % interval",
+            "constraint",
+            "verdict",
+        ],
+        rows,
+        widths=[16, 7, 7, 14, 14, 22, 20],
+    )
 
 
 def comparison_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """Our optima against the paper's (rows of :func:`drillsim.pipeline.tables.comparison_rows`)."""
-    short = {"efficiency_optimum": "efficiency optimum",
-             "deterministic_rop_optimum": "deterministic rop optimum",
-             "robust_rop_optimum": "robust rop optimum"}
-    body = [[short.get(r["result"], r["result"]), r["quantity"],
-             _display_unit(r["unit"]), _number(_float(r["paper"])), _number(_float(r["ours"])),
-             _number(_float(r["difference"]))] for r in rows]
-    return list_table("Comparison with Cunha Jr, Soize & Sampaio (2015)",
-                      ["result", "quantity", "unit", "paper", "ours", "ours − paper"], body)
+    short = {
+        "efficiency_optimum": "efficiency optimum",
+        "deterministic_rop_optimum": "deterministic rop optimum",
+        "robust_rop_optimum": "robust rop optimum",
+    }
+    body = [
+        [
+            short.get(r["result"], r["result"]),
+            r["quantity"],
+            _display_unit(r["unit"]),
+            _number(_float(r["paper"])),
+            _number(_float(r["ours"])),
+            _number(_float(r["difference"])),
+        ]
+        for r in rows
+    ]
+    return list_table(
+        "Comparison with Cunha Jr, Soize & Sampaio (2015)",
+        ["result", "quantity", "unit", "paper", "ours", "ours − paper"],
+        body,
+    )
 
 
 def convergence_table(verdicts: Sequence[Mapping[str, Any]], confidence: float) -> str:
     """Monte Carlo convergence verdicts (``results/convergence/verdict.json``)."""
     body = []
     for v in verdicts:
-        body.append([
-            f"{_number(v['V0_m_per_h'])} m/h, {_number(v['Omega_rpm'])} rpm",
-            _ROLE_NAMES.get(v["role"], v["role"]), _number(v["n_realizations"]),
-            _number(v["n_excluded"]),
-            "–" if v["relative_change"] is None else f"{100 * v['relative_change']:.3g} %",
-            f"{100 * v['rel_tol']:g} %", "converged" if v["converged"] else "not converged",
-            _number(v["mean_rop_m_per_h"]),
-        ])
-    return list_table("Monte Carlo convergence of conv(N) (last half of N against the final "
-                      "value)",
-                      ["cell", "role", "N", "failed (left out)", "relative change",
-                       "tolerance", "verdict", "E[ROP] (m/h)"], body)
+        body.append(
+            [
+                f"{_number(v['V0_m_per_h'])} m/h, {_number(v['Omega_rpm'])} rpm",
+                _ROLE_NAMES.get(v["role"], v["role"]),
+                _number(v["n_realizations"]),
+                _number(v["n_excluded"]),
+                "–" if v["relative_change"] is None else f"{100 * v['relative_change']:.3g} %",
+                f"{100 * v['rel_tol']:g} %",
+                "converged" if v["converged"] else "not converged",
+                _number(v["mean_rop_m_per_h"]),
+            ]
+        )
+    return list_table(
+        "Monte Carlo convergence of conv(N) (last half of N against the final value)",
+        [
+            "cell",
+            "role",
+            "N",
+            "failed (left out)",
+            "relative change",
+            "tolerance",
+            "verdict",
+            "E[ROP] (m/h)",
+        ],
+        body,
+    )
 
 
 def sensitivity_tables(rows: Sequence[Mapping[str, Any]], optima: Mapping[str, Any]) -> str:
@@ -139,16 +203,28 @@ def sensitivity_tables(rows: Sequence[Mapping[str, Any]], optima: Mapping[str, A
             indices += [_index(row[f"{kind}_{p}"]) for p in _PARAMETER_SYMBOLS]
         loo = _float(row["loo_error"])
         verdict = str(row["verdict"])
-        body.append([_OBSERVABLE_NAMES.get(row["observable"], row["observable"]), *indices,
-                     "–" if not math.isfinite(loo) else f"{100 * loo:.2g} %",
-                     "–" if int(row["degree"]) < 0 else row["degree"], row["n_samples"],
-                     verdict.split(" (")[0] if verdict.startswith(("ok", "poor")) else verdict])
-    header = (["observable"] + [f"S {s}" for s in _PARAMETER_SYMBOLS.values()]
-              + [f"ST {s}" for s in _PARAMETER_SYMBOLS.values()]
-              + ["LOO error", "degree", "N", "verdict"])
-    at = list_table(f"Sobol' indices at {cell[0]:g} m/h, {cell[1]:g} rpm "
-                    f"({'the robust optimum' if _robust_cell(optima) == cell else 'a corner cell'})",
-                    header, body)
+        body.append(
+            [
+                _OBSERVABLE_NAMES.get(row["observable"], row["observable"]),
+                *indices,
+                "–" if not math.isfinite(loo) else f"{100 * loo:.2g} %",
+                "–" if int(row["degree"]) < 0 else row["degree"],
+                row["n_samples"],
+                verdict.split(" (")[0] if verdict.startswith(("ok", "poor")) else verdict,
+            ]
+        )
+    header = (
+        ["observable"]
+        + [f"S {s}" for s in _PARAMETER_SYMBOLS.values()]
+        + [f"ST {s}" for s in _PARAMETER_SYMBOLS.values()]
+        + ["LOO error", "degree", "N", "verdict"]
+    )
+    at = list_table(
+        f"Sobol' indices at {cell[0]:g} m/h, {cell[1]:g} rpm "
+        f"({'the robust optimum' if _robust_cell(optima) == cell else 'a corner cell'})",
+        header,
+        body,
+    )
     counts = []
     for observable, label in _OBSERVABLE_NAMES.items():
         selected = [r for r in rows if r["observable"] == observable]
@@ -157,18 +233,32 @@ def sensitivity_tables(rows: Sequence[Mapping[str, Any]], optima: Mapping[str, A
         fitted = [r for r in selected if r["dominant"]]
         tally = {p: sum(1 for r in fitted if r["dominant"] == p) for p in _PARAMETER_SYMBOLS}
         ok = sum(1 for r in selected if str(r["verdict"]).startswith("ok"))
-        counts.append([label, *(str(tally[p]) for p in _PARAMETER_SYMBOLS),
-                       str(len(selected) - len(fitted)), f"{ok} of {len(selected)}"])
-    grid = list_table("Dominant parameter (largest total index): number of cells",
-                      ["observable", *_PARAMETER_SYMBOLS.values(), "not fitted",
-                       "fits with LOO error within tolerance"], counts)
+        counts.append(
+            [
+                label,
+                *(str(tally[p]) for p in _PARAMETER_SYMBOLS),
+                str(len(selected) - len(fitted)),
+                f"{ok} of {len(selected)}",
+            ]
+        )
+    grid = list_table(
+        "Dominant parameter (largest total index): number of cells",
+        [
+            "observable",
+            *_PARAMETER_SYMBOLS.values(),
+            "not fitted",
+            "fits with LOO error within tolerance",
+        ],
+        counts,
+    )
     return at + "\n" + grid
 
 
 def provenance_table(provenance: Mapping[str, Any]) -> str:
     """Where the results come from: config files, fingerprint, version, sizes."""
-    return list_table("Provenance", ["item", "value"],
-                      [[key, value] for key, value in provenance.items()])
+    return list_table(
+        "Provenance", ["item", "value"], [[key, value] for key, value in provenance.items()]
+    )
 
 
 def provenance_rst(config: Mapping[str, Any], provenance: Mapping[str, Any]) -> str:
@@ -188,13 +278,16 @@ def provenance_rst(config: Mapping[str, Any], provenance: Mapping[str, Any]) -> 
 
     def window(name):
         w = study.get(name, {})
-        return (f"{_range(w.get('V0_m_per_h'))} m/h × {_range(w.get('Omega_rpm'))} rpm "
-                f"({w.get('n_V0')} × {w.get('n_Omega')} cells)")
+        return (
+            f"{_range(w.get('V0_m_per_h'))} m/h × {_range(w.get('Omega_rpm'))} rpm "
+            f"({w.get('n_V0')} × {w.get('n_Omega')} cells)"
+        )
 
     fingerprint = next((str(v) for k, v in provenance.items() if "fingerprint" in k), "")
     dispersions = ", ".join(
         f"{symbol} {100 * uncertainty.get(name, {}).get('dispersion', math.nan):g} %"
-        for name, symbol in _PARAMETER_SYMBOLS.items())
+        for name, symbol in _PARAMETER_SYMBOLS.items()
+    )
     return (
         f"*Config:* {_escape(provenance.get('config files', 'config/config.yaml'))} "
         f"(merged config sha256 {fingerprint[:12]}…): t_f = {simulation.get('t_final')} s, "
@@ -215,9 +308,13 @@ def _range(edges) -> str:
     return f"{lo:g}" if lo == hi else f"{lo:g}–{hi:g}"
 
 
-def summary_rst(optima: Mapping[str, Any], comparison: Sequence[Mapping[str, Any]],
-                verdicts: Sequence[Mapping[str, Any]], sensitivity: Sequence[Mapping[str, Any]],
-                provenance: Mapping[str, Any]) -> str:
+def summary_rst(
+    optima: Mapping[str, Any],
+    comparison: Sequence[Mapping[str, Any]],
+    verdicts: Sequence[Mapping[str, Any]],
+    sensitivity: Sequence[Mapping[str, Any]],
+    provenance: Mapping[str, Any],
+) -> str:
     """The front page's tables as one reStructuredText fragment (no document title)."""
     confidence = optima.get("settings", {}).get("confidence", 0.95)
     parts = [
@@ -235,9 +332,11 @@ def summary_html(rst: str, title: str = "drillsim study: summary") -> str:
     from docutils.core import publish_string
 
     document = f"{'=' * len(title)}\n{title}\n{'=' * len(title)}\n\n{rst}"
-    return publish_string(document, writer_name="html5",
-                          settings_overrides={"report_level": 5, "halt_level": 2,
-                                              "embed_stylesheet": True}).decode()
+    return publish_string(
+        document,
+        writer_name="html5",
+        settings_overrides={"report_level": 5, "halt_level": 2, "embed_stylesheet": True},
+    ).decode()
 
 
 # ------------------------------------------------------------------------ helpers

@@ -72,18 +72,23 @@ def parse_speed(value: str | float, kind: str, option: str | None = None) -> flo
     units = SPEED_UNITS[kind]
     expected = ", ".join(units)
     if isinstance(value, bool):
-        raise ValueError(f"{name}: expected a number or a number with a unit ({expected}), got {value!r}")
+        raise ValueError(
+            f"{name}: expected a number or a number with a unit ({expected}), got {value!r}"
+        )
     if isinstance(value, numbers.Real):
         speed = float(value)
         unit_text = _SI_UNIT[kind]
     elif isinstance(value, str):
         match = _NUMBER_WITH_UNIT.match(value)
         if match is None:
-            raise ValueError(f"{name}: cannot read {value!r} as a number with an optional unit "
-                             f"({expected})")
+            raise ValueError(
+                f"{name}: cannot read {value!r} as a number with an optional unit ({expected})"
+            )
         unit_text = re.sub(r"\s+", "", match["unit"] or _SI_UNIT[kind]).lower()
         if unit_text not in units:
-            raise ValueError(f"{name}: unknown unit {match['unit']!r} in {value!r} (expected {expected})")
+            raise ValueError(
+                f"{name}: unknown unit {match['unit']!r} in {value!r} (expected {expected})"
+            )
         speed = float(match["number"]) * units[unit_text]
     else:
         raise ValueError(f"{name}: expected a number or a string, got {type(value).__name__}")
@@ -92,7 +97,10 @@ def parse_speed(value: str | float, kind: str, option: str | None = None) -> flo
     if math.isinf(speed):
         raise ValueError(f"{name}: must be finite, got {value!r}")
     if speed <= 0.0:
-        shown = (f"{float(match['number']):g} {unit_text}" if isinstance(value, str)
-                 else f"{speed:g} {unit_text}")
+        shown = (
+            f"{float(match['number']):g} {unit_text}"
+            if isinstance(value, str)
+            else f"{speed:g} {unit_text}"
+        )
         raise ValueError(f"{name}: a speed must be positive, got {shown}")
     return speed

@@ -20,15 +20,20 @@ with jobs.job_log(snakemake.log[0]) as log:
             os.remove(path)
         log.notice(f"{path}: {reason}; removed, the next run redoes it")
     if problems:
-        raise SystemExit(f"drillsim: {len(problems)} damaged cell file(s) removed, no map "
-                         "written: run the same snakemake command again to redo them")
+        raise SystemExit(
+            f"drillsim: {len(problems)} damaged cell file(s) removed, no map "
+            "written: run the same snakemake command again to redo them"
+        )
     nominal = {cell: grids.nominal_path(cell) for cell in plan.nominal_cells}
-    deterministic = aggregation.deterministic_map(nominal, plan.efficiency_window.cells,
-                                            plan.rop_window.cells, plan.uts)
+    deterministic = aggregation.deterministic_map(
+        nominal, plan.efficiency_window.cells, plan.rop_window.cells, plan.uts
+    )
     write_dataset_atomic(deterministic, snakemake.output.deterministic)
     stochastic = aggregation.stochastic_map(snakemake.input.blocks)
     write_dataset_atomic(stochastic, snakemake.output.stochastic)
     statistics = aggregation.statistics_map(stochastic, plan.uts, plan.confidence)
     write_dataset_atomic(statistics, snakemake.output.statistics)
-    print(f"deterministic map {dict(deterministic.sizes)}, stochastic map "
-          f"{dict(stochastic.sizes)}, {int(statistics['n_failed'].sum())} failed realisations")
+    print(
+        f"deterministic map {dict(deterministic.sizes)}, stochastic map "
+        f"{dict(stochastic.sizes)}, {int(statistics['n_failed'].sum())} failed realisations"
+    )

@@ -16,11 +16,15 @@ with jobs.job_log(snakemake.log[0]):
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         stochastic = stochastic.load()
     cells = convergence.convergence_cells(plan, optima)
-    dataset, verdicts = convergence.convergence_study(stochastic, cells, plan.convergence_rel_tol,
-                                                plan.confidence)
+    dataset, verdicts = convergence.convergence_study(
+        stochastic, cells, plan.convergence_rel_tol, plan.confidence
+    )
     write_dataset_atomic(dataset, snakemake.output.dataset)
-    tables.write_table(convergence.convergence_table(dataset), convergence.CONVERGENCE_CURVE_FIELDS,
-                      snakemake.output.curves)
+    tables.write_table(
+        convergence.convergence_table(dataset),
+        convergence.CONVERGENCE_CURVE_FIELDS,
+        snakemake.output.curves,
+    )
     tables.write_table(verdicts, convergence.CONVERGENCE_FIELDS, snakemake.output.verdict)
     atomic.write_json_atomic({"cells": verdicts}, snakemake.output.verdict_json)
     for verdict in verdicts:

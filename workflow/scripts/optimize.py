@@ -9,16 +9,28 @@ from drillsim.pipeline import grids, jobs, tables
 
 with jobs.job_log(snakemake.log[0]):
     plan = grids.StudyPlan.from_config(snakemake.config)
-    with xr.open_dataset(snakemake.input.deterministic) as deterministic, \
-            xr.open_dataset(snakemake.input.statistics) as statistics, \
-            xr.open_dataset(snakemake.input.stochastic) as stochastic:
-        optima = tables.find_optima(deterministic.load(), statistics.load(), plan,
-                                   stochastic=stochastic.load())
+    with (
+        xr.open_dataset(snakemake.input.deterministic) as deterministic,
+        xr.open_dataset(snakemake.input.statistics) as statistics,
+        xr.open_dataset(snakemake.input.stochastic) as stochastic,
+    ):
+        optima = tables.find_optima(
+            deterministic.load(), statistics.load(), plan, stochastic=stochastic.load()
+        )
     atomic.write_json_atomic(optima, snakemake.output.json)
-    tables.write_table(tables.optima_rows(optima), tables.OPTIMA_FIELDS, snakemake.output.csv,
-                      snakemake.output.md, title="Optima of the drillsim study")
-    tables.write_table(tables.comparison_rows(optima), COMPARISON_FIELDS,
-                      snakemake.output.comparison, snakemake.output.comparison_md,
-                      title="Comparison with Cunha Jr, Soize & Sampaio (2015)")
+    tables.write_table(
+        tables.optima_rows(optima),
+        tables.OPTIMA_FIELDS,
+        snakemake.output.csv,
+        snakemake.output.md,
+        title="Optima of the drillsim study",
+    )
+    tables.write_table(
+        tables.comparison_rows(optima),
+        COMPARISON_FIELDS,
+        snakemake.output.comparison,
+        snakemake.output.comparison_md,
+        title="Comparison with Cunha Jr, Soize & Sampaio (2015)",
+    )
     for row in tables.optima_rows(optima):
         print(row)

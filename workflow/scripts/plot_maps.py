@@ -13,7 +13,15 @@ with jobs.job_log(snakemake.log[0]):
     options = plots.PlotOptions.from_config(snakemake.config["plots"])
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
-    with xr.open_dataset(snakemake.input.deterministic) as deterministic, \
-            xr.open_dataset(snakemake.input.statistics) as statistics:
-        plots.map_figures(deterministic.load(), statistics.load(), optima, plan, options,
-                          dict(snakemake.output.items()))
+    with (
+        xr.open_dataset(snakemake.input.deterministic) as deterministic,
+        xr.open_dataset(snakemake.input.statistics) as statistics,
+    ):
+        plots.map_figures(
+            deterministic.load(),
+            statistics.load(),
+            optima,
+            plan,
+            options,
+            dict(snakemake.output.items()),
+        )

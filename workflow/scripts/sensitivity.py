@@ -16,8 +16,12 @@ with jobs.job_log(snakemake.log[0]):
         dataset = sensitivity.sensitivity_map(stochastic.load(), laws, settings)
     write_dataset_atomic(dataset, snakemake.output.dataset)
     rows = sensitivity.summary_rows(dataset)
-    tables.write_table(rows, sensitivity.SUMMARY_FIELDS, snakemake.output.table,
-                      snakemake.output.table_md,
-                      title="Sobol' indices per cell (polynomial chaos on the realisations)")
+    tables.write_table(
+        rows,
+        sensitivity.SUMMARY_FIELDS,
+        snakemake.output.table,
+        snakemake.output.table_md,
+        title="Sobol' indices per cell (polynomial chaos on the realisations)",
+    )
     for row in rows:
         print(row)

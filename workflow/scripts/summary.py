@@ -22,16 +22,19 @@ with jobs.job_log(snakemake.log[0]):
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         attrs = dict(stochastic.attrs)
     run = snakemake.config["_report"]
-    provenance = {"config files": run["config_files"],
-                  "config fingerprint (sha256 of the merged config but plots)":
-                      snakemake.params.fingerprint,
-                  "drillsim version": attrs.get("drillsim_version", "unknown"),
-                  "model fingerprint (config_fingerprint of the cell files)":
-                      attrs.get("config_fingerprint", "unknown"),
-                  "physics source fingerprint": attrs.get("source_fingerprint", "unknown")}
+    provenance = {
+        "config files": run["config_files"],
+        "config fingerprint (sha256 of the merged config but plots)": snakemake.params.fingerprint,
+        "drillsim version": attrs.get("drillsim_version", "unknown"),
+        "model fingerprint (config_fingerprint of the cell files)": attrs.get(
+            "config_fingerprint", "unknown"
+        ),
+        "physics source fingerprint": attrs.get("source_fingerprint", "unknown"),
+    }
     text = report.summary_rst(optima, comparison, verdicts, sensitivity, provenance)
-    atomic.write_text_atomic(report.provenance_rst(snakemake.config, provenance),
-                            snakemake.output.provenance)
+    atomic.write_text_atomic(
+        report.provenance_rst(snakemake.config, provenance), snakemake.output.provenance
+    )
     atomic.write_text_atomic(text, snakemake.output.rst)
     atomic.write_text_atomic(report.summary_html(text), snakemake.output.html)
     print(f"wrote {snakemake.output.rst} and {snakemake.output.html}")

@@ -361,9 +361,7 @@ def cell_statistics(
         "mean_rop_high": on_grid(
             rop_estimate.high, "m s-1", f"upper {level} Student-t bound of E[ROP]"
         ),
-        "p_constraint": on_grid(
-            p_constraint, "1", "probability that UTS - max von Mises >= 0"
-        ),
+        "p_constraint": on_grid(p_constraint, "1", "probability that UTS - max von Mises >= 0"),
         "p_constraint_low": on_grid(p_low, "1", f"lower {level} Wilson bound of p_constraint"),
         "p_constraint_high": on_grid(p_high, "1", f"upper {level} Wilson bound of p_constraint"),
         "rop_quantiles": on_quantiles("rop", "m s-1", "quantiles of rate of penetration"),
@@ -496,8 +494,12 @@ class RobustOptimum:
         return report
 
 
-def paired_rop_difference(samples: xr.Dataset, first: tuple[float, float],
-                          second: tuple[float, float], confidence: float = 0.95) -> dict[str, float]:
+def paired_rop_difference(
+    samples: xr.Dataset,
+    first: tuple[float, float],
+    second: tuple[float, float],
+    confidence: float = 0.95,
+) -> dict[str, float]:
     """Mean and Student-t interval of ROP(first) − ROP(second), realisation by realisation.
 
     Parameters
@@ -524,12 +526,20 @@ def paired_rop_difference(samples: xr.Dataset, first: tuple[float, float],
 
     difference = at(first) - at(second)
     estimate = mean_with_interval(difference, confidence)
-    return {"mean": float(estimate.mean), "low": float(estimate.low),
-            "high": float(estimate.high), "n": int(np.isfinite(difference).sum())}
+    return {
+        "mean": float(estimate.mean),
+        "low": float(estimate.low),
+        "high": float(estimate.high),
+        "n": int(np.isfinite(difference).sum()),
+    }
 
 
-def robust_optimum(stats: xr.Dataset, p_risk: float = 0.10, samples: xr.Dataset | None = None,
-                   confidence: float = 0.95) -> RobustOptimum:
+def robust_optimum(
+    stats: xr.Dataset,
+    p_risk: float = 0.10,
+    samples: xr.Dataset | None = None,
+    confidence: float = 0.95,
+) -> RobustOptimum:
     """Maximise E[ROP] subject to P(UTS − max σ_VM ≥ 0) ≥ 1 − P_risk (paper eq. 27).
 
     A cell is feasible when ``p_constraint ≥ 1 − p_risk`` and E[ROP] is finite. The
@@ -579,8 +589,9 @@ def robust_optimum(stats: xr.Dataset, p_risk: float = 0.10, samples: xr.Dataset 
     decisive = runner_up is None or optimum.mean_rop_low > runner_up.mean_rop_high
     paired, paired_decisive = None, None
     if samples is not None and runner_up is not None:
-        paired = paired_rop_difference(samples, (optimum.V0, optimum.Omega),
-                                       (runner_up.V0, runner_up.Omega), confidence)
+        paired = paired_rop_difference(
+            samples, (optimum.V0, optimum.Omega), (runner_up.V0, runner_up.Omega), confidence
+        )
         paired_decisive = bool(paired["low"] > 0.0)
     v0_values, omega_values = stats["V0"].values, stats["Omega"].values
     feasible_cells = tuple(

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import copy
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -46,26 +47,55 @@ class Hypothesis:
 REST = {"initial_velocity": "rest", "drive_ramp_time": 0.5}
 
 HYPOTHESES = (
-    Hypothesis("baseline", "resting on the wall, objective strains, 53-vector basis (the defaults)"),
-    Hypothesis("straight", "released straight and centred, moving rigidly with the drive",
-               model={"initial_state": "straight"}),
-    Hypothesis("straight_rest", "straight and centred at rest, drive ramped up over 0.5 s",
-               model={"initial_state": "straight"}, simulation=REST),
-    Hypothesis("literal", "eq. 1 literal shear strains, resting start",
-               model={"strain_measure": "literal"}),
-    Hypothesis("literal_straight", "eq. 1 literal shear strains, straight start",
-               model={"strain_measure": "literal", "initial_state": "straight"}),
-    Hypothesis("paper_basis", "the paper's 49 modes without static corrections, resting start",
-               model={"reduced_basis": {"static_corrections": []}}),
-    Hypothesis("low_friction", "wall friction mu_FS = 0.1, straight start",
-               model={"initial_state": "straight", "wall": {"friction": 0.1}}),
-    Hypothesis("soft_wall", "softer wall k1 = 1e8 N/m, k2 = 1e14 N/m3, straight start",
-               model={"initial_state": "straight",
-                      "wall": {"stiffness_linear": 1.0e8, "stiffness_cubic": 1.0e14}}),
-    Hypothesis("literal_straight_paper_basis",
-               "eq. 1 literal strains, straight start, the paper's 49 modes",
-               model={"strain_measure": "literal", "initial_state": "straight",
-                      "reduced_basis": {"static_corrections": []}}),
+    Hypothesis(
+        "baseline", "resting on the wall, objective strains, 53-vector basis (the defaults)"
+    ),
+    Hypothesis(
+        "straight",
+        "released straight and centred, moving rigidly with the drive",
+        model={"initial_state": "straight"},
+    ),
+    Hypothesis(
+        "straight_rest",
+        "straight and centred at rest, drive ramped up over 0.5 s",
+        model={"initial_state": "straight"},
+        simulation=REST,
+    ),
+    Hypothesis(
+        "literal", "eq. 1 literal shear strains, resting start", model={"strain_measure": "literal"}
+    ),
+    Hypothesis(
+        "literal_straight",
+        "eq. 1 literal shear strains, straight start",
+        model={"strain_measure": "literal", "initial_state": "straight"},
+    ),
+    Hypothesis(
+        "paper_basis",
+        "the paper's 49 modes without static corrections, resting start",
+        model={"reduced_basis": {"static_corrections": []}},
+    ),
+    Hypothesis(
+        "low_friction",
+        "wall friction mu_FS = 0.1, straight start",
+        model={"initial_state": "straight", "wall": {"friction": 0.1}},
+    ),
+    Hypothesis(
+        "soft_wall",
+        "softer wall k1 = 1e8 N/m, k2 = 1e14 N/m3, straight start",
+        model={
+            "initial_state": "straight",
+            "wall": {"stiffness_linear": 1.0e8, "stiffness_cubic": 1.0e14},
+        },
+    ),
+    Hypothesis(
+        "literal_straight_paper_basis",
+        "eq. 1 literal strains, straight start, the paper's 49 modes",
+        model={
+            "strain_measure": "literal",
+            "initial_state": "straight",
+            "reduced_basis": {"static_corrections": []},
+        },
+    ),
 )
 
 
@@ -79,9 +109,14 @@ def _merge(base: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict:
     return merged
 
 
-def screen(hypotheses: Sequence[Hypothesis], points: Sequence[tuple[float, float]],
-           t_final: float, model_base: Mapping[str, Any] | None = None,
-           simulation_base: Mapping[str, Any] | None = None, log=None) -> list[dict]:
+def screen(
+    hypotheses: Sequence[Hypothesis],
+    points: Sequence[tuple[float, float]],
+    t_final: float,
+    model_base: Mapping[str, Any] | None = None,
+    simulation_base: Mapping[str, Any] | None = None,
+    log=None,
+) -> list[dict]:
     """Run every hypothesis at every point (V0 m/h, Ω rpm) over [0, t_final].
 
     Parameters
@@ -109,13 +144,15 @@ def screen(hypotheses: Sequence[Hypothesis], points: Sequence[tuple[float, float
         model_config = _merge(model_base or {}, hypothesis.model)
         model = build_model(ModelParameters.from_dict(model_config))
         settings = SimulationSettings.from_dict(
-            _merge(_merge(simulation_base or {}, hypothesis.simulation),
-                   {"t_final": t_final}))
+            _merge(_merge(simulation_base or {}, hypothesis.simulation), {"t_final": t_final})
+        )
         for v0, omega in points:
             started = time.perf_counter()
             result = simulate(model, v0 * M_PER_H, omega * RPM, settings, progress=False)
             row = {
-                "hypothesis": hypothesis.name, "V0_m_per_h": v0, "Omega_rpm": omega,
+                "hypothesis": hypothesis.name,
+                "V0_m_per_h": v0,
+                "Omega_rpm": omega,
                 "status": int(result.status[0]),
                 "rop_m_per_h": float(result.rop[0] / M_PER_H),
                 "efficiency": float(result.efficiency[0]),
@@ -123,36 +160,45 @@ def screen(hypotheses: Sequence[Hypothesis], points: Sequence[tuple[float, float
                 "n_impacts": float(result.n_impacts[0]),
                 "max_contact_force_kn": float(result.max_contact_force[0] / 1e3),
                 "off_rock_fraction": float(result.off_rock_fraction[0]),
-                "min_bit_velocity_m_per_h": float(np.nanmin(result.series["bit_velocity"][0]) / M_PER_H),
+                "min_bit_velocity_m_per_h": float(
+                    np.nanmin(result.series["bit_velocity"][0]) / M_PER_H
+                ),
                 "energy_residual_relative": float(result.relative_energy_residual[0]),
                 "wall_time_s": time.perf_counter() - started,
             }
             rows.append(row)
             if log is not None:
-                log(f"{hypothesis.name:30s} {v0:5.1f} m/h {omega:5.1f} rpm: "
+                log(
+                    f"{hypothesis.name:30s} {v0:5.1f} m/h {omega:5.1f} rpm: "
                     f"rop {row['rop_m_per_h']:7.2f} m/h, eff {row['efficiency']:.3f}, "
                     f"σ {row['max_von_mises_mpa']:6.1f} MPa, impacts {row['n_impacts']:5.0f}, "
                     f"off rock {100 * row['off_rock_fraction']:5.1f} %, "
-                    f"audit {row['energy_residual_relative']:.1e}, {row['wall_time_s']:.1f} s")
+                    f"audit {row['energy_residual_relative']:.1e}, {row['wall_time_s']:.1f} s"
+                )
     return rows
 
 
 def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """The screening rows as a markdown table, the paper's statement per point first."""
-    lines = ["| hypothesis | V0 (m/h) | Ω (rpm) | rop (m/h) | efficiency | max σ_VM (MPa) | "
-             "impacts | off rock (%) | min bit velocity (m/h) | audit | paper at this point |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| hypothesis | V0 (m/h) | Ω (rpm) | rop (m/h) | efficiency | max σ_VM (MPa) | "
+        "impacts | off rock (%) | min bit velocity (m/h) | audit | paper at this point |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for row in rows:
         paper = PAPER_POINTS.get((row["V0_m_per_h"], row["Omega_rpm"]), "")
         if row["status"] != 0:
-            lines.append(f"| {row['hypothesis']} | {row['V0_m_per_h']:g} | {row['Omega_rpm']:g} | "
-                         f"failed | | | | | | | {paper} |")
+            lines.append(
+                f"| {row['hypothesis']} | {row['V0_m_per_h']:g} | {row['Omega_rpm']:g} | "
+                f"failed | | | | | | | {paper} |"
+            )
             continue
         lines.append(
             f"| {row['hypothesis']} | {row['V0_m_per_h']:g} | {row['Omega_rpm']:g} | "
             f"{row['rop_m_per_h']:.2f} | {row['efficiency']:.3f} | {row['max_von_mises_mpa']:.1f} | "
             f"{row['n_impacts']:.0f} | {100 * row['off_rock_fraction']:.1f} | "
-            f"{row['min_bit_velocity_m_per_h']:.1f} | {row['energy_residual_relative']:.1e} | {paper} |")
+            f"{row['min_bit_velocity_m_per_h']:.1f} | {row['energy_residual_relative']:.1e} | {paper} |"
+        )
     return "\n".join(lines)
 
 

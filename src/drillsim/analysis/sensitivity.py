@@ -39,8 +39,9 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -85,19 +86,24 @@ class SensitivitySettings:
     loo_tolerance: float = 0.05
 
     @classmethod
-    def from_config(cls, section: Mapping[str, Any] | None) -> "SensitivitySettings":
+    def from_config(cls, section: Mapping[str, Any] | None) -> SensitivitySettings:
         """Build from the (schema-validated) ``sensitivity`` section; errors name the key."""
         section = dict(section or {})
         unknown = sorted(set(section) - {"max_degree", "loo_tolerance"})
         if unknown:
-            raise ValueError(f"sensitivity.{unknown[0]}: unknown key (expected one of: "
-                             "loo_tolerance, max_degree)")
+            raise ValueError(
+                f"sensitivity.{unknown[0]}: unknown key (expected one of: "
+                "loo_tolerance, max_degree)"
+            )
         degree = section.get("max_degree", cls.max_degree)
         if isinstance(degree, bool) or not isinstance(degree, int) or degree < 1:
             raise ValueError(f"sensitivity.max_degree: must be an integer >= 1, got {degree!r}")
         tolerance = section.get("loo_tolerance", cls.loo_tolerance)
-        if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) \
-                or not 0 < tolerance < 1:
+        if (
+            isinstance(tolerance, bool)
+            or not isinstance(tolerance, (int, float))
+            or not 0 < tolerance < 1
+        ):
             raise ValueError(f"sensitivity.loo_tolerance: must be in (0, 1), got {tolerance!r}")
         return cls(max_degree=int(degree), loo_tolerance=float(tolerance))
 
@@ -118,8 +124,9 @@ def marginals(distribution) -> list:
         If the components are stochastically dependent.
     """
     if getattr(distribution, "stochastic_dependent", False):
-        raise ValueError("distribution: the inputs must be independent (a chaospy.J of "
-                         "univariate laws)")
+        raise ValueError(
+            "distribution: the inputs must be independent (a chaospy.J of univariate laws)"
+        )
     if len(distribution) == 1:
         return [distribution]
     return [distribution[j] for j in range(len(distribution))]
@@ -131,11 +138,11 @@ class _Recurrence:
 
     mean: float
     std: float
-    a: np.ndarray   # a'_k, k = 0 … p−1
+    a: np.ndarray  # a'_k, k = 0 … p−1
     sqrt_b: np.ndarray  # √b'_k, k = 0 … p (entry 0 unused)
 
     @classmethod
-    def of(cls, marginal, degree: int) -> "_Recurrence":
+    def of(cls, marginal, degree: int) -> _Recurrence:
         a, b = np.asarray(marginal.ttr(np.arange(degree + 1)), dtype=float).reshape(2, -1)
         mean, variance = float(a[0]), float(b[1]) if degree >= 1 else float("nan")
         if degree >= 1 and not (np.isfinite(variance) and variance > 0):
@@ -156,8 +163,9 @@ class _Recurrence:
         if degree >= 1:
             values[1] = (z - self.a[0]) / self.sqrt_b[1]
         for k in range(1, degree):
-            values[k + 1] = ((z - self.a[k]) * values[k]
-                             - self.sqrt_b[k] * values[k - 1]) / self.sqrt_b[k + 1]
+            values[k + 1] = (
+                (z - self.a[k]) * values[k] - self.sqrt_b[k] * values[k - 1]
+            ) / self.sqrt_b[k + 1]
         return values
 
 
@@ -169,9 +177,12 @@ def multi_indices(dimension: int, degree: int) -> np.ndarray:
     numpy.ndarray of int
         Shape (P, d) with P = C(degree + d, d); row 0 is the constant term.
     """
-    rows = [a for total in range(degree + 1)
-            for a in sorted(itertools.product(range(total + 1), repeat=dimension), reverse=True)
-            if sum(a) == total]
+    rows = [
+        a
+        for total in range(degree + 1)
+        for a in sorted(itertools.product(range(total + 1), repeat=dimension), reverse=True)
+        if sum(a) == total
+    ]
     return np.array(rows, dtype=int).reshape(-1, dimension)
 
 
@@ -180,8 +191,9 @@ def n_terms(dimension: int, degree: int) -> int:
     return math.comb(degree + dimension, dimension)
 
 
-def design_matrix(samples: np.ndarray, recurrences: Sequence[_Recurrence],
-                  indices: np.ndarray) -> np.ndarray:
+def design_matrix(
+    samples: np.ndarray, recurrences: Sequence[_Recurrence], indices: np.ndarray
+) -> np.ndarray:
     """Ψ[i, a] = Π_j p_{a_j}(x_ij): shape (n, P)."""
     degree = int(indices.max()) if indices.size else 0
     univariate = [rec.evaluate(samples[:, j], degree) for j, rec in enumerate(recurrences)]
@@ -301,22 +313,32 @@ def fit_pce(samples, values, distribution, degree: int) -> PolynomialChaos:
         raise ValueError("samples, values: must be finite (drop failed realisations first)")
     terms = n_terms(d, degree)
     if terms >= n:
-        raise NotFittable(f"{n} samples: a degree-{degree} expansion of {d} inputs has "
-                          f"{terms} terms and needs at least {terms + 1}")
+        raise NotFittable(
+            f"{n} samples: a degree-{degree} expansion of {d} inputs has "
+            f"{terms} terms and needs at least {terms + 1}"
+        )
     recurrences = tuple(_Recurrence.of(law, degree) for law in laws)
     indices = multi_indices(d, degree)
     matrix = design_matrix(samples, recurrences, indices)
     coefficients, leverage, rank = _least_squares(matrix, values)
     if coefficients is None:
-        raise NotFittable(f"degree {degree}: the design matrix has rank {rank} < {terms} "
-                          "terms (samples do not spread over every input)")
+        raise NotFittable(
+            f"degree {degree}: the design matrix has rank {rank} < {terms} "
+            "terms (samples do not spread over every input)"
+        )
     if np.any(leverage >= 1.0 - 1e-10):
         raise NotFittable(f"degree {degree}: a sample has leverage 1 (leave-one-out undefined)")
     residuals = values - matrix @ coefficients
     spread = np.sum((values - values.mean()) ** 2)
     loo = float(np.sum((residuals / (1.0 - leverage)) ** 2) / spread)
-    return PolynomialChaos(degree=degree, indices=indices, coefficients=coefficients,
-                           loo_error=loo, n_samples=n, recurrences=recurrences)
+    return PolynomialChaos(
+        degree=degree,
+        indices=indices,
+        coefficients=coefficients,
+        loo_error=loo,
+        n_samples=n,
+        recurrences=recurrences,
+    )
 
 
 def select_pce(samples, values, distribution, max_degree: int = 4) -> PolynomialChaos:
@@ -414,8 +436,9 @@ def check_indices(first_order, total_order, tolerance: float = INDEX_TOLERANCE) 
         raise ValueError(f"sum of total indices {total.sum():.6g} < 1")
 
 
-def sobol_indices(samples, values, distribution, max_degree: int = 4,
-                  loo_tolerance: float = 0.05) -> SensitivityResult:
+def sobol_indices(
+    samples, values, distribution, max_degree: int = 4, loo_tolerance: float = 0.05
+) -> SensitivityResult:
     """Sobol' indices of ``values`` with respect to the inputs, from a selected PCE.
 
     The code path of the study (:func:`sensitivity_map`) and of the tests on functions
@@ -450,26 +473,49 @@ def sobol_indices(samples, values, distribution, max_degree: int = 4,
     try:
         pce = select_pce(samples, values, distribution, max_degree)
     except NotFittable as exc:
-        return SensitivityResult(nan, nan.copy(), math.nan, -1, 0, int(values.size),
-                                 float(np.mean(values)) if values.size else math.nan,
-                                 float(np.std(values)) if values.size else math.nan,
-                                 FIT_NONE, f"not fitted: {exc}")
+        return SensitivityResult(
+            nan,
+            nan.copy(),
+            math.nan,
+            -1,
+            0,
+            int(values.size),
+            float(np.mean(values)) if values.size else math.nan,
+            float(np.std(values)) if values.size else math.nan,
+            FIT_NONE,
+            f"not fitted: {exc}",
+        )
     first, total = pce.first_order, pce.total_order
     check_indices(first, total)
     ok = pce.loo_error <= loo_tolerance
-    reason = (f"{'ok' if ok else 'poor fit'}: LOO error {100 * pce.loo_error:.2g} % "
-              f"{'<=' if ok else '>'} {100 * loo_tolerance:g} % (degree {pce.degree}, "
-              f"{pce.n_terms} terms, {pce.n_samples} samples)")
-    return SensitivityResult(first, total, pce.loo_error, pce.degree, pce.n_terms,
-                             pce.n_samples, pce.mean, math.sqrt(pce.variance),
-                             FIT_OK if ok else FIT_POOR, reason)
+    reason = (
+        f"{'ok' if ok else 'poor fit'}: LOO error {100 * pce.loo_error:.2g} % "
+        f"{'<=' if ok else '>'} {100 * loo_tolerance:g} % (degree {pce.degree}, "
+        f"{pce.n_terms} terms, {pce.n_samples} samples)"
+    )
+    return SensitivityResult(
+        first,
+        total,
+        pce.loo_error,
+        pce.degree,
+        pce.n_terms,
+        pce.n_samples,
+        pce.mean,
+        math.sqrt(pce.variance),
+        FIT_OK if ok else FIT_POOR,
+        reason,
+    )
 
 
 # ------------------------------------------------------------------------ the study
 
 
-def sensitivity_map(stochastic, laws, settings: SensitivitySettings | None = None,
-                    observables: Sequence[str] = tuple(OBSERVABLES)):
+def sensitivity_map(
+    stochastic,
+    laws,
+    settings: SensitivitySettings | None = None,
+    observables: Sequence[str] = tuple(OBSERVABLES),
+):
     """Sobol' indices of the observables per grid cell of a stochastic map.
 
     Parameters
@@ -503,8 +549,9 @@ def sensitivity_map(stochastic, laws, settings: SensitivitySettings | None = Non
     distribution = joint_distribution(laws)
     stochastic = stochastic.transpose("V0", "Omega", "realization")
     failed = failed_realisations(stochastic).values
-    inputs = np.stack([stochastic[PARAMETER_VARIABLES[name]].values
-                       for name in PARAMETER_NAMES], axis=-1)
+    inputs = np.stack(
+        [stochastic[PARAMETER_VARIABLES[name]].values for name in PARAMETER_NAMES], axis=-1
+    )
     n_v0, n_omega = stochastic.sizes["V0"], stochastic.sizes["Omega"]
     d = len(PARAMETER_NAMES)
     shape = (len(observables), n_v0, n_omega)
@@ -524,8 +571,9 @@ def sensitivity_map(stochastic, laws, settings: SensitivitySettings | None = Non
         for i in range(n_v0):
             for j in range(n_omega):
                 y = np.where(failed[i, j], np.nan, values[i, j])
-                result = sobol_indices(inputs[i, j], y, distribution, settings.max_degree,
-                                       settings.loo_tolerance)
+                result = sobol_indices(
+                    inputs[i, j], y, distribution, settings.max_degree, settings.loo_tolerance
+                )
                 first[k, i, j], total[k, i, j] = result.first_order, result.total_order
                 loo[k, i, j], degree[k, i, j] = result.loo_error, result.degree
                 terms[k, i, j], samples[k, i, j] = result.n_terms, result.n_samples
@@ -537,46 +585,97 @@ def sensitivity_map(stochastic, laws, settings: SensitivitySettings | None = Non
     dims = ("observable", "V0", "Omega")
     one = {"units": "1"}
     data = {
-        "first_order": (dims + ("parameter",), first, {
-            **one, "long_name": "first-order Sobol' index S_j (share of the variance due "
-                                "to parameter j alone)", "valid_range": [0.0, 1.0]}),
-        "total_order": (dims + ("parameter",), total, {
-            **one, "long_name": "total Sobol' index ST_j (share of the variance involving "
-                                "parameter j)", "valid_range": [0.0, 1.0]}),
-        "sum_first_order": (dims, first.sum(axis=-1), {
-            **one, "long_name": "sum of the first-order indices (1 minus the share of "
-                                "interactions)"}),
-        "loo_error": (dims, loo, {**one, "long_name": "relative leave-one-out error of the "
-                                                      "polynomial chaos expansion"}),
-        "degree": (dims, degree, {**one, "long_name": "total degree of the expansion "
-                                                      "(-1: not fitted)"}),
+        "first_order": (
+            dims + ("parameter",),
+            first,
+            {
+                **one,
+                "long_name": "first-order Sobol' index S_j (share of the variance due "
+                "to parameter j alone)",
+                "valid_range": [0.0, 1.0],
+            },
+        ),
+        "total_order": (
+            dims + ("parameter",),
+            total,
+            {
+                **one,
+                "long_name": "total Sobol' index ST_j (share of the variance involving "
+                "parameter j)",
+                "valid_range": [0.0, 1.0],
+            },
+        ),
+        "sum_first_order": (
+            dims,
+            first.sum(axis=-1),
+            {
+                **one,
+                "long_name": "sum of the first-order indices (1 minus the share of interactions)",
+            },
+        ),
+        "loo_error": (
+            dims,
+            loo,
+            {**one, "long_name": "relative leave-one-out error of the polynomial chaos expansion"},
+        ),
+        "degree": (
+            dims,
+            degree,
+            {**one, "long_name": "total degree of the expansion (-1: not fitted)"},
+        ),
         "n_terms": (dims, terms, {**one, "long_name": "number of terms of the expansion"}),
         "n_samples": (dims, samples, {**one, "long_name": "successful realisations fitted"}),
-        "dominant_parameter": (dims, dominant, {
-            **one, "long_name": "parameter with the largest total index",
-            "flag_values": np.array([-1, 0, 1, 2], dtype=np.int8),
-            "flag_meanings": "not_fitted " + " ".join(PARAMETER_NAMES)}),
-        "fit_status": (dims, status, {
-            **one, "long_name": "verdict on the expansion (LOO error against "
-                                "sensitivity.loo_tolerance)",
-            "flag_values": np.array([FIT_OK, FIT_POOR, FIT_NONE], dtype=np.int8),
-            "flag_meanings": FIT_STATUS_MEANINGS}),
+        "dominant_parameter": (
+            dims,
+            dominant,
+            {
+                **one,
+                "long_name": "parameter with the largest total index",
+                "flag_values": np.array([-1, 0, 1, 2], dtype=np.int8),
+                "flag_meanings": "not_fitted " + " ".join(PARAMETER_NAMES),
+            },
+        ),
+        "fit_status": (
+            dims,
+            status,
+            {
+                **one,
+                "long_name": "verdict on the expansion (LOO error against "
+                "sensitivity.loo_tolerance)",
+                "flag_values": np.array([FIT_OK, FIT_POOR, FIT_NONE], dtype=np.int8),
+                "flag_meanings": FIT_STATUS_MEANINGS,
+            },
+        ),
         "fit_reason": (dims, reason, {**one, "long_name": "verdict and reason in words"}),
     }
     for name in observables:
         unit = OBSERVABLES[name]
-        data[f"{name}_pce_mean"] = (("V0", "Omega"), means[name], {
-            "units": unit, "long_name": f"mean of the {OBSERVABLE_NAMES[name]} (expansion)"})
-        data[f"{name}_pce_std"] = (("V0", "Omega"), stds[name], {
-            "units": unit, "long_name": f"standard deviation of the {OBSERVABLE_NAMES[name]} "
-                                        "(expansion)"})
+        data[f"{name}_pce_mean"] = (
+            ("V0", "Omega"),
+            means[name],
+            {"units": unit, "long_name": f"mean of the {OBSERVABLE_NAMES[name]} (expansion)"},
+        )
+        data[f"{name}_pce_std"] = (
+            ("V0", "Omega"),
+            stds[name],
+            {
+                "units": unit,
+                "long_name": f"standard deviation of the {OBSERVABLE_NAMES[name]} (expansion)",
+            },
+        )
     coords = {
-        "observable": ("observable", np.array(list(observables), dtype=object),
-                       {"units": "1", "long_name": "observable whose variance is apportioned"}),
-        "parameter": ("parameter", np.array(list(PARAMETER_NAMES), dtype=object),
-                      {"units": "1", "long_name": "random bit-rock parameter (alpha_BR, "
-                                                  "Gamma_BR, mu_BR)"}),
-        "V0": stochastic["V0"], "Omega": stochastic["Omega"],
+        "observable": (
+            "observable",
+            np.array(list(observables), dtype=object),
+            {"units": "1", "long_name": "observable whose variance is apportioned"},
+        ),
+        "parameter": (
+            "parameter",
+            np.array(list(PARAMETER_NAMES), dtype=object),
+            {"units": "1", "long_name": "random bit-rock parameter (alpha_BR, Gamma_BR, mu_BR)"},
+        ),
+        "V0": stochastic["V0"],
+        "Omega": stochastic["Omega"],
     }
     dataset = xr.Dataset(data, coords=coords)
     for extra in ("V0_m_per_h", "Omega_rpm"):
@@ -586,21 +685,44 @@ def sensitivity_map(stochastic, laws, settings: SensitivitySettings | None = Non
         "title": "drillsim global sensitivity: Sobol' indices from polynomial chaos",
         "max_degree": np.int32(settings.max_degree),
         "loo_tolerance": float(settings.loo_tolerance),
-        "laws": "; ".join(f"{n}: mean {laws.law(n).mean:g}, dispersion "
-                          f"{laws.law(n).dispersion:g}" for n in PARAMETER_NAMES),
+        "laws": "; ".join(
+            f"{n}: mean {laws.law(n).mean:g}, dispersion {laws.law(n).dispersion:g}"
+            for n in PARAMETER_NAMES
+        ),
         **{f"dispersion_{n}": float(laws.law(n).dispersion) for n in PARAMETER_NAMES},
         "n_realizations": np.int32(stochastic.sizes["realization"]),
-        **{key: stochastic.attrs[key] for key in ("Conventions", "drillsim_version",
-                                                  "config_fingerprint", "source_fingerprint",
-                                                  "uncertainty") if key in stochastic.attrs},
+        **{
+            key: stochastic.attrs[key]
+            for key in (
+                "Conventions",
+                "drillsim_version",
+                "config_fingerprint",
+                "source_fingerprint",
+                "uncertainty",
+            )
+            if key in stochastic.attrs
+        },
     }
     return dataset
 
 
 #: Columns of the sensitivity summary table (results/sensitivity.csv).
 SUMMARY_FIELDS: tuple[str, ...] = (
-    "V0_m_per_h", "Omega_rpm", "observable", "S_alpha", "S_gamma", "S_mu", "ST_alpha",
-    "ST_gamma", "ST_mu", "sum_S", "dominant", "loo_error", "degree", "n_samples", "verdict",
+    "V0_m_per_h",
+    "Omega_rpm",
+    "observable",
+    "S_alpha",
+    "S_gamma",
+    "S_mu",
+    "ST_alpha",
+    "ST_gamma",
+    "ST_mu",
+    "sum_S",
+    "dominant",
+    "loo_error",
+    "degree",
+    "n_samples",
+    "verdict",
 )
 
 
@@ -608,24 +730,33 @@ def summary_rows(dataset) -> list[dict[str, Any]]:
     """One row per (cell, observable) of a :func:`sensitivity_map` dataset."""
     rows = []
     parameters = [str(p) for p in dataset["parameter"].values]
-    v0 = dataset["V0_m_per_h"].values if "V0_m_per_h" in dataset.coords else \
-        dataset["V0"].values * 3600.0
-    omega = dataset["Omega_rpm"].values if "Omega_rpm" in dataset.coords else \
-        dataset["Omega"].values * 30.0 / math.pi
+    v0 = (
+        dataset["V0_m_per_h"].values
+        if "V0_m_per_h" in dataset.coords
+        else dataset["V0"].values * 3600.0
+    )
+    omega = (
+        dataset["Omega_rpm"].values
+        if "Omega_rpm" in dataset.coords
+        else dataset["Omega"].values * 30.0 / math.pi
+    )
     for i in range(dataset.sizes["V0"]):
         for j in range(dataset.sizes["Omega"]):
             for k, name in enumerate(dataset["observable"].values):
                 first = dataset["first_order"].values[k, i, j]
                 total = dataset["total_order"].values[k, i, j]
                 dominant = int(dataset["dominant_parameter"].values[k, i, j])
-                row = {"V0_m_per_h": float(v0[i]), "Omega_rpm": float(omega[j]),
-                       "observable": str(name),
-                       "sum_S": float(np.sum(first)),
-                       "dominant": parameters[dominant] if dominant >= 0 else "",
-                       "loo_error": float(dataset["loo_error"].values[k, i, j]),
-                       "degree": int(dataset["degree"].values[k, i, j]),
-                       "n_samples": int(dataset["n_samples"].values[k, i, j]),
-                       "verdict": str(dataset["fit_reason"].values[k, i, j])}
+                row = {
+                    "V0_m_per_h": float(v0[i]),
+                    "Omega_rpm": float(omega[j]),
+                    "observable": str(name),
+                    "sum_S": float(np.sum(first)),
+                    "dominant": parameters[dominant] if dominant >= 0 else "",
+                    "loo_error": float(dataset["loo_error"].values[k, i, j]),
+                    "degree": int(dataset["degree"].values[k, i, j]),
+                    "n_samples": int(dataset["n_samples"].values[k, i, j]),
+                    "verdict": str(dataset["fit_reason"].values[k, i, j]),
+                }
                 for p, parameter in enumerate(parameters):
                     row[f"S_{parameter}"] = float(first[p])
                     row[f"ST_{parameter}"] = float(total[p])

@@ -132,8 +132,8 @@ def wilson_interval(
         proportion = successes / n
         denominator = 1.0 + z**2 / n
         centre = (proportion + z**2 / (2.0 * n)) / denominator
-        half_width = z / denominator * np.sqrt(
-            proportion * (1.0 - proportion) / n + z**2 / (4.0 * n**2)
+        half_width = (
+            z / denominator * np.sqrt(proportion * (1.0 - proportion) / n + z**2 / (4.0 * n**2))
         )
     low = np.where(n > 0, np.clip(centre - half_width, 0.0, 1.0), np.nan)
     high = np.where(n > 0, np.clip(centre + half_width, 0.0, 1.0), np.nan)

@@ -76,37 +76,37 @@ class ReducedSystem(NamedTuple):
     columns ``cols[col_ptr[k]:col_ptr[k+1]]`` and row-major data from ``data_ptr[k]``.
     """
 
-    rows: np.ndarray            # int64, DOF indices of the blocks
-    cols: np.ndarray            # int64, basis-vector indices of the blocks
-    data: np.ndarray            # float64, block entries
-    row_ptr: np.ndarray         # int64, (n_blocks + 1,)
+    rows: np.ndarray  # int64, DOF indices of the blocks
+    cols: np.ndarray  # int64, basis-vector indices of the blocks
+    data: np.ndarray  # float64, block entries
+    row_ptr: np.ndarray  # int64, (n_blocks + 1,)
     col_ptr: np.ndarray
     data_ptr: np.ndarray
     n_dofs: int
-    omega_squared: np.ndarray   # Λ diagonal, (m,), rad²/s²
-    damping: float              # c, 1/s
-    base0: np.ndarray           # Q0, (n,)
+    omega_squared: np.ndarray  # Λ diagonal, (m,), rad²/s²
+    damping: float  # c, 1/s
+    base0: np.ndarray  # Q0, (n,)
     rigid_velocity: np.ndarray  # V_rb, (n,)
-    rigid_load: np.ndarray      # Φᵀ M V_rb, (m,)
-    lift_u: np.ndarray          # Φᵀ M e_u, (m,)
-    lift_theta: np.ndarray      # Φᵀ M e_θ, (m,)
-    mass_u: float               # e_uᵀ M e_u, kg
-    mass_theta: float           # e_θᵀ M e_θ, kg m²
-    rigid_kinetic: float        # ½ V_rbᵀ M V_rb, J
+    rigid_load: np.ndarray  # Φᵀ M V_rb, (m,)
+    lift_u: np.ndarray  # Φᵀ M e_u, (m,)
+    lift_theta: np.ndarray  # Φᵀ M e_θ, (m,)
+    mass_u: float  # e_uᵀ M e_u, kg
+    mass_theta: float  # e_θᵀ M e_θ, kg m²
+    rigid_kinetic: float  # ½ V_rbᵀ M V_rb, J
     gravity_reduced: np.ndarray  # Φᵀ F_g, (m,)
-    gravity_base: float         # F_gᵀ Q0, J
-    element_length: float       # h, m
-    section: np.ndarray         # Section.as_array()
-    wall: np.ndarray            # contact.wall_constants()
-    gravity_load: np.ndarray    # F_g, (n,)
-    rho_j_nodal: np.ndarray     # ρJ × nodal weight, (n_nodes,)
-    borehole_radius: float      # R_bh, m
-    field_basis: np.ndarray     # rows of Φ at u, v, w, θx of every node, (4, n_nodes, m)
-    field_cols: np.ndarray      # int64 (4, m): columns where each of those fields is nonzero
-    field_ncols: np.ndarray     # int64 (4,)
+    gravity_base: float  # F_gᵀ Q0, J
+    element_length: float  # h, m
+    section: np.ndarray  # Section.as_array()
+    wall: np.ndarray  # contact.wall_constants()
+    gravity_load: np.ndarray  # F_g, (n,)
+    rho_j_nodal: np.ndarray  # ρJ × nodal weight, (n_nodes,)
+    borehole_radius: float  # R_bh, m
+    field_basis: np.ndarray  # rows of Φ at u, v, w, θx of every node, (4, n_nodes, m)
+    field_cols: np.ndarray  # int64 (4, m): columns where each of those fields is nonzero
+    field_ncols: np.ndarray  # int64 (4,)
     stress_constants: np.ndarray  # (E, G, R_int, R_ext)
-    station_nodes: np.ndarray   # int64
-    state_scale: float          # gap √(ρ A L): reduced size of a gap-sized deflection
+    station_nodes: np.ndarray  # int64
+    state_scale: float  # gap √(ρ A L): reduced size of a gap-sized deflection
 
 
 class StepControl(NamedTuple):
@@ -130,10 +130,26 @@ class StepControl(NamedTuple):
 
 
 # Time series rows (series[k, i_out]).
-SERIES = ("bit_velocity", "bit_speed", "bit_force", "bit_torque", "drive_force",
-          "drive_torque", "n_contacts", "step_size")
-(S_BIT_VELOCITY, S_BIT_SPEED, S_BIT_FORCE, S_BIT_TORQUE, S_DRIVE_FORCE, S_DRIVE_TORQUE,
- S_N_CONTACTS, S_STEP_SIZE) = range(len(SERIES))
+SERIES = (
+    "bit_velocity",
+    "bit_speed",
+    "bit_force",
+    "bit_torque",
+    "drive_force",
+    "drive_torque",
+    "n_contacts",
+    "step_size",
+)
+(
+    S_BIT_VELOCITY,
+    S_BIT_SPEED,
+    S_BIT_FORCE,
+    S_BIT_TORQUE,
+    S_DRIVE_FORCE,
+    S_DRIVE_TORQUE,
+    S_N_CONTACTS,
+    S_STEP_SIZE,
+) = range(len(SERIES))
 # Station series rows (station_series[k, i_out, station]).
 STATION_SERIES = ("lateral_v", "lateral_w", "contact_force")
 ST_V, ST_W, ST_FORCE = range(len(STATION_SERIES))
@@ -141,20 +157,81 @@ ST_V, ST_W, ST_FORCE = range(len(STATION_SERIES))
 STATION_SCALARS = ("impacts", "contact_time", "max_contact_force")
 SS_IMPACTS, SS_CONTACT_TIME, SS_MAX_FORCE = range(len(STATION_SCALARS))
 # Window integrals of the trapezoidal rule (integrals[k]).
-INTEGRALS = ("rop", "p_out", "p_in", "p_in_full", "p_bit", "damping", "contact",
-             "bit_velocity", "off_rock", "contact_nodes")
-(I_ROP, I_P_OUT, I_P_IN, I_P_IN_FULL, I_P_BIT, I_DAMPING, I_CONTACT, I_BIT_VELOCITY,
- I_OFF_ROCK, I_CONTACT_NODES) = range(len(INTEGRALS))
+INTEGRALS = (
+    "rop",
+    "p_out",
+    "p_in",
+    "p_in_full",
+    "p_bit",
+    "damping",
+    "contact",
+    "bit_velocity",
+    "off_rock",
+    "contact_nodes",
+)
+(
+    I_ROP,
+    I_P_OUT,
+    I_P_IN,
+    I_P_IN_FULL,
+    I_P_BIT,
+    I_DAMPING,
+    I_CONTACT,
+    I_BIT_VELOCITY,
+    I_OFF_ROCK,
+    I_CONTACT_NODES,
+) = range(len(INTEGRALS))
 # Run scalars (run[k]).
-RUN = ("status", "failure", "failure_time", "failure_step", "first_energy", "last_energy",
-       "max_von_mises", "max_von_mises_element", "max_von_mises_time", "n_impacts",
-       "max_contact_force", "n_steps", "n_iterations", "n_tangents",
-       "rejected_contact", "rejected_bit", "rejected_error", "rejected_iteration",
-       "rejected_energy", "min_step", "max_step", "t_reached", "n_factorisations")
-(R_STATUS, R_FAILURE, R_FAILURE_TIME, R_FAILURE_STEP, R_FIRST_ENERGY, R_LAST_ENERGY,
- R_STRESS, R_STRESS_ELEMENT, R_STRESS_TIME, R_IMPACTS, R_MAX_CONTACT_FORCE, R_STEPS,
- R_ITERATIONS, R_TANGENTS, R_REJ_CONTACT, R_REJ_BIT, R_REJ_ERROR, R_REJ_ITERATION,
- R_REJ_ENERGY, R_MIN_STEP, R_MAX_STEP, R_T_REACHED, R_FACTORISATIONS) = range(len(RUN))
+RUN = (
+    "status",
+    "failure",
+    "failure_time",
+    "failure_step",
+    "first_energy",
+    "last_energy",
+    "max_von_mises",
+    "max_von_mises_element",
+    "max_von_mises_time",
+    "n_impacts",
+    "max_contact_force",
+    "n_steps",
+    "n_iterations",
+    "n_tangents",
+    "rejected_contact",
+    "rejected_bit",
+    "rejected_error",
+    "rejected_iteration",
+    "rejected_energy",
+    "min_step",
+    "max_step",
+    "t_reached",
+    "n_factorisations",
+)
+(
+    R_STATUS,
+    R_FAILURE,
+    R_FAILURE_TIME,
+    R_FAILURE_STEP,
+    R_FIRST_ENERGY,
+    R_LAST_ENERGY,
+    R_STRESS,
+    R_STRESS_ELEMENT,
+    R_STRESS_TIME,
+    R_IMPACTS,
+    R_MAX_CONTACT_FORCE,
+    R_STEPS,
+    R_ITERATIONS,
+    R_TANGENTS,
+    R_REJ_CONTACT,
+    R_REJ_BIT,
+    R_REJ_ERROR,
+    R_REJ_ITERATION,
+    R_REJ_ENERGY,
+    R_MIN_STEP,
+    R_MAX_STEP,
+    R_T_REACHED,
+    R_FACTORISATIONS,
+) = range(len(RUN))
 
 #: Failure codes (run[R_FAILURE]) and their messages.
 FAILURES = {
@@ -171,13 +248,14 @@ _OK, _NOT_CONVERGED, _NONFINITE = 0, 1, 2
 # ----------------------------------------------------------------------------------------
 # Basis products.
 
+
 @numba.njit(cache=True)
 def _block(system, k):
     """Block k of Φ: its DOF rows, basis columns and dense entries (a view, rows × cols)."""
     r0, r1 = system.row_ptr[k], system.row_ptr[k + 1]
     c0, c1 = system.col_ptr[k], system.col_ptr[k + 1]
     d0 = system.data_ptr[k]
-    block = system.data[d0:d0 + (r1 - r0) * (c1 - c0)].reshape((r1 - r0, c1 - c0))
+    block = system.data[d0 : d0 + (r1 - r0) * (c1 - c0)].reshape((r1 - r0, c1 - c0))
     return system.rows[r0:r1], system.cols[c0:c1], block
 
 
@@ -218,6 +296,7 @@ def project(system, force, out):
 # ----------------------------------------------------------------------------------------
 # Drive schedule s(t).
 
+
 @numba.njit(cache=True)
 def drive_schedule(t, ramp_time):
     """(s, ṡ, s̈) of the drive motion Q_rb = s(t) V_rb: s = t, or a cosine ramp of ṡ over τ."""
@@ -231,6 +310,7 @@ def drive_schedule(t, ramp_time):
 
 # ----------------------------------------------------------------------------------------
 # Tangent of the wall, friction and bit forces in reduced coordinates.
+
 
 @numba.njit(cache=True)
 def _add_weighted_gram(matrix, system, field_a, field_b, nodes, weights, count):
@@ -271,9 +351,15 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
     −∂F_BR/∂u̇, −∂T_BR/∂ω (and −∂T_BR/∂u̇ through |F_BR|) in damping. The geometric
     stiffness and the gyroscopic terms are left out (small against Λ and 4/Δt²).
     """
-    gap, k1, k2, c_fs, mu_fs, r_bh, eps = (system.wall[0], system.wall[1], system.wall[2],
-                                           system.wall[3], system.wall[4], system.wall[5],
-                                           system.wall[6])
+    gap, k1, k2, c_fs, mu_fs, r_bh, eps = (
+        system.wall[0],
+        system.wall[1],
+        system.wall[2],
+        system.wall[3],
+        system.wall[4],
+        system.wall[5],
+        system.wall[6],
+    )
     stiff[:, :] = 0.0
     damp[:, :] = 0.0
     n_nodes = q.size // DOFS_PER_NODE
@@ -291,27 +377,27 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
             continue
         ny, nz = v / r, w / r
         rate = ny * qd[i + V] + nz * qd[i + W]
-        fn = k1 * delta + k2 * delta ** 3 + c_fs * delta ** 3 * rate
+        fn = k1 * delta + k2 * delta**3 + c_fs * delta**3 * rate
         if fn <= 0.0:
             continue
         kn = k1 + 3.0 * k2 * delta * delta + 3.0 * c_fs * delta * delta * rate
-        cn = c_fs * delta ** 3
+        cn = c_fs * delta**3
         tangential = fn / r
         su = np.tanh(qd[i + U] / eps)
         st = np.tanh(r_bh * qd[i + THETA_X] / eps)
         fu, ft = mu_fs * su, mu_fs * r_bh * st
         nodes[count] = n
-        ws[0, count] = kn * ny * ny + tangential * (1.0 - ny * ny)   # v v
-        ws[1, count] = kn * nz * nz + tangential * (1.0 - nz * nz)   # w w
-        ws[2, count] = (kn - tangential) * ny * nz                   # v w and w v
-        ws[3, count] = fu * kn * ny                                   # u v
-        ws[4, count] = fu * kn * nz                                   # u w
-        ws[5, count] = ft * kn * ny                                   # θ v
-        ws[6, count] = ft * kn * nz                                   # θ w
+        ws[0, count] = kn * ny * ny + tangential * (1.0 - ny * ny)  # v v
+        ws[1, count] = kn * nz * nz + tangential * (1.0 - nz * nz)  # w w
+        ws[2, count] = (kn - tangential) * ny * nz  # v w and w v
+        ws[3, count] = fu * kn * ny  # u v
+        ws[4, count] = fu * kn * nz  # u w
+        ws[5, count] = ft * kn * ny  # θ v
+        ws[6, count] = ft * kn * nz  # θ w
         wd[0, count] = cn * ny * ny
         wd[1, count] = cn * nz * nz
         wd[2, count] = cn * ny * nz
-        wd[3, count] = mu_fs * fn / eps * (1.0 - su * su)             # u u
+        wd[3, count] = mu_fs * fn / eps * (1.0 - su * su)  # u u
         wd[4, count] = mu_fs * fn * r_bh * r_bh / eps * (1.0 - st * st)  # θ θ
         wd[5, count] = fu * cn * ny
         wd[6, count] = fu * cn * nz
@@ -367,9 +453,31 @@ def _iteration_matrix(system, stiff, damp, dt, newton, inverse, diagonal):
 # ----------------------------------------------------------------------------------------
 # Force evaluation and records.
 
+
 @numba.njit(cache=True)
-def _evaluate(system, q, q_n, qd_n, qdd_n, qp_n, qdp_n, qddp_n, dt, sched, alpha, gamma, mu,
-              qp, q_total, qd_total, qdd_total, force, normal, scalars, reduced_force):
+def _evaluate(
+    system,
+    q,
+    q_n,
+    qd_n,
+    qdd_n,
+    qp_n,
+    qdp_n,
+    qddp_n,
+    dt,
+    sched,
+    alpha,
+    gamma,
+    mu,
+    qp,
+    q_total,
+    qd_total,
+    qdd_total,
+    force,
+    normal,
+    scalars,
+    reduced_force,
+):
     """F at the Newmark state of the iterate q (end of the step) and its projection Φᵀ F."""
     s, sd, sdd = sched
     a1, a2, a3 = 2.0 / dt, 4.0 / (dt * dt), 4.0 / dt
@@ -380,9 +488,23 @@ def _evaluate(system, q, q_n, qd_n, qdd_n, qp_n, qdp_n, qddp_n, dt, sched, alpha
         q_total[k] = system.base0[k] + s * vr + qp[k]
         qd_total[k] = sd * vr + a1 * dq - qdp_n[k]
         qdd_total[k] = sdd * vr + a2 * dq - a3 * qdp_n[k] - qddp_n[k]
-    total_force(q_total, qd_total, qdd_total, system.element_length, system.section,
-                system.wall, system.gravity_load, system.rho_j_nodal, alpha, gamma, mu,
-                system.borehole_radius, force, normal, scalars)
+    total_force(
+        q_total,
+        qd_total,
+        qdd_total,
+        system.element_length,
+        system.section,
+        system.wall,
+        system.gravity_load,
+        system.rho_j_nodal,
+        alpha,
+        gamma,
+        mu,
+        system.borehole_radius,
+        force,
+        normal,
+        scalars,
+    )
     project(system, force, reduced_force)
 
 
@@ -416,20 +538,31 @@ def _record(system, q, qd, qdd, sched, force, scalars, rec):
         gravity += q[j] * system.gravity_reduced[j]
     # Drive reactions e_uᵀR, e_θᵀR (R = M Q̈ + C Q̇ − F), with Q̈_rb = s̈ V_rb.
     drive_force = qdd_u + sdd * system.mass_u * v0 + c * (sd * system.mass_u * v0 + qd_u) - force_u
-    drive_torque = (qdd_t + sdd * system.mass_theta * omega
-                    + c * (sd * system.mass_theta * omega + qd_t) - force_t)
-    twice_kinetic = sd * sd * 2.0 * system.rigid_kinetic + 2.0 * sd * (v0 * qd_u + omega * qd_t) + qd_qd
+    drive_torque = (
+        qdd_t
+        + sdd * system.mass_theta * omega
+        + c * (sd * system.mass_theta * omega + qd_t)
+        - force_t
+    )
+    twice_kinetic = (
+        sd * sd * 2.0 * system.rigid_kinetic + 2.0 * sd * (v0 * qd_u + omega * qd_t) + qd_qd
+    )
     bit = DOFS_PER_NODE * (n_nodes - 1)
-    rec[0] = sd * v0 + _dot_row(system, qd, bit + U)            # bit velocity
-    rec[1] = sd * omega + _dot_row(system, qd, bit + THETA_X)   # bit speed
+    rec[0] = sd * v0 + _dot_row(system, qd, bit + U)  # bit velocity
+    rec[1] = sd * omega + _dot_row(system, qd, bit + THETA_X)  # bit speed
     rec[2] = scalars[BIT_FORCE]
     rec[3] = scalars[BIT_TORQUE]
     rec[4] = drive_force
     rec[5] = drive_torque
     rec[6] = scalars[N_CONTACTS]
     # Energy: kinetic (+ gyroscopic), strain, gravity −F_gᵀQ, contact potential.
-    rec[7] = (0.5 * twice_kinetic + scalars[GYRO_ENERGY] + scalars[STRAIN_ENERGY] - gravity
-              + scalars[CONTACT_ENERGY])
+    rec[7] = (
+        0.5 * twice_kinetic
+        + scalars[GYRO_ENERGY]
+        + scalars[STRAIN_ENERGY]
+        - gravity
+        + scalars[CONTACT_ENERGY]
+    )
     rec[8] = c * twice_kinetic
     rec[9] = scalars[CONTACT_DISSIPATION]
     rec[10] = sd * v0
@@ -472,6 +605,7 @@ def _rates(rec, out):
 # ----------------------------------------------------------------------------------------
 # The integration of one realisation.
 
+
 @numba.njit(cache=True)
 def _on_ladder(dt, max_time_step):
     """The largest step max_time_step × 2^(−k/4) (k = 0, 1, …) not above dt.
@@ -510,18 +644,47 @@ def initial_acceleration(system, q, qd, alpha, gamma, mu, ramp_time, qdd):
             q_total[k] = system.base0[k] + s * vr + qp[k]
             qd_total[k] = sd * vr + qdp[k]
             qdd_total[k] = sdd * vr + qddp[k]
-        total_force(q_total, qd_total, qdd_total, system.element_length, system.section,
-                    system.wall, system.gravity_load, system.rho_j_nodal, alpha, gamma, mu,
-                    system.borehole_radius, force, normal, scalars)
+        total_force(
+            q_total,
+            qd_total,
+            qdd_total,
+            system.element_length,
+            system.section,
+            system.wall,
+            system.gravity_load,
+            system.rho_j_nodal,
+            alpha,
+            gamma,
+            mu,
+            system.borehole_radius,
+            force,
+            normal,
+            scalars,
+        )
         project(system, force, reduced)
         for j in range(m):
-            qdd[j] = (reduced[j] - system.damping * qd[j]
-                      - (system.damping * sd + sdd) * system.rigid_load[j])
+            qdd[j] = (
+                reduced[j]
+                - system.damping * qd[j]
+                - (system.damping * sd + sdd) * system.rigid_load[j]
+            )
 
 
 @numba.njit(cache=True, nogil=True)
-def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
-                          station_series, station_scalars, integrals, run):
+def integrate_realisation(
+    system,
+    control,
+    alpha,
+    gamma,
+    mu,
+    q0,
+    qd0,
+    series,
+    station_series,
+    station_scalars,
+    integrals,
+    run,
+):
     """Integrate one realisation over [0, t_f]; fill the output arrays in place.
 
     Parameters
@@ -589,9 +752,23 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
         q_total[k] = system.base0[k] + sched[0] * vr + qp_n[k]
         qd_total[k] = sched[1] * vr + qdp_n[k]
         qdd_total[k] = sched[2] * vr + qddp_n[k]
-    total_force(q_total, qd_total, qdd_total, system.element_length, system.section,
-                system.wall, system.gravity_load, system.rho_j_nodal, alpha, gamma, mu,
-                system.borehole_radius, force_n, normal_n, scalars_n)
+    total_force(
+        q_total,
+        qd_total,
+        qdd_total,
+        system.element_length,
+        system.section,
+        system.wall,
+        system.gravity_load,
+        system.rho_j_nodal,
+        alpha,
+        gamma,
+        mu,
+        system.borehole_radius,
+        force_n,
+        normal_n,
+        scalars_n,
+    )
     _record(system, q_n, qd_n, qdd_n, sched, force_n, scalars_n, rec_n)
     _rates(rec_n, rates_n)
     integrals[:] = 0.0
@@ -600,11 +777,15 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
     run[R_MIN_STEP] = np.inf
     for nd in range(n_nodes):
         contact_n[nd] = normal_n[nd] < 0.0
-    stress, element = running_max_von_mises(q_total, system.element_length,
-                                            system.stress_constants[0],
-                                            system.stress_constants[1],
-                                            system.stress_constants[2:4], 0.0,
-                                            system.section[6] != 0.0)
+    stress, element = running_max_von_mises(
+        q_total,
+        system.element_length,
+        system.stress_constants[0],
+        system.stress_constants[1],
+        system.stress_constants[2:4],
+        0.0,
+        system.section[6] != 0.0,
+    )
     run[R_STRESS] = max(stress, 0.0)
     run[R_STRESS_ELEMENT] = max(element, 0)
     max_force = 0.0
@@ -646,8 +827,12 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
         # Iteration matrix: rebuild the tangent when the contact set or the bit's contact
         # with the rock changed, or periodically, or after a slow step.
         if control.newton:
-            rebuild = (not tangent_ok) or steps_since_tangent >= control.tangent_refresh \
-                or last_iterations > 4 or bit_on_n != tangent_bit
+            rebuild = (
+                (not tangent_ok)
+                or steps_since_tangent >= control.tangent_refresh
+                or last_iterations > 4
+                or bit_on_n != tangent_bit
+            )
             if not rebuild:
                 for nd in range(n_nodes):
                     if contact_n[nd] != tangent_contact[nd]:
@@ -682,15 +867,39 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
         rebuilt_inside = False
         for iteration in range(control.max_iterations):
             iterations += 1
-            _evaluate(system, q, q_n, qd_n, qdd_n, qp_n, qdp_n, qddp_n, step, sched, alpha,
-                      gamma, mu, qp, q_total, qd_total, qdd_total, force, normal, scalars,
-                      reduced_force)
+            _evaluate(
+                system,
+                q,
+                q_n,
+                qd_n,
+                qdd_n,
+                qp_n,
+                qdp_n,
+                qddp_n,
+                step,
+                sched,
+                alpha,
+                gamma,
+                mu,
+                qp,
+                q_total,
+                qd_total,
+                qdd_total,
+                force,
+                normal,
+                scalars,
+                reduced_force,
+            )
             for j in range(m):
                 dq = q[j] - q_n[j]
                 qd[j] = a1 * dq - qd_n[j]
                 qdd[j] = a2 * dq - a3 * qd_n[j] - qdd_n[j]
-                residual[j] = (qdd[j] + system.damping * qd[j]
-                               + rigid_coefficient * system.rigid_load[j] - reduced_force[j])
+                residual[j] = (
+                    qdd[j]
+                    + system.damping * qd[j]
+                    + rigid_coefficient * system.rigid_load[j]
+                    - reduced_force[j]
+                )
             if control.newton:
                 for i in range(m):
                     total = 0.0
@@ -757,14 +966,23 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
                 _rates(rec, rates)
                 half = 0.5 * step
                 work_in = half * (rates_n[I_P_IN_FULL] + rates[I_P_IN_FULL])
-                dissipated = half * (rates_n[I_DAMPING] + rates[I_DAMPING]
-                                     + rates_n[I_CONTACT] + rates[I_CONTACT]
-                                     + rates_n[I_P_BIT] + rates[I_P_BIT])
+                dissipated = half * (
+                    rates_n[I_DAMPING]
+                    + rates[I_DAMPING]
+                    + rates_n[I_CONTACT]
+                    + rates[I_CONTACT]
+                    + rates_n[I_P_BIT]
+                    + rates[I_P_BIT]
+                )
                 change = rec[7] - rec_n[7]
-                flow = (abs(work_in) + abs(half * (rates_n[I_DAMPING] + rates[I_DAMPING]))
-                        + abs(half * (rates_n[I_CONTACT] + rates[I_CONTACT]))
-                        + abs(half * (rates_n[I_P_BIT] + rates[I_P_BIT])) + abs(change)
-                        + abs(rec[12] - rec_n[12]))
+                flow = (
+                    abs(work_in)
+                    + abs(half * (rates_n[I_DAMPING] + rates[I_DAMPING]))
+                    + abs(half * (rates_n[I_CONTACT] + rates[I_CONTACT]))
+                    + abs(half * (rates_n[I_P_BIT] + rates[I_P_BIT]))
+                    + abs(change)
+                    + abs(rec[12] - rec_n[12])
+                )
                 created = change - work_in + dissipated
                 if created > control.energy_tolerance * flow + 1e-9 * abs(rec_n[7]) + 1e-12:
                     reject = 3
@@ -772,8 +990,13 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
                     diff = 0.0
                     for j in range(m):
                         diff += (qdd[j] - qdd_n[j]) ** 2
-                    err = step * step / 12.0 * np.sqrt(diff) / (control.step_tolerance
-                                                               * system.state_scale)
+                    err = (
+                        step
+                        * step
+                        / 12.0
+                        * np.sqrt(diff)
+                        / (control.step_tolerance * system.state_scale)
+                    )
                     if err > 1.0:
                         reject = 1
         if reject != 0:
@@ -801,15 +1024,27 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
                 factor = 0.25 if reject != 1 else max(0.1, 0.9 * err ** (-1.0 / 3.0))
                 dt = _on_ladder(step * factor, control.max_time_step)
                 if dt < control.min_time_step:
-                    run[R_FAILURE] = (FAIL_ERROR if reject == 1 else FAIL_ENERGY if reject == 3
-                                      else FAIL_NONFINITE if reject == 4 else FAIL_ITERATION)
+                    run[R_FAILURE] = (
+                        FAIL_ERROR
+                        if reject == 1
+                        else FAIL_ENERGY
+                        if reject == 3
+                        else FAIL_NONFINITE
+                        if reject == 4
+                        else FAIL_ITERATION
+                    )
                     break
             else:
                 halvings += 1
                 dt = 0.5 * step
                 if halvings > control.max_halvings:
-                    run[R_FAILURE] = (FAIL_ENERGY if reject == 3 else FAIL_NONFINITE
-                                      if reject == 4 else FAIL_ITERATION)
+                    run[R_FAILURE] = (
+                        FAIL_ENERGY
+                        if reject == 3
+                        else FAIL_NONFINITE
+                        if reject == 4
+                        else FAIL_ITERATION
+                    )
                     break
             continue
         # Accept the step.
@@ -846,10 +1081,12 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
                 station_scalars[SS_IMPACTS, st] += 1
             if now or contact_n[node]:
                 # Trapezoid of the contact indicator.
-                station_scalars[SS_CONTACT_TIME, st] += half * ((1.0 if now else 0.0)
-                                                               + (1.0 if contact_n[node] else 0.0))
-            station_scalars[SS_MAX_FORCE, st] = max(station_scalars[SS_MAX_FORCE, st],
-                                                    -normal[node])
+                station_scalars[SS_CONTACT_TIME, st] += half * (
+                    (1.0 if now else 0.0) + (1.0 if contact_n[node] else 0.0)
+                )
+            station_scalars[SS_MAX_FORCE, st] = max(
+                station_scalars[SS_MAX_FORCE, st], -normal[node]
+            )
         for nd in range(n_nodes):
             contact_n[nd] = normal[nd] < 0.0
             run[R_MAX_CONTACT_FORCE] = max(run[R_MAX_CONTACT_FORCE], -normal[nd])
@@ -873,11 +1110,15 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
         bit_on_n = rec[0] > 0.0
         t = t_new
         steps_since_tangent += 1
-        stress, element = running_max_von_mises(q_total, system.element_length,
-                                                system.stress_constants[0],
-                                                system.stress_constants[1],
-                                                system.stress_constants[2:4], run[R_STRESS],
-                                                system.section[6] != 0.0)
+        stress, element = running_max_von_mises(
+            q_total,
+            system.element_length,
+            system.stress_constants[0],
+            system.stress_constants[1],
+            system.stress_constants[2:4],
+            run[R_STRESS],
+            system.section[6] != 0.0,
+        )
         if stress > run[R_STRESS]:
             run[R_STRESS] = stress
             run[R_STRESS_ELEMENT] = element
@@ -887,8 +1128,7 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
             if abs(target - next_out_time) <= eps_time or target >= control.t_final:
                 i_out += 1
                 if i_out < control.n_out:
-                    _store(system, series, station_series, i_out, rec, normal, qp,
-                           interval_min_dt)
+                    _store(system, series, station_series, i_out, rec, normal, qp, interval_min_dt)
                 interval_min_dt = np.inf
                 next_out_time = (i_out + 1) * control.output_interval
         # Next step size.
@@ -901,8 +1141,10 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series,
             proposal = min(max(raw, 0.2 * step), 2.0 * dt)
             if dt <= proposal <= 1.25 * dt:
                 proposal = dt
-            dt = _on_ladder(min(max(proposal, control.min_time_step), control.max_time_step),
-                            control.max_time_step)
+            dt = _on_ladder(
+                min(max(proposal, control.min_time_step), control.max_time_step),
+                control.max_time_step,
+            )
         else:
             # Back to the fixed step once the fixed grid point is reached.
             if abs(t - target) <= eps_time:

@@ -137,8 +137,9 @@ class SimulationResult:
         return simulation_dataset(self, attrs, realizations)
 
 
-def reduced_system(model: DrillstringModel, drive_velocity: float, drive_speed: float,
-                   settings: SimulationSettings) -> ReducedSystem:
+def reduced_system(
+    model: DrillstringModel, drive_velocity: float, drive_speed: float, settings: SimulationSettings
+) -> ReducedSystem:
     """The constants of the lifted reduced model at (V0, Ω), for the compiled integrator.
 
     Parameters
@@ -158,8 +159,10 @@ def reduced_system(model: DrillstringModel, drive_velocity: float, drive_speed: 
     weights = np.full(fe.n_nodes, fe.element_length)
     weights[[0, -1]] *= 0.5
     # Φ as dense blocks over the DOFs each group of columns spans.
-    nonzero_fields = [tuple(k for k in range(DOFS_PER_NODE)
-                            if np.any(phi[k::DOFS_PER_NODE, j] != 0.0)) for j in range(m)]
+    nonzero_fields = [
+        tuple(k for k in range(DOFS_PER_NODE) if np.any(phi[k::DOFS_PER_NODE, j] != 0.0))
+        for j in range(m)
+    ]
     rows, cols, data = [], [], []
     for signature in sorted(set(nonzero_fields)):
         columns = np.array([j for j in range(m) if nonzero_fields[j] == signature])
@@ -167,34 +170,53 @@ def reduced_system(model: DrillstringModel, drive_velocity: float, drive_speed: 
         rows.append(dofs)
         cols.append(columns)
         data.append(np.ascontiguousarray(phi[np.ix_(dofs, columns)]).ravel())
-    pointer = lambda parts: np.concatenate([[0], np.cumsum([a.size for a in parts])]).astype(np.int64)  # noqa: E731
+
+    def pointer(parts):
+        return np.concatenate([[0], np.cumsum([a.size for a in parts])]).astype(np.int64)  # noqa: E731
+
     field_basis = np.stack([phi[f::DOFS_PER_NODE] for f in (U, V, W, THETA_X)])
     field_cols = np.zeros((4, m), dtype=np.int64)
     field_ncols = np.zeros(4, dtype=np.int64)
     for k in range(4):
         nonzero = np.flatnonzero(np.any(field_basis[k] != 0.0, axis=0))
-        field_cols[k, :nonzero.size] = nonzero
+        field_cols[k, : nonzero.size] = nonzero
         field_ncols[k] = nonzero.size
     base0 = np.ascontiguousarray(model.initial_displacement, dtype=float)
-    station_nodes = np.unique(np.rint(np.asarray(settings.stations) * p.n_elements).astype(np.int64))
+    station_nodes = np.unique(
+        np.rint(np.asarray(settings.stations) * p.n_elements).astype(np.int64)
+    )
     return ReducedSystem(
-        rows=np.concatenate(rows).astype(np.int64), cols=np.concatenate(cols).astype(np.int64),
-        data=np.concatenate(data), row_ptr=pointer(rows), col_ptr=pointer(cols),
-        data_ptr=pointer(data), n_dofs=n,
+        rows=np.concatenate(rows).astype(np.int64),
+        cols=np.concatenate(cols).astype(np.int64),
+        data=np.concatenate(data),
+        row_ptr=pointer(rows),
+        col_ptr=pointer(cols),
+        data_ptr=pointer(data),
+        n_dofs=n,
         omega_squared=np.ascontiguousarray(model.basis.omega_squared, dtype=float),
-        damping=float(p.damping), base0=base0, rigid_velocity=rigid_velocity,
+        damping=float(p.damping),
+        base0=base0,
+        rigid_velocity=rigid_velocity,
         rigid_load=phi.T @ (fe.mass @ rigid_velocity),
-        lift_u=phi.T @ m_e_u, lift_theta=phi.T @ m_e_theta,
-        mass_u=float(e_u @ m_e_u), mass_theta=float(e_theta @ m_e_theta),
+        lift_u=phi.T @ m_e_u,
+        lift_theta=phi.T @ m_e_theta,
+        mass_u=float(e_u @ m_e_u),
+        mass_theta=float(e_theta @ m_e_theta),
         rigid_kinetic=0.5 * float(rigid_velocity @ (fe.mass @ rigid_velocity)),
-        gravity_reduced=phi.T @ fe.gravity_load, gravity_base=float(fe.gravity_load @ base0),
-        element_length=float(fe.element_length), section=fe.section.as_array(),
-        wall=wall_constants(p), gravity_load=np.ascontiguousarray(fe.gravity_load, dtype=float),
-        rho_j_nodal=fe.section.rho_j * weights, borehole_radius=float(p.borehole_radius),
-        field_basis=np.ascontiguousarray(field_basis), field_cols=field_cols,
+        gravity_reduced=phi.T @ fe.gravity_load,
+        gravity_base=float(fe.gravity_load @ base0),
+        element_length=float(fe.element_length),
+        section=fe.section.as_array(),
+        wall=wall_constants(p),
+        gravity_load=np.ascontiguousarray(fe.gravity_load, dtype=float),
+        rho_j_nodal=fe.section.rho_j * weights,
+        borehole_radius=float(p.borehole_radius),
+        field_basis=np.ascontiguousarray(field_basis),
+        field_cols=field_cols,
         field_ncols=field_ncols,
-        stress_constants=np.array([p.young_modulus, p.shear_modulus, p.inner_radius,
-                                   p.outer_radius]),
+        stress_constants=np.array(
+            [p.young_modulus, p.shear_modulus, p.inner_radius, p.outer_radius]
+        ),
         station_nodes=station_nodes,
         state_scale=float(p.gap * np.sqrt(p.density * p.area * p.length)),
     )
@@ -205,13 +227,20 @@ def step_control(settings: SimulationSettings) -> StepControl:
     interval = settings.output_stride * settings.time_step
     n_out = int(np.floor(settings.t_final / interval + 1e-9)) + 1
     return StepControl(
-        t_final=float(settings.t_final), output_interval=float(interval), n_out=n_out,
-        adaptive=settings.step_control == "adaptive", time_step=float(settings.time_step),
-        max_time_step=float(settings.max_time_step), min_time_step=float(settings.min_time_step),
-        tolerance=float(settings.tolerance), step_tolerance=float(settings.step_tolerance),
+        t_final=float(settings.t_final),
+        output_interval=float(interval),
+        n_out=n_out,
+        adaptive=settings.step_control == "adaptive",
+        time_step=float(settings.time_step),
+        max_time_step=float(settings.max_time_step),
+        min_time_step=float(settings.min_time_step),
+        tolerance=float(settings.tolerance),
+        step_tolerance=float(settings.step_tolerance),
         energy_tolerance=float(settings.energy_tolerance),
-        max_iterations=int(settings.max_iterations), max_halvings=int(settings.max_halvings),
-        newton=settings.iteration == "newton", tangent_refresh=int(settings.tangent_refresh),
+        max_iterations=int(settings.max_iterations),
+        max_halvings=int(settings.max_halvings),
+        newton=settings.iteration == "newton",
+        tangent_refresh=int(settings.tangent_refresh),
         ramp_time=float(settings.drive_ramp_time),
     )
 
@@ -226,10 +255,16 @@ def warm_up() -> float:
     from drillsim.model.build import build_model
 
     started = wallclock.perf_counter()
-    model = build_model(ModelParameters.from_dict({"n_elements": 4,
-                                                   "reduced_basis": {"n_modes": 4}}))
-    simulate(model, 0.01, 6.0, SimulationSettings(t_final=1e-3, time_step=1e-4, output_stride=5),
-             progress=False)
+    model = build_model(
+        ModelParameters.from_dict({"n_elements": 4, "reduced_basis": {"n_modes": 4}})
+    )
+    simulate(
+        model,
+        0.01,
+        6.0,
+        SimulationSettings(t_final=1e-3, time_step=1e-4, output_stride=5),
+        progress=False,
+    )
     return wallclock.perf_counter() - started
 
 
@@ -240,18 +275,28 @@ def _failure_message(code: int, time: float, step: float) -> str:
 
 
 def _validate_operating_point(drive_velocity, drive_speed, settings):
-    for name, value in (("V0", drive_velocity), ("Omega", drive_speed),
-                        ("t_final", settings.t_final)):
+    for name, value in (
+        ("V0", drive_velocity),
+        ("Omega", drive_speed),
+        ("t_final", settings.t_final),
+    ):
         if not np.isfinite(value):
             raise ValueError(f"{name}: must be a finite number, got {value}")
         if value <= 0:
             raise ValueError(f"{name}: must be > 0, got {value}")
 
 
-
-def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
-             settings: SimulationSettings, alpha=None, gamma=None, mu=None,
-             progress: bool | None = None, threads: int = 1) -> SimulationResult:
+def simulate(
+    model: DrillstringModel,
+    drive_velocity: float,
+    drive_speed: float,
+    settings: SimulationSettings,
+    alpha=None,
+    gamma=None,
+    mu=None,
+    progress: bool | None = None,
+    threads: int = 1,
+) -> SimulationResult:
     """Integrate the drillstring dynamics at (V0, Ω) for one or several realisations.
 
     Each realisation is integrated alone by the compiled
@@ -287,14 +332,19 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     mu = np.atleast_1d(nominal.mu if mu is None else np.asarray(mu, float))
     if not alpha.shape == gamma.shape == mu.shape:
         raise ValueError("alpha, gamma, mu: must have the same length")
-    admissible = {"alpha": (alpha > 0.0, "> 0"), "gamma": (gamma >= 0.0, ">= 0"),
-                  "mu": ((mu >= 0.0) & (mu <= 1.0), "in [0, 1]")}
+    admissible = {
+        "alpha": (alpha > 0.0, "> 0"),
+        "gamma": (gamma >= 0.0, ">= 0"),
+        "mu": ((mu >= 0.0) & (mu <= 1.0), "in [0, 1]"),
+    }
     for name, values in (("alpha", alpha), ("gamma", gamma), ("mu", mu)):
         ok, bounds = admissible[name]
         bad = np.flatnonzero(~(np.isfinite(values) & ok))
         if bad.size:
-            raise ValueError(f"{name}[{bad[0]}]: bit-rock parameter must be finite and {bounds}, "
-                             f"got {values[bad[0]]}")
+            raise ValueError(
+                f"{name}[{bad[0]}]: bit-rock parameter must be finite and {bounds}, "
+                f"got {values[bad[0]]}"
+            )
     if progress is None:
         progress = sys.stderr.isatty()
     started = wallclock.perf_counter()
@@ -314,9 +364,20 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
         bar.update(0)  # shown at once: the compiled loop reports per realisation
 
     def integrate(b: int) -> None:
-        integrate_realisation(system, control, float(alpha[b]), float(gamma[b]), float(mu[b]),
-                              q0, q0, series[b], station_series[b], station_scalars[b],
-                              integrals[b], run[b])
+        integrate_realisation(
+            system,
+            control,
+            float(alpha[b]),
+            float(gamma[b]),
+            float(mu[b]),
+            q0,
+            q0,
+            series[b],
+            station_series[b],
+            station_scalars[b],
+            integrals[b],
+            run[b],
+        )
 
     if threads == 1 or n_batch == 1:
         for b in range(n_batch):
@@ -338,8 +399,9 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
     nan_if_failed = lambda a: np.where(failed, np.nan, a)  # noqa: E731
     energy_change = run[:, R_LAST_ENERGY] - run[:, R_FIRST_ENERGY]
     total = {name: integrals[:, k] for k, name in enumerate(INTEGRALS)}
-    residual = (total["p_in_full"] - energy_change - total["damping"] - total["contact"]
-                - total["p_bit"])
+    residual = (
+        total["p_in_full"] - energy_change - total["damping"] - total["contact"] - total["p_bit"]
+    )
     with np.errstate(invalid="ignore", divide="ignore"):
         efficiency = total["p_out"] / total["p_in"]
     fe = model.fe
@@ -351,26 +413,39 @@ def simulate(model: DrillstringModel, drive_velocity: float, drive_speed: float,
         "lateral_w": lateral_w,
         "contact_force": station_series[:, ST_FORCE],
     }
-    reasons = [_failure_message(run[b, R_FAILURE], run[b, R_FAILURE_TIME], run[b, R_FAILURE_STEP])
-               for b in range(n_batch)]
-    step_counts = {name: run[:, k].astype(np.int64) for name, k in (
-        ("n_steps", R_STEPS), ("n_iterations", R_ITERATIONS), ("n_tangents", R_TANGENTS),
-        ("n_factorisations", R_FACTORISATIONS),
-        ("rejected_contact", R_REJ_CONTACT), ("rejected_bit", R_REJ_BIT),
-        ("rejected_error", R_REJ_ERROR), ("rejected_iteration", R_REJ_ITERATION),
-        ("rejected_energy", R_REJ_ENERGY))}
+    reasons = [
+        _failure_message(run[b, R_FAILURE], run[b, R_FAILURE_TIME], run[b, R_FAILURE_STEP])
+        for b in range(n_batch)
+    ]
+    step_counts = {
+        name: run[:, k].astype(np.int64)
+        for name, k in (
+            ("n_steps", R_STEPS),
+            ("n_iterations", R_ITERATIONS),
+            ("n_tangents", R_TANGENTS),
+            ("n_factorisations", R_FACTORISATIONS),
+            ("rejected_contact", R_REJ_CONTACT),
+            ("rejected_bit", R_REJ_BIT),
+            ("rejected_error", R_REJ_ERROR),
+            ("rejected_iteration", R_REJ_ITERATION),
+            ("rejected_energy", R_REJ_ENERGY),
+        )
+    }
     station_values = lambda k: np.where(failed[:, None], np.nan, station_scalars[:, k])  # noqa: E731
     return SimulationResult(
         drive_velocity=float(drive_velocity),
         drive_speed=float(drive_speed),
-        alpha=alpha, gamma=gamma, mu=mu,
+        alpha=alpha,
+        gamma=gamma,
+        mu=mu,
         status=np.where(failed, STATUS_FAILED, STATUS_OK).astype(np.int8),
         failure_reason=reasons,
         rop=nan_if_failed(total["rop"] / duration),
         efficiency=nan_if_failed(efficiency),
         max_von_mises=nan_if_failed(run[:, R_STRESS]),
-        max_von_mises_position=nan_if_failed(fe.x[run[:, R_STRESS_ELEMENT].astype(int)]
-                                             + 0.5 * fe.element_length),
+        max_von_mises_position=nan_if_failed(
+            fe.x[run[:, R_STRESS_ELEMENT].astype(int)] + 0.5 * fe.element_length
+        ),
         max_von_mises_time=nan_if_failed(run[:, R_STRESS_TIME]),
         mean_bit_velocity=nan_if_failed(total["bit_velocity"] / duration),
         off_rock_fraction=nan_if_failed(total["off_rock"] / duration),
@@ -418,8 +493,9 @@ class _ProgressBar:
         self.shown = percent
         filled = self.width * done // self.total
         elapsed = wallclock.perf_counter() - self.started
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}% "
-                         f"{elapsed:6.1f} s")
+        sys.stderr.write(
+            f"\r[{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}% {elapsed:6.1f} s"
+        )
         sys.stderr.flush()
 
     def close(self):

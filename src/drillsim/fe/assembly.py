@@ -114,7 +114,9 @@ def assemble_matrix(element_matrix: np.ndarray, n_elements: int) -> sp.csr_matri
 def gravity_load(parameters: ModelParameters) -> np.ndarray:
     """Consistent nodal weight vector along −z: −ρ A g h/2 per element end (N)."""
     n_nodes = parameters.n_nodes
-    per_element = parameters.density * parameters.area * parameters.gravity * parameters.element_length
+    per_element = (
+        parameters.density * parameters.area * parameters.gravity * parameters.element_length
+    )
     nodal = np.full(n_nodes, per_element)
     nodal[[0, -1]] *= 0.5
     load = np.zeros(DOFS_PER_NODE * n_nodes)

@@ -67,7 +67,7 @@ class Section:
     literal_shear: bool = False
 
     @classmethod
-    def from_parameters(cls, p: ModelParameters) -> "Section":
+    def from_parameters(cls, p: ModelParameters) -> Section:
         e, g = p.young_modulus, p.shear_modulus
         return cls(
             rho_a=p.density * p.area,
@@ -88,8 +88,17 @@ class Section:
         The last entry is 1.0 for the literal shear strains of eq. 1 (see
         :func:`element_strains`), 0.0 for the objective set.
         """
-        return np.array([self.ea, self.ei, self.gj, self.kga, self.ej, self.e_ir4,
-                         1.0 if self.literal_shear else 0.0])
+        return np.array(
+            [
+                self.ea,
+                self.ei,
+                self.gj,
+                self.kga,
+                self.ej,
+                self.e_ir4,
+                1.0 if self.literal_shear else 0.0,
+            ]
+        )
 
 
 def _pair(value: float) -> np.ndarray:
@@ -108,8 +117,12 @@ def element_stiffness(section: Section, h: float) -> np.ndarray:
     """
     k = np.zeros((12, 12))
     a, b = np.arange(6), np.arange(6, 12)
-    for field_index, rigidity in ((U, section.ea), (THETA_X, section.gj),
-                                  (THETA_Y, section.ei), (THETA_Z, section.ei)):
+    for field_index, rigidity in (
+        (U, section.ea),
+        (THETA_X, section.gj),
+        (THETA_Y, section.ei),
+        (THETA_Z, section.ei),
+    ):
         idx = [a[field_index], b[field_index]]
         k[np.ix_(idx, idx)] += _pair(rigidity / h)
     # Shear at the element midpoint (one-point rule):
@@ -132,8 +145,14 @@ def element_mass(section: Section, h: float) -> np.ndarray:
     """
     m = np.zeros((12, 12))
     consistent = (h / 6.0) * np.array([[2.0, 1.0], [1.0, 2.0]])
-    inertia = (section.rho_a, section.rho_a, section.rho_a,
-               section.rho_j, section.rho_i, section.rho_i)
+    inertia = (
+        section.rho_a,
+        section.rho_a,
+        section.rho_a,
+        section.rho_j,
+        section.rho_i,
+        section.rho_i,
+    )
     for field_index, value in enumerate(inertia):
         idx = [field_index, 6 + field_index]
         m[np.ix_(idx, idx)] += value * consistent
@@ -196,8 +215,14 @@ def internal_force(q, h, constants, force):
     float
         Strain energy U, J.
     """
-    ea, ei, gj, kga, ej, e_ir4 = (constants[0], constants[1], constants[2],
-                                  constants[3], constants[4], constants[5])
+    ea, ei, gj, kga, ej, e_ir4 = (
+        constants[0],
+        constants[1],
+        constants[2],
+        constants[3],
+        constants[4],
+        constants[5],
+    )
     literal = constants.size > 6 and constants[6] != 0.0
     n_el = q.shape[0] // 6 - 1
     force[:] = 0.0
@@ -206,8 +231,8 @@ def internal_force(q, h, constants, force):
         i = 6 * e
         j = i + 6
         du, dv, dw, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h, literal)
-        axial = ea * stretch + 0.5 * ej * kappa * kappa          # ∂W/∂a
-        torque = ej * stretch * kappa + 0.5 * e_ir4 * kappa ** 3 + gj * kappa  # ∂W/∂κ
+        axial = ea * stretch + 0.5 * ej * kappa * kappa  # ∂W/∂a
+        torque = ej * stretch * kappa + 0.5 * e_ir4 * kappa**3 + gj * kappa  # ∂W/∂κ
         shear_y = kga * gam_y
         shear_z = kga * gam_z
         fu = axial * (1.0 + du)
@@ -241,7 +266,14 @@ def internal_force(q, h, constants, force):
         force[j + 4] += my + half_z
         force[i + 5] += -mz - half_y
         force[j + 5] += mz - half_y
-        energy += h * (0.5 * (ea * stretch * stretch + ej * stretch * kappa * kappa
-                              + 0.25 * e_ir4 * kappa ** 4 + ei * (dthy * dthy + dthz * dthz))
-                       + 0.5 * (kga * (gam_y * gam_y + gam_z * gam_z) + gj * kappa * kappa))
+        energy += h * (
+            0.5
+            * (
+                ea * stretch * stretch
+                + ej * stretch * kappa * kappa
+                + 0.25 * e_ir4 * kappa**4
+                + ei * (dthy * dthy + dthz * dthz)
+            )
+            + 0.5 * (kga * (gam_y * gam_y + gam_z * gam_z) + gj * kappa * kappa)
+        )
     return energy

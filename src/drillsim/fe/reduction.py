@@ -65,7 +65,7 @@ def mode_kind(model: FiniteElementModel, shape: np.ndarray) -> str:
 FIELD_GROUPS = {
     "axial": (U,),
     "torsional": (THETA_X,),
-    "bending": (V, THETA_Z),   # in the x–y plane
+    "bending": (V, THETA_Z),  # in the x–y plane
     "bending-z": (W, THETA_Y),  # in the x–z plane
 }
 
@@ -75,8 +75,7 @@ def _group_dofs(model: FiniteElementModel, fields) -> np.ndarray:
     return np.intersect1d(np.sort(dofs), model.free_dofs)
 
 
-def _group_modes(model: FiniteElementModel, dofs: np.ndarray, count: int,
-                 cutoff_w2: float | None):
+def _group_modes(model: FiniteElementModel, dofs: np.ndarray, count: int, cutoff_w2: float | None):
     k = model.stiffness[dofs][:, dofs].tocsc()
     m = model.mass[dofs][:, dofs].tocsc()
     limit = dofs.size - 2
@@ -166,9 +165,9 @@ def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None
 
 #: Static correction vectors: name → (field, where the unit load acts).
 STATIC_CORRECTIONS = {
-    "bit_force": (U, "bit"),            # unit axial force at x = L, N
-    "bit_torque": (THETA_X, "bit"),     # unit torque at x = L, N m
-    "uniform_axial": (U, "uniform"),    # unit axial load per length (wall friction), N/m
+    "bit_force": (U, "bit"),  # unit axial force at x = L, N
+    "bit_torque": (THETA_X, "bit"),  # unit torque at x = L, N m
+    "uniform_axial": (U, "uniform"),  # unit axial load per length (wall friction), N/m
     "uniform_torque": (THETA_X, "uniform"),  # unit torque per length (wall friction), N m/m
 }
 

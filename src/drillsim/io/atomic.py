@@ -13,9 +13,10 @@ import json
 import math
 import os
 import uuid
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -73,6 +74,7 @@ def write_text_atomic(text: str, path: str | os.PathLike) -> Path:
 
 def write_json_atomic(data: Any, path: str | os.PathLike) -> Path:
     """Write indented JSON (NaN written as null) atomically."""
+
     def clean(value):
         if isinstance(value, float) and not math.isfinite(value):
             return None

@@ -27,8 +27,9 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -59,43 +60,79 @@ def model_dataset(model: DrillstringModel) -> xr.Dataset:
     dof_field = np.array(list(FIELD_NAMES) * n_nodes, dtype=object)
     dataset = xr.Dataset(
         data_vars={
-            "basis_vectors": (("dof", "basis"), basis.vectors, {
-                "long_name": "reduced basis Phi (M-normalised mode shapes and static corrections)",
-                "units": "kg-1/2",
-                "comment": "rows of the rotation DOFs (dof_field theta_*) are in rad kg-1/2 m-1; "
-                           "the modal coordinates q of Q = Phi q are in kg1/2 m",
-            }),
-            "omega_squared": (("basis",), basis.omega_squared, {
-                "long_name": "diagonal of Phi^T K Phi (squared natural circular frequency)",
-                "units": "rad2 s-2",
-            }),
-            "frequency_hz": (("basis",), basis.frequencies_hz, {
-                "long_name": "natural frequency sqrt(omega_squared) / (2 pi)",
-                "units": "Hz",
-            }),
-            "kind": (("basis",), _kinds_array(basis.kinds), {
-                "long_name": "dominant field of each basis vector",
-                "units": "1",
-                "flag_meanings": "axial torsional bending static-correction",
-            }),
-            "static_displacement": (("dof",), static.displacement, {
-                "long_name": "static equilibrium displacement Q0 under gravity and wall contact",
-                "units": "m",
-                "comment": "rows of the rotation DOFs (dof_field theta_*) are in rad",
-            }),
-            "static_contact_force": (("x",), static.contact_force, {
-                "long_name": "normal wall contact force F_n at static equilibrium (<= 0)",
-                "units": "N",
-            }),
+            "basis_vectors": (
+                ("dof", "basis"),
+                basis.vectors,
+                {
+                    "long_name": "reduced basis Phi (M-normalised mode shapes and static corrections)",
+                    "units": "kg-1/2",
+                    "comment": "rows of the rotation DOFs (dof_field theta_*) are in rad kg-1/2 m-1; "
+                    "the modal coordinates q of Q = Phi q are in kg1/2 m",
+                },
+            ),
+            "omega_squared": (
+                ("basis",),
+                basis.omega_squared,
+                {
+                    "long_name": "diagonal of Phi^T K Phi (squared natural circular frequency)",
+                    "units": "rad2 s-2",
+                },
+            ),
+            "frequency_hz": (
+                ("basis",),
+                basis.frequencies_hz,
+                {
+                    "long_name": "natural frequency sqrt(omega_squared) / (2 pi)",
+                    "units": "Hz",
+                },
+            ),
+            "kind": (
+                ("basis",),
+                _kinds_array(basis.kinds),
+                {
+                    "long_name": "dominant field of each basis vector",
+                    "units": "1",
+                    "flag_meanings": "axial torsional bending static-correction",
+                },
+            ),
+            "static_displacement": (
+                ("dof",),
+                static.displacement,
+                {
+                    "long_name": "static equilibrium displacement Q0 under gravity and wall contact",
+                    "units": "m",
+                    "comment": "rows of the rotation DOFs (dof_field theta_*) are in rad",
+                },
+            ),
+            "static_contact_force": (
+                ("x",),
+                static.contact_force,
+                {
+                    "long_name": "normal wall contact force F_n at static equilibrium (<= 0)",
+                    "units": "N",
+                },
+            ),
         },
         coords={
-            "x": ("x", fe.x, {"long_name": "node position along the borehole axis",
-                              "units": "m", "axis": "X"}),
-            "dof_node": ("dof", dof_node, {"long_name": "node index of the degree of freedom",
-                                           "units": "1"}),
-            "dof_field": ("dof", dof_field, {"long_name": "field of the degree of freedom "
-                                             "(u, v, w, theta_x, theta_y, theta_z)",
-                                             "units": "1"}),
+            "x": (
+                "x",
+                fe.x,
+                {"long_name": "node position along the borehole axis", "units": "m", "axis": "X"},
+            ),
+            "dof_node": (
+                "dof",
+                dof_node,
+                {"long_name": "node index of the degree of freedom", "units": "1"},
+            ),
+            "dof_field": (
+                "dof",
+                dof_field,
+                {
+                    "long_name": "field of the degree of freedom "
+                    "(u, v, w, theta_x, theta_y, theta_z)",
+                    "units": "1",
+                },
+            ),
         },
         attrs={
             "title": "drillsim model: reduced basis and static state",
@@ -130,27 +167,34 @@ def load_model(path: str | os.PathLike) -> DrillstringModel:
     with xr.open_dataset(path, engine="netcdf4") as opened:
         dataset = opened.load()
     if dataset.attrs.get("drillsim_file_kind") != MODEL_FILE_KIND:
-        raise ValueError(f"{path}: not a drillsim model file (no drillsim_file_kind = "
-                         f"{MODEL_FILE_KIND!r} attribute)")
+        raise ValueError(
+            f"{path}: not a drillsim model file (no drillsim_file_kind = "
+            f"{MODEL_FILE_KIND!r} attribute)"
+        )
     try:
         stored = json.loads(dataset.attrs["model_parameters"])
     except (KeyError, json.JSONDecodeError) as exc:
         raise ValueError(f"{path}: unreadable model_parameters attribute ({exc})") from None
     parameters = ModelParameters.from_dict(stored)
     if config_fingerprint(parameters) != dataset.attrs.get("config_fingerprint"):
-        raise ValueError(f"{path}: config_fingerprint does not match model_parameters "
-                         "(file edited or corrupted)")
+        raise ValueError(
+            f"{path}: config_fingerprint does not match model_parameters (file edited or corrupted)"
+        )
     fe = build_finite_element_model(parameters)
     vectors = np.asarray(dataset["basis_vectors"].values, dtype=float)
     if vectors.shape[0] != fe.n_dofs or dataset.sizes["x"] != fe.n_nodes:
-        raise ValueError(f"{path}: basis has {vectors.shape[0]} DOFs and {dataset.sizes['x']} "
-                         f"nodes, the parameters give {fe.n_dofs} and {fe.n_nodes}")
+        raise ValueError(
+            f"{path}: basis has {vectors.shape[0]} DOFs and {dataset.sizes['x']} "
+            f"nodes, the parameters give {fe.n_dofs} and {fe.n_nodes}"
+        )
     # The matrices are rebuilt by this drillsim: a file from a version with other element
     # matrices would silently give a basis that is no longer M-orthonormal.
     gram = vectors.T @ (fe.mass @ vectors)
     if not np.allclose(gram, np.eye(gram.shape[0]), rtol=0.0, atol=1e-8):
-        raise ValueError(f"{path}: the stored basis is not M-orthonormal for the mass matrix of "
-                         f"this drillsim ({__version__}); rebuild the model file")
+        raise ValueError(
+            f"{path}: the stored basis is not M-orthonormal for the mass matrix of "
+            f"this drillsim ({__version__}); rebuild the model file"
+        )
     basis = ReducedBasis(
         vectors=vectors,
         omega_squared=np.asarray(dataset["omega_squared"].values, dtype=float),
@@ -185,19 +229,40 @@ def static_state_dataset(model: DrillstringModel) -> xr.Dataset:
     indentation = np.hypot(v, w) - p.gap
     return xr.Dataset(
         data_vars={
-            "v": ("x", v, {"long_name": "lateral displacement v (along y, horizontal)",
-                           "units": "m"}),
-            "w": ("x", w, {"long_name": "lateral displacement w (along z, up; gravity along -z)",
-                           "units": "m"}),
-            "indentation": ("x", indentation, {
-                "long_name": "wall indentation r - gap, r = sqrt(v^2 + w^2) (> 0: in contact)",
-                "units": "m"}),
-            "contact_force": ("x", model.static.contact_force, {
-                "long_name": "normal wall contact force F_n at each node (<= 0)",
-                "units": "N"}),
+            "v": (
+                "x",
+                v,
+                {"long_name": "lateral displacement v (along y, horizontal)", "units": "m"},
+            ),
+            "w": (
+                "x",
+                w,
+                {
+                    "long_name": "lateral displacement w (along z, up; gravity along -z)",
+                    "units": "m",
+                },
+            ),
+            "indentation": (
+                "x",
+                indentation,
+                {
+                    "long_name": "wall indentation r - gap, r = sqrt(v^2 + w^2) (> 0: in contact)",
+                    "units": "m",
+                },
+            ),
+            "contact_force": (
+                "x",
+                model.static.contact_force,
+                {"long_name": "normal wall contact force F_n at each node (<= 0)", "units": "N"},
+            ),
         },
-        coords={"x": ("x", model.fe.x, {"long_name": "position along the borehole axis",
-                                         "units": "m", "axis": "X"})},
+        coords={
+            "x": (
+                "x",
+                model.fe.x,
+                {"long_name": "position along the borehole axis", "units": "m", "axis": "X"},
+            )
+        },
         attrs={
             "title": "drillsim static equilibrium under gravity with wall contact",
             **provenance_attrs(p),
@@ -222,16 +287,40 @@ _SCALARS = {
     "max_von_mises_x": ("max_von_mises_position", "m", "position of the maximum von Mises stress"),
     "max_von_mises_t": ("max_von_mises_time", "s", "time of the maximum von Mises stress"),
     "mean_bit_velocity": ("mean_bit_velocity", "m s-1", "time mean of the bit velocity"),
-    "off_rock_fraction": ("off_rock_fraction", "1", "fraction of the window with the bit off the rock"),
+    "off_rock_fraction": (
+        "off_rock_fraction",
+        "1",
+        "fraction of the window with the bit off the rock",
+    ),
     "work_input": ("work_input", "J", "work of the drive force and torque"),
     "work_bit": ("work_bit", "J", "work done on the rock by the bit"),
-    "energy_change": ("energy_change", "J", "change of kinetic, strain, gravity and contact energy"),
+    "energy_change": (
+        "energy_change",
+        "J",
+        "change of kinetic, strain, gravity and contact energy",
+    ),
     "damping_dissipation": ("damping_dissipation", "J", "energy dissipated by the viscous damping"),
-    "contact_dissipation": ("contact_dissipation", "J", "energy dissipated by wall impact damping and friction"),
-    "energy_residual": ("energy_residual", "J", "energy audit residual: input minus change, dissipation and bit work"),
-    "n_impacts": ("n_impacts", "1", "number of wall impacts (new contact patches along the string)"),
+    "contact_dissipation": (
+        "contact_dissipation",
+        "J",
+        "energy dissipated by wall impact damping and friction",
+    ),
+    "energy_residual": (
+        "energy_residual",
+        "J",
+        "energy audit residual: input minus change, dissipation and bit work",
+    ),
+    "n_impacts": (
+        "n_impacts",
+        "1",
+        "number of wall impacts (new contact patches along the string)",
+    ),
     "max_contact_force": ("max_contact_force", "N", "largest wall normal force over x and t"),
-    "contact_fraction": ("contact_fraction", "1", "time mean of the fraction of nodes touching the wall"),
+    "contact_fraction": (
+        "contact_fraction",
+        "1",
+        "time mean of the fraction of nodes touching the wall",
+    ),
     "min_step": ("min_step", "s", "smallest accepted time step"),
     "max_step": ("max_step", "s", "largest accepted time step"),
 }
@@ -248,8 +337,16 @@ _STEP_COUNTS = {
 }
 _STATION_SCALARS = {
     "station_impacts": ("station_impacts", "1", "number of wall impacts at the station node"),
-    "station_contact_fraction": ("station_contact_fraction", "1", "fraction of the window with the station node on the wall"),
-    "station_max_contact_force": ("station_max_contact_force", "N", "largest wall normal force at the station"),
+    "station_contact_fraction": (
+        "station_contact_fraction",
+        "1",
+        "fraction of the window with the station node on the wall",
+    ),
+    "station_max_contact_force": (
+        "station_max_contact_force",
+        "N",
+        "largest wall normal force at the station",
+    ),
 }
 _SERIES = {
     "bit_velocity": ("m s-1", "bit axial velocity"),
@@ -269,8 +366,9 @@ _STATION_SERIES = {
 }
 
 
-def simulation_dataset(result, attrs: Mapping[str, Any] | None = None,
-                       realizations=None) -> xr.Dataset:
+def simulation_dataset(
+    result, attrs: Mapping[str, Any] | None = None, realizations=None
+) -> xr.Dataset:
     """CF-style Dataset of a :class:`drillsim.dynamics.simulate.SimulationResult`.
 
     Dims ``realization``, ``time`` and ``station``; scalar coordinates ``V0`` (m/s) and
@@ -288,40 +386,85 @@ def simulation_dataset(result, attrs: Mapping[str, Any] | None = None,
     index = np.arange(n_batch) if realizations is None else np.asarray(realizations, dtype=np.int64)
     data = {}
     for name, (attribute, units, long_name) in _SCALARS.items():
-        data[name] = ("realization", np.asarray(getattr(result, attribute), dtype=float),
-                      {"units": units, "long_name": long_name})
-    data["status"] = ("realization", np.asarray(result.status, dtype=np.int8),
-                      {"units": "1", "long_name": "run status (0 ok, 1 failed)",
-                       "flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "ok failed"})
-    data["failure_reason"] = ("realization", np.array([str(r) for r in result.failure_reason], dtype=object),
-                              {"units": "1", "long_name": "why a failed run failed (empty when ok)"})
+        data[name] = (
+            "realization",
+            np.asarray(getattr(result, attribute), dtype=float),
+            {"units": units, "long_name": long_name},
+        )
+    data["status"] = (
+        "realization",
+        np.asarray(result.status, dtype=np.int8),
+        {
+            "units": "1",
+            "long_name": "run status (0 ok, 1 failed)",
+            "flag_values": np.array([0, 1], dtype=np.int8),
+            "flag_meanings": "ok failed",
+        },
+    )
+    data["failure_reason"] = (
+        "realization",
+        np.array([str(r) for r in result.failure_reason], dtype=object),
+        {"units": "1", "long_name": "why a failed run failed (empty when ok)"},
+    )
     for name, long_name in _STEP_COUNTS.items():
-        data[name] = ("realization", np.asarray(result.step_counts[name], dtype=np.int64),
-                      {"units": "1", "long_name": long_name})
+        data[name] = (
+            "realization",
+            np.asarray(result.step_counts[name], dtype=np.int64),
+            {"units": "1", "long_name": long_name},
+        )
     for name, (attribute, units, long_name) in _STATION_SCALARS.items():
-        data[name] = (("realization", "station"), np.asarray(getattr(result, attribute), dtype=float),
-                      {"units": units, "long_name": long_name})
+        data[name] = (
+            ("realization", "station"),
+            np.asarray(getattr(result, attribute), dtype=float),
+            {"units": units, "long_name": long_name},
+        )
     for name, (units, long_name) in _SERIES.items():
-        data[name] = (("realization", "time"), result.series[name], {"units": units, "long_name": long_name})
+        data[name] = (
+            ("realization", "time"),
+            result.series[name],
+            {"units": units, "long_name": long_name},
+        )
     for name, (units, long_name) in _STATION_SERIES.items():
-        data[name] = (("realization", "time", "station"), result.station_series[name],
-                      {"units": units, "long_name": long_name})
+        data[name] = (
+            ("realization", "time", "station"),
+            result.station_series[name],
+            {"units": units, "long_name": long_name},
+        )
     coords = {
-        "realization": ("realization", index, {"units": "1",
-                                               "long_name": "realisation index of the bit-rock parameters"}),
+        "realization": (
+            "realization",
+            index,
+            {"units": "1", "long_name": "realisation index of the bit-rock parameters"},
+        ),
         "time": ("time", result.times, {"units": "s", "long_name": "time"}),
-        "station_x": ("station", result.station_positions, {"units": "m", "long_name": "station position x"}),
-        "V0": ((), result.drive_velocity, {"units": "m s-1", "long_name": "imposed axial velocity V0"}),
-        "Omega": ((), result.drive_speed, {"units": "rad s-1", "long_name": "imposed rotation speed Omega"}),
+        "station_x": (
+            "station",
+            result.station_positions,
+            {"units": "m", "long_name": "station position x"},
+        ),
+        "V0": (
+            (),
+            result.drive_velocity,
+            {"units": "m s-1", "long_name": "imposed axial velocity V0"},
+        ),
+        "Omega": (
+            (),
+            result.drive_speed,
+            {"units": "rad s-1", "long_name": "imposed rotation speed Omega"},
+        ),
     }
     ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update({
-        "title": "drillsim simulation of one operating point",
-        "t_final_s": result.t_final, "time_step_s": result.time_step,
-        "gap_m": result.gap,
-        "n_steps": result.n_steps, "n_iterations": result.n_iterations,
-        "n_rejected_steps": result.n_rejected,
-        "drillsim_version": __version__,
-    })
+    ds.attrs.update(
+        {
+            "title": "drillsim simulation of one operating point",
+            "t_final_s": result.t_final,
+            "time_step_s": result.time_step,
+            "gap_m": result.gap,
+            "n_steps": result.n_steps,
+            "n_iterations": result.n_iterations,
+            "n_rejected_steps": result.n_rejected,
+            "drillsim_version": __version__,
+        }
+    )
     ds.attrs.update(dict(attrs or {}))
     return ds

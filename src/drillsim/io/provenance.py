@@ -6,8 +6,9 @@ import ast
 import hashlib
 import json
 import os
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from drillsim import __version__
 from drillsim.config import ModelParameters
@@ -35,7 +36,6 @@ def provenance_attrs(parameters: ModelParameters) -> dict[str, str]:
         "drillsim_version": __version__,
         "config_fingerprint": config_fingerprint(parameters),
     }
-
 
 
 #: The module that computes a cell file (``drillsim cell``; the ``model`` job builds the
@@ -66,9 +66,11 @@ def package_source_dir() -> Path:
 def _module_path(module: str, directory: Path) -> Path | None:
     """Source file of ``drillsim.a.b`` under ``directory`` (a module or a package)."""
     parts = module.split(".")[1:]
-    candidates = [directory.joinpath(*parts).with_suffix(".py"),
-                  directory.joinpath(*parts, "__init__.py")] if parts else [
-                  directory / "__init__.py"]
+    candidates = (
+        [directory.joinpath(*parts).with_suffix(".py"), directory.joinpath(*parts, "__init__.py")]
+        if parts
+        else [directory / "__init__.py"]
+    )
     return next((path for path in candidates if path.exists()), None)
 
 
@@ -169,7 +171,9 @@ def script_modules(script: str | os.PathLike) -> tuple[str, ...]:
     return tuple(sorted(imported_modules(path, "__main__")))
 
 
-def script_fingerprint(script: str | os.PathLike, directory: str | os.PathLike | None = None,
-                       ) -> str:
+def script_fingerprint(
+    script: str | os.PathLike,
+    directory: str | os.PathLike | None = None,
+) -> str:
     """:func:`source_fingerprint` of what a ``workflow/scripts/*.py`` file imports."""
     return source_fingerprint(*script_modules(script), directory=directory)

@@ -25,8 +25,17 @@ from drillsim.config import ModelParameters
 def wall_constants(parameters: ModelParameters) -> np.ndarray:
     """Constants for :func:`wall_forces`: (gap, k1, k2, c_FS, μ_FS, R_bh, ε)."""
     w = parameters.wall
-    return np.array([parameters.gap, w.stiffness_linear, w.stiffness_cubic, w.damping,
-                     w.friction, parameters.borehole_radius, w.sign_velocity])
+    return np.array(
+        [
+            parameters.gap,
+            w.stiffness_linear,
+            w.stiffness_cubic,
+            w.damping,
+            w.friction,
+            parameters.borehole_radius,
+            w.sign_velocity,
+        ]
+    )
 
 
 @numba.njit(cache=True)
@@ -53,8 +62,15 @@ def wall_forces(q, qdot, constants, force, node_normal):
     n_contacts : int
         Number of nodes touching the wall.
     """
-    gap, k1, k2, c_fs, mu, r_bh, eps = (constants[0], constants[1], constants[2],
-                                        constants[3], constants[4], constants[5], constants[6])
+    gap, k1, k2, c_fs, mu, r_bh, eps = (
+        constants[0],
+        constants[1],
+        constants[2],
+        constants[3],
+        constants[4],
+        constants[5],
+        constants[6],
+    )
     n_nodes = q.shape[0] // 6
     potential = 0.0
     dissipation = 0.0
@@ -72,8 +88,8 @@ def wall_forces(q, qdot, constants, force, node_normal):
         ny = v / r
         nz = w / r
         delta_rate = ny * qdot[i + 1] + nz * qdot[i + 2]
-        elastic = -k1 * delta - k2 * delta ** 3
-        fn = elastic - c_fs * delta ** 3 * delta_rate
+        elastic = -k1 * delta - k2 * delta**3
+        fn = elastic - c_fs * delta**3 * delta_rate
         if fn > 0.0:
             fn = 0.0
         node_normal[n] = fn
@@ -84,9 +100,10 @@ def wall_forces(q, qdot, constants, force, node_normal):
         slide_t = np.tanh(r_bh * qdot[i + 3] / eps)
         force[i] -= friction * slide_u
         force[i + 3] -= friction * r_bh * slide_t
-        potential += 0.5 * k1 * delta * delta + 0.25 * k2 * delta ** 4
-        dissipation += (elastic - fn) * delta_rate \
-            + friction * (slide_u * qdot[i] + r_bh * slide_t * qdot[i + 3])
+        potential += 0.5 * k1 * delta * delta + 0.25 * k2 * delta**4
+        dissipation += (elastic - fn) * delta_rate + friction * (
+            slide_u * qdot[i] + r_bh * slide_t * qdot[i + 3]
+        )
     return potential, dissipation, n_contacts
 
 

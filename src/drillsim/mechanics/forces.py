@@ -27,14 +27,36 @@ from drillsim.mechanics.bitrock import bit_force, bit_torque
 from drillsim.mechanics.contact import wall_forces
 
 # Indices of the scalars returned by total_force.
-STRAIN_ENERGY, CONTACT_ENERGY, CONTACT_DISSIPATION, N_CONTACTS, BIT_FORCE, BIT_TORQUE, \
-    GYRO_ENERGY = range(7)
+(
+    STRAIN_ENERGY,
+    CONTACT_ENERGY,
+    CONTACT_DISSIPATION,
+    N_CONTACTS,
+    BIT_FORCE,
+    BIT_TORQUE,
+    GYRO_ENERGY,
+) = range(7)
 N_SCALARS = 7
 
 
 @numba.njit(cache=True)
-def total_force(q, qd, qdd, h, section, wall, gravity_load, rho_j_nodal, alpha, gamma, mu,
-                borehole_radius, force, node_normal, scalars):
+def total_force(
+    q,
+    qd,
+    qdd,
+    h,
+    section,
+    wall,
+    gravity_load,
+    rho_j_nodal,
+    alpha,
+    gamma,
+    mu,
+    borehole_radius,
+    force,
+    node_normal,
+    scalars,
+):
     """F(Q, Q̇, Q̈) without the damping and mass terms; see the module docstring.
 
     Parameters

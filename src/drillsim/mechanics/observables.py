@@ -55,8 +55,10 @@ def section_stress_bound(strains, outer_radius, young_modulus, shear_modulus):
     r = outer_radius
     axial = abs(stretch) + 0.5 * r * r * kappa * kappa + r * np.sqrt(dthy * dthy + dthz * dthz)
     shear = np.sqrt(gam_y * gam_y + gam_z * gam_z) + r * abs(kappa)
-    return np.sqrt(young_modulus * young_modulus * axial * axial
-                   + 3.0 * shear_modulus * shear_modulus * shear * shear)
+    return np.sqrt(
+        young_modulus * young_modulus * axial * axial
+        + 3.0 * shear_modulus * shear_modulus * shear * shear
+    )
 
 
 @numba.njit(cache=True)
@@ -145,18 +147,20 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress, lit
     angles = np.empty(n_el)
     radius_of = np.empty(n_el)
     for e in range(n_el):
-        value, angles[e], radius_of[e] = sampled_section_max(element_strain_measures(q, e, h, literal), radii,
-                                                              e2, g2, cosines, sines)
+        value, angles[e], radius_of[e] = sampled_section_max(
+            element_strain_measures(q, e, h, literal), radii, e2, g2, cosines, sines
+        )
         element_stress[e] = value
         sampled_best = max(sampled_best, value)
-    threshold = (REFINE_WITHIN ** 2) * sampled_best
+    threshold = (REFINE_WITHIN**2) * sampled_best
     best = 0.0
     where = 0
     for e in range(n_el):
         value = element_stress[e]
         if value >= threshold:
-            value = refined_section_max(element_strain_measures(q, e, h, literal), value, angles[e],
-                                         radius_of[e], e2, g2)
+            value = refined_section_max(
+                element_strain_measures(q, e, h, literal), value, angles[e], radius_of[e], e2, g2
+            )
         value = np.sqrt(value)
         element_stress[e] = value
         if value > best:
@@ -198,7 +202,7 @@ def running_max_von_mises(q, h, young, shear, radii, running, literal=False):
         radius[n_cand] = rad
         n_cand += 1
         best_sampled = max(best_sampled, value)
-    threshold = (REFINE_WITHIN ** 2) * best_sampled
+    threshold = (REFINE_WITHIN**2) * best_sampled
     best = -1.0
     where = -1
     for k in range(n_cand):
@@ -206,8 +210,11 @@ def running_max_von_mises(q, h, young, shear, radii, running, literal=False):
         if value < threshold:
             continue
         e = candidates[k]
-        value = np.sqrt(refined_section_max(element_strain_measures(q, e, h, literal), value, angle[k],
-                                            radius[k], e2, g2))
+        value = np.sqrt(
+            refined_section_max(
+                element_strain_measures(q, e, h, literal), value, angle[k], radius[k], e2, g2
+            )
+        )
         if value > best:
             best = value
             where = e
@@ -221,11 +228,13 @@ def positive_part(x):
 
 def output_power(bit_velocity, bit_speed, bit_force, bit_torque):
     """P_out = u̇_bit⁺ (−F_BR)⁺ + ω_bit⁺ (−T_BR)⁺, W (eq. 13)."""
-    return (positive_part(bit_velocity) * positive_part(-bit_force)
-            + positive_part(bit_speed) * positive_part(-bit_torque))
+    return positive_part(bit_velocity) * positive_part(-bit_force) + positive_part(
+        bit_speed
+    ) * positive_part(-bit_torque)
 
 
 def input_power(drive_velocity, drive_speed, drive_force, drive_torque):
     """P_in = u̇(0)⁺ F_drive⁺ + θ̇x(0)⁺ T_drive⁺, W (eq. 14, F_drive = −λ1, T_drive = −λ4)."""
-    return (positive_part(drive_velocity) * positive_part(drive_force)
-            + positive_part(drive_speed) * positive_part(drive_torque))
+    return positive_part(drive_velocity) * positive_part(drive_force) + positive_part(
+        drive_speed
+    ) * positive_part(drive_torque)

@@ -49,6 +49,9 @@ class DrillstringModel:
 def build_model(parameters: ModelParameters) -> DrillstringModel:
     """Assemble the finite element model, compute the reduced basis and the static state."""
     fe = build_finite_element_model(parameters)
-    return DrillstringModel(parameters=parameters, fe=fe,
-                            basis=reduced_basis(fe, parameters.reduced_basis),
-                            static=static_equilibrium(fe))
+    return DrillstringModel(
+        parameters=parameters,
+        fe=fe,
+        basis=reduced_basis(fe, parameters.reduced_basis),
+        static=static_equilibrium(fe),
+    )

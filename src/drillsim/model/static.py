@@ -99,8 +99,9 @@ def _lying_pipe_guess(model: FiniteElementModel, q: np.ndarray) -> None:
     q[THETA_Y] = 0.0  # clamped at the drive
 
 
-def static_equilibrium(model: FiniteElementModel, tolerance: float = 1e-8,
-                       max_iterations: int = 100) -> StaticState:
+def static_equilibrium(
+    model: FiniteElementModel, tolerance: float = 1e-8, max_iterations: int = 100
+) -> StaticState:
     """Static state Q0 of the pipe resting on the borehole wall under its weight.
 
     Parameters
@@ -150,5 +151,7 @@ def static_equilibrium(model: FiniteElementModel, tolerance: float = 1e-8,
         q, residual, normal, norm = trial, trial_residual, trial_normal, trial_norm
         if norm < tolerance * scale and np.max(np.abs(length * step)) < tolerance * p.gap:
             return StaticState(q, normal, iteration, norm / scale)
-    raise StaticSolveError(f"static equilibrium: no convergence in {max_iterations} Newton "
-                           f"iterations (relative residual {norm / scale:.2e})")
+    raise StaticSolveError(
+        f"static equilibrium: no convergence in {max_iterations} Newton "
+        f"iterations (relative residual {norm / scale:.2e})"
+    )

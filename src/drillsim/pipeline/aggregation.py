@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import math
 import os
-from typing import Any, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,13 +28,24 @@ STATUS_NOT_SIMULATED = -1
 
 #: Per-realisation scalar variables of a cell file that the aggregated maps keep.
 SCALAR_VARIABLES: tuple[str, ...] = (
-    "rop", "efficiency", "max_von_mises", "max_von_mises_x", "max_von_mises_t",
-    "mean_bit_velocity", "off_rock_fraction", "status", "failure_reason",
-    "alpha_br", "gamma_br", "mu_br", "energy_residual", "work_input",
+    "rop",
+    "efficiency",
+    "max_von_mises",
+    "max_von_mises_x",
+    "max_von_mises_t",
+    "mean_bit_velocity",
+    "off_rock_fraction",
+    "status",
+    "failure_reason",
+    "alpha_br",
+    "gamma_br",
+    "mu_br",
+    "energy_residual",
+    "work_input",
 )
 
 
-def _open(path) -> "xr.Dataset":
+def _open(path) -> xr.Dataset:
     import xarray as xr
 
     with xr.open_dataset(path, engine="netcdf4") as opened:
@@ -44,8 +54,14 @@ def _open(path) -> "xr.Dataset":
 
 #: Global attributes of every cell file (:func:`drillsim.uq.montecarlo.run_cell`); blocks also
 #: carry :data:`BLOCK_ATTRIBUTES`. A file without them is not a finished drillsim cell file.
-CELL_ATTRIBUTES: tuple[str, ...] = ("Conventions", "drillsim_version", "config_fingerprint",
-                                    "simulation_settings", "source_fingerprint", "bit_rock")
+CELL_ATTRIBUTES: tuple[str, ...] = (
+    "Conventions",
+    "drillsim_version",
+    "config_fingerprint",
+    "simulation_settings",
+    "source_fingerprint",
+    "bit_rock",
+)
 
 
 BLOCK_ATTRIBUTES: tuple[str, ...] = ("uncertainty", "realization_range")
@@ -55,8 +71,9 @@ BLOCK_ATTRIBUTES: tuple[str, ...] = ("uncertainty", "realization_range")
 REQUIRED_VARIABLES: tuple[str, ...] = ("rop", "efficiency", "max_von_mises", "status")
 
 
-def check_cell_file(path: str | os.PathLike, cell: Cell,
-                    realizations: range | None = None) -> str | None:
+def check_cell_file(
+    path: str | os.PathLike, cell: Cell, realizations: range | None = None
+) -> str | None:
     """Why the cell file ``path`` cannot be aggregated, or None when it can.
 
     Opens the file and reads every variable (a truncated or overwritten HDF5 file fails
@@ -83,8 +100,7 @@ def check_cell_file(path: str | os.PathLike, cell: Cell,
     expected = CELL_ATTRIBUTES + (BLOCK_ATTRIBUTES if realizations is not None else ())
     missing = [name for name in expected if name not in dataset.attrs]
     if missing:
-        return (f"provenance attribute {missing[0]} missing (not a finished drillsim cell "
-                "file)")
+        return f"provenance attribute {missing[0]} missing (not a finished drillsim cell file)"
     absent = [name for name in REQUIRED_VARIABLES if name not in dataset.data_vars]
     if absent:
         return f"variable {absent[0]} missing"
@@ -92,14 +108,19 @@ def check_cell_file(path: str | os.PathLike, cell: Cell,
         stored = float(dataset[name]) if name in dataset.coords else math.nan
         if not math.isclose(stored, value, rel_tol=1e-12):
             return f"holds {name} = {stored!r} {unit}, not the {value!r} {unit} of its cell {cell}"
-    held = [int(i) for i in dataset["realization"].values] if "realization" in dataset.coords else []
+    held = (
+        [int(i) for i in dataset["realization"].values] if "realization" in dataset.coords else []
+    )
     wanted = [0] if realizations is None else list(realizations)
     if held != wanted:
         return f"holds realisations {held}, expected {wanted}"
-    if realizations is not None and (dataset.attrs["realization_range"]
-                                     != f"{realizations.start}:{realizations.stop}"):
-        return (f"realization_range {dataset.attrs['realization_range']!r}, expected "
-                f"'{realizations.start}:{realizations.stop}'")
+    if realizations is not None and (
+        dataset.attrs["realization_range"] != f"{realizations.start}:{realizations.stop}"
+    ):
+        return (
+            f"realization_range {dataset.attrs['realization_range']!r}, expected "
+            f"'{realizations.start}:{realizations.stop}'"
+        )
     return None
 
 
@@ -124,12 +145,13 @@ def check_cell_files(plan: StudyPlan, root: str = CELLS_DIR) -> list[tuple[str, 
     return problems
 
 
-def cell_scalars(dataset) -> "xr.Dataset":
+def cell_scalars(dataset) -> xr.Dataset:
     """The per-realisation scalars of a cell file, with V0 and Omega as length-1 dims."""
     names = [name for name in SCALAR_VARIABLES if name in dataset.data_vars]
     scalars = dataset[names]
-    scalars = scalars.drop_vars([c for c in scalars.coords
-                                 if c not in ("V0", "Omega", "realization")])
+    scalars = scalars.drop_vars(
+        [c for c in scalars.coords if c not in ("V0", "Omega", "realization")]
+    )
     scalars.attrs = {}
     return scalars.expand_dims(["V0", "Omega"])
 
@@ -137,17 +159,25 @@ def cell_scalars(dataset) -> "xr.Dataset":
 def _grid_coords_display(ds):
     """Add m/h and rpm convenience coordinates next to the SI V0 and Omega."""
     ds = ds.assign_coords(
-        V0_m_per_h=("V0", np.round(ds["V0"].values / M_PER_H, CELL_DECIMALS),
-                    {"units": "m h-1", "long_name": "imposed axial velocity V0 (display unit)"}),
-        Omega_rpm=("Omega", np.round(ds["Omega"].values / RPM, CELL_DECIMALS),
-                   {"units": "rpm", "long_name": "imposed rotation speed Omega (display unit)"}),
+        V0_m_per_h=(
+            "V0",
+            np.round(ds["V0"].values / M_PER_H, CELL_DECIMALS),
+            {"units": "m h-1", "long_name": "imposed axial velocity V0 (display unit)"},
+        ),
+        Omega_rpm=(
+            "Omega",
+            np.round(ds["Omega"].values / RPM, CELL_DECIMALS),
+            {"units": "rpm", "long_name": "imposed rotation speed Omega (display unit)"},
+        ),
     )
     if "realization" in ds.coords:
-        ds["realization"].attrs.update({"units": "1",
-                                        "long_name": "realisation index of the bit-rock parameters"})
+        ds["realization"].attrs.update(
+            {"units": "1", "long_name": "realisation index of the bit-rock parameters"}
+        )
     if "failure_reason" in ds.data_vars:
-        ds["failure_reason"].attrs.update({"units": "1",
-                                           "long_name": "why a failed run failed (empty when ok)"})
+        ds["failure_reason"].attrs.update(
+            {"units": "1", "long_name": "why a failed run failed (empty when ok)"}
+        )
     ds["V0"].attrs.update({"units": "m s-1", "long_name": "imposed axial velocity V0"})
     ds["Omega"].attrs.update({"units": "rad s-1", "long_name": "imposed rotation speed Omega"})
     return ds
@@ -156,9 +186,14 @@ def _grid_coords_display(ds):
 def _combine(datasets):
     import xarray as xr
 
-    return xr.combine_by_coords(datasets, combine_attrs="drop_conflicts",
-                                data_vars="all", coords="different", compat="no_conflicts",
-                                join="outer")
+    return xr.combine_by_coords(
+        datasets,
+        combine_attrs="drop_conflicts",
+        data_vars="all",
+        coords="different",
+        compat="no_conflicts",
+        join="outer",
+    )
 
 
 def _cell_mask(ds, cells: Sequence[Cell]):
@@ -174,9 +209,12 @@ def _cell_mask(ds, cells: Sequence[Cell]):
     return xr.DataArray(mask, dims=("V0", "Omega"))
 
 
-def deterministic_map(nominal_files: Mapping[Cell, str | os.PathLike],
-                      efficiency_cells: Sequence[Cell], rop_cells: Sequence[Cell],
-                      uts: float):
+def deterministic_map(
+    nominal_files: Mapping[Cell, str | os.PathLike],
+    efficiency_cells: Sequence[Cell],
+    rop_cells: Sequence[Cell],
+    uts: float,
+):
     """The nominal runs of both windows on one (V0, Omega) grid.
 
     Parameters
@@ -210,19 +248,28 @@ def deterministic_map(nominal_files: Mapping[Cell, str | os.PathLike],
     merged["status"] = merged["status"].fillna(STATUS_NOT_SIMULATED).astype(np.int8)
     if "failure_reason" in merged:
         merged["failure_reason"] = merged["failure_reason"].fillna("").astype(str).astype(object)
-    merged["status"].attrs.update({"units": "1", "long_name": "run status (0 ok, 1 failed, "
-                                   "-1 not simulated)",
-                                   "flag_values": np.array([-1, 0, 1], dtype=np.int8),
-                                   "flag_meanings": "not_simulated ok failed"})
+    merged["status"].attrs.update(
+        {
+            "units": "1",
+            "long_name": "run status (0 ok, 1 failed, -1 not simulated)",
+            "flag_values": np.array([-1, 0, 1], dtype=np.int8),
+            "flag_meanings": "not_simulated ok failed",
+        }
+    )
     merged["stress_margin"] = stress_margin(merged.where(merged["status"] >= 0), uts)
     merged["stress_margin"].attrs.update({"units": "Pa"})
     for name, cells in (("in_efficiency_window", efficiency_cells), ("in_rop_window", rop_cells)):
         merged[name] = _cell_mask(merged, cells).astype(np.int8)
-        merged[name].attrs = {"units": "1", "long_name": f"cell belongs to the {name[3:]} grid "
-                              "(1) or not (0)"}
+        merged[name].attrs = {
+            "units": "1",
+            "long_name": f"cell belongs to the {name[3:]} grid (1) or not (0)",
+        }
     merged = _grid_coords_display(merged)
-    merged.attrs = {"title": "drillsim deterministic (nominal) maps", "uts_pa": float(uts),
-                    **_provenance(_open_attrs(nominal_files.values()))}
+    merged.attrs = {
+        "title": "drillsim deterministic (nominal) maps",
+        "uts_pa": float(uts),
+        **_provenance(_open_attrs(nominal_files.values())),
+    }
     return merged
 
 
@@ -236,8 +283,14 @@ def _open_attrs(paths) -> dict:
 
 
 def _provenance(attrs: Mapping[str, Any]) -> dict:
-    keys = ("Conventions", "drillsim_version", "config_fingerprint", "simulation_settings",
-            "source_fingerprint", "uncertainty")
+    keys = (
+        "Conventions",
+        "drillsim_version",
+        "config_fingerprint",
+        "simulation_settings",
+        "source_fingerprint",
+        "uncertainty",
+    )
     return {key: attrs[key] for key in keys if key in attrs}
 
 
@@ -263,8 +316,10 @@ def stochastic_map(block_files: Iterable[str | os.PathLike]):
     combined = _combine(parts).transpose("V0", "Omega", "realization")
     combined["status"] = combined["status"].fillna(1).astype(np.int8)
     combined = _grid_coords_display(combined)
-    combined.attrs = {"title": "drillsim stochastic study: per-realisation observables",
-                      **_provenance(_open_attrs(paths))}
+    combined.attrs = {
+        "title": "drillsim stochastic study: per-realisation observables",
+        **_provenance(_open_attrs(paths)),
+    }
     return combined
 
 
@@ -274,6 +329,7 @@ def statistics_map(stochastic, uts: float, confidence: float = 0.95):
 
     stats = cell_statistics(stochastic, uts, confidence=confidence)
     stats = _grid_coords_display(stats)
-    stats.attrs.update({"title": "drillsim Monte Carlo statistics per grid cell",
-                        **_provenance(stochastic.attrs)})
+    stats.attrs.update(
+        {"title": "drillsim Monte Carlo statistics per grid cell", **_provenance(stochastic.attrs)}
+    )
     return stats

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 from drillsim.config import ConfigError, ModelParameters, SimulationSettings
 from drillsim.pipeline.grids import Cell, StudyPlan
@@ -47,12 +48,16 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
     choice = (config.get("plots") or {}).get("time_history_cell", "deterministic_optimum")
     if choice != "deterministic_optimum":
         if not (isinstance(choice, Sequence) and len(choice) == 2):
-            raise ConfigError(f"plots.time_history_cell: must be deterministic_optimum or "
-                              f"[V0 m/h, Omega rpm], got {choice!r}")
+            raise ConfigError(
+                f"plots.time_history_cell: must be deterministic_optimum or "
+                f"[V0 m/h, Omega rpm], got {choice!r}"
+            )
         cell = Cell(float(choice[0]), float(choice[1]))
         if cell not in plan.nominal_cells:
-            raise ConfigError(f"plots.time_history_cell: {cell} is not a cell of "
-                              "study.efficiency_window or study.rop_window")
+            raise ConfigError(
+                f"plots.time_history_cell: {cell} is not a cell of "
+                "study.efficiency_window or study.rop_window"
+            )
     colormap = (config.get("plots") or {}).get("colormap")
     if colormap is not None:
         import matplotlib
@@ -68,8 +73,11 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
 PRACTICE_LIMITS: dict[str, float] = {"V0_m_per_h": 200.0, "Omega_rpm": 300.0}
 
 
-def speed_warning(V0_m_per_h: float | None = None, Omega_rpm: float | None = None,
-                  names: tuple[str, str] = ("V0", "Omega")) -> list[str]:
+def speed_warning(
+    V0_m_per_h: float | None = None,
+    Omega_rpm: float | None = None,
+    names: tuple[str, str] = ("V0", "Omega"),
+) -> list[str]:
     """Warnings for speeds far outside the windows of drilling practice.
 
     Parameters
@@ -87,13 +95,16 @@ def speed_warning(V0_m_per_h: float | None = None, Omega_rpm: float | None = Non
         initial kinetic energy of the string is counted as drilling work: 2.87).
     """
     warnings = []
-    for value, key, unit, name in ((V0_m_per_h, "V0_m_per_h", "m/h", names[0]),
-                                   (Omega_rpm, "Omega_rpm", "rpm", names[1])):
+    for value, key, unit, name in (
+        (V0_m_per_h, "V0_m_per_h", "m/h", names[0]),
+        (Omega_rpm, "Omega_rpm", "rpm", names[1]),
+    ):
         if value is not None and value > PRACTICE_LIMITS[key]:
             warnings.append(
                 f"{name} = {value:g} {unit} is far outside drilling practice "
                 f"(<= {PRACTICE_LIMITS[key]:g} {unit}); the model runs but its rop, "
-                "efficiency (it can exceed 1) and stress are not meaningful there")
+                "efficiency (it can exceed 1) and stress are not meaningful there"
+            )
     return warnings
 
 
@@ -110,8 +121,9 @@ def config_warnings(config: Mapping[str, Any]) -> list[str]:
             omega = max(float(v) for v in section.get("Omega_rpm", [0.0]))
         except (TypeError, ValueError):
             continue
-        warnings += speed_warning(v0, omega, (f"study.{key}.V0_m_per_h: upper edge",
-                                              f"study.{key}.Omega_rpm: upper edge"))
+        warnings += speed_warning(
+            v0, omega, (f"study.{key}.V0_m_per_h: upper edge", f"study.{key}.Omega_rpm: upper edge")
+        )
     return warnings
 
 
@@ -172,7 +184,9 @@ def coerce_numeric_strings(config: dict, schema: Mapping[str, Any]) -> list[str]
             properties = node.get("properties") or {}
             for name in list(value):
                 if name in properties:
-                    value[name] = visit(value[name], properties[name], f"{key}.{name}" if key else name)
+                    value[name] = visit(
+                        value[name], properties[name], f"{key}.{name}" if key else name
+                    )
         elif isinstance(value, list):
             items = node.get("items")
             if items is not None:
@@ -205,8 +219,10 @@ def config_error_exit(message: str, status: int = 1):
     """
     import sys
 
-    print(str(message).strip().splitlines()[0] if str(message).strip() else "invalid config",
-          file=sys.stderr)
+    print(
+        str(message).strip().splitlines()[0] if str(message).strip() else "invalid config",
+        file=sys.stderr,
+    )
     sys.stderr.flush()
     raise SystemExit(status)
 
@@ -219,13 +235,21 @@ def nominal_mismatch(config: Mapping[str, Any]) -> str | None:
     """
     nominal = ModelParameters.from_dict(config.get("model")).bit_rock
     uncertainty = config.get("uncertainty") or {}
-    differ = [name for name in ("alpha", "gamma", "mu")
-              if name in uncertainty and not math.isclose(
-                  float(uncertainty[name]["mean"]), getattr(nominal, name), rel_tol=1e-12)]
+    differ = [
+        name
+        for name in ("alpha", "gamma", "mu")
+        if name in uncertainty
+        and not math.isclose(
+            float(uncertainty[name]["mean"]), getattr(nominal, name), rel_tol=1e-12
+        )
+    ]
     if not differ:
         return None
-    return ("model.bit_rock differs from the means in uncertainty for "
-            + ", ".join(differ) + ": the nominal runs use model.bit_rock")
+    return (
+        "model.bit_rock differs from the means in uncertainty for "
+        + ", ".join(differ)
+        + ": the nominal runs use model.bit_rock"
+    )
 
 
 def describe_validation_error(error) -> str:

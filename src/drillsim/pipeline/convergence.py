@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -29,8 +30,9 @@ def convergence_cells(plan: StudyPlan, optima: Mapping[str, Any]) -> list[tuple[
     return cells
 
 
-def convergence_study(stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: float = 0.01,
-                      confidence: float = 0.95):
+def convergence_study(
+    stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: float = 0.01, confidence: float = 0.95
+):
     """Monte Carlo convergence conv(N) of the ROP at the given cells.
 
     Parameters
@@ -73,65 +75,112 @@ def convergence_study(stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: fl
             curve = convergence_curve(rop[order], confidence=confidence)
         else:  # every realisation failed: an empty curve, "not converged"
             empty = np.array([])
-            curve = ConvergenceCurve(np.array([], dtype=int), empty, empty, empty, empty,
-                                     confidence, int(rop.size))
-        verdict = (convergence_verdict(curve, rel_tol) if curve.conv.size >= 2 else None)
+            curve = ConvergenceCurve(
+                np.array([], dtype=int), empty, empty, empty, empty, confidence, int(rop.size)
+            )
+        verdict = convergence_verdict(curve, rel_tol) if curve.conv.size >= 2 else None
         curves.append(curve)
-        verdicts.append({
-            "cell": str(cell), "V0_m_per_h": cell.V0_m_per_h, "Omega_rpm": cell.Omega_rpm,
-            "role": role, "n_realizations": int(curve.conv.size),
-            "n_excluded": curve.n_excluded,
-            "relative_change": verdict.relative_change if verdict else math.nan,
-            "rel_tol": float(rel_tol),
-            "converged": bool(verdict.converged) if verdict else False,
-            "conv_m_per_h": float(curve.conv[-1] / M_PER_H) if curve.conv.size else math.nan,
-            "mean_rop_m_per_h": (float(curve.running_mean[-1] / M_PER_H) if curve.conv.size
-                                 else math.nan),
-        })
+        verdicts.append(
+            {
+                "cell": str(cell),
+                "V0_m_per_h": cell.V0_m_per_h,
+                "Omega_rpm": cell.Omega_rpm,
+                "role": role,
+                "n_realizations": int(curve.conv.size),
+                "n_excluded": curve.n_excluded,
+                "relative_change": verdict.relative_change if verdict else math.nan,
+                "rel_tol": float(rel_tol),
+                "converged": bool(verdict.converged) if verdict else False,
+                "conv_m_per_h": float(curve.conv[-1] / M_PER_H) if curve.conv.size else math.nan,
+                "mean_rop_m_per_h": (
+                    float(curve.running_mean[-1] / M_PER_H) if curve.conv.size else math.nan
+                ),
+            }
+        )
     n_max = max((c.conv.size for c in curves), default=0)
 
     def padded(name):
         out = np.full((len(curves), n_max), np.nan)
         for row, curve in enumerate(curves):
             values = getattr(curve, name)
-            out[row, :values.size] = values
+            out[row, : values.size] = values
         return out
 
-    long_names = {"conv": "convergence function sqrt((1/N) sum_n ROP_n^2)",
-                  "running_mean": "running mean of ROP over the first N realisations",
-                  "running_mean_low": f"lower {100 * confidence:g} % bound of the running mean",
-                  "running_mean_high": f"upper {100 * confidence:g} % bound of the running mean"}
+    long_names = {
+        "conv": "convergence function sqrt((1/N) sum_n ROP_n^2)",
+        "running_mean": "running mean of ROP over the first N realisations",
+        "running_mean_low": f"lower {100 * confidence:g} % bound of the running mean",
+        "running_mean_high": f"upper {100 * confidence:g} % bound of the running mean",
+    }
     dataset = xr.Dataset(
-        {name: (("cell", "n"), padded(name), {"units": "m s-1", "long_name": long})
-         for name, long in long_names.items()},
-        coords={
-            "n": ("n", np.arange(1, n_max + 1),
-                  {"units": "1", "long_name": "number of successful realisations N"}),
-            "cell_V0": ("cell", [c.V0 for c, _ in cells], {"units": "m s-1",
-                                                           "long_name": "V0 of the cell"}),
-            "cell_Omega": ("cell", [c.Omega for c, _ in cells],
-                           {"units": "rad s-1", "long_name": "Omega of the cell"}),
-            "cell_V0_m_per_h": ("cell", [c.V0_m_per_h for c, _ in cells],
-                                {"units": "m h-1", "long_name": "V0 of the cell (display unit)"}),
-            "cell_Omega_rpm": ("cell", [c.Omega_rpm for c, _ in cells],
-                               {"units": "rpm", "long_name": "Omega of the cell (display unit)"}),
-            "cell_label": ("cell", np.array([c.directory for c, _ in cells], dtype=object),
-                           {"units": "1", "long_name": "cell directory below results/cells"}),
-            "role": ("cell", np.array([r for _, r in cells], dtype=object),
-                     {"units": "1", "long_name": "why the cell is reported (robust_optimum "
-                                                 "or configured in study.convergence_cells)"}),
+        {
+            name: (("cell", "n"), padded(name), {"units": "m s-1", "long_name": long})
+            for name, long in long_names.items()
         },
-        attrs={"title": "drillsim Monte Carlo convergence of the ROP",
-               "rel_tol": float(rel_tol), "confidence": float(confidence),
-               **_provenance(stochastic.attrs)},
+        coords={
+            "n": (
+                "n",
+                np.arange(1, n_max + 1),
+                {"units": "1", "long_name": "number of successful realisations N"},
+            ),
+            "cell_V0": (
+                "cell",
+                [c.V0 for c, _ in cells],
+                {"units": "m s-1", "long_name": "V0 of the cell"},
+            ),
+            "cell_Omega": (
+                "cell",
+                [c.Omega for c, _ in cells],
+                {"units": "rad s-1", "long_name": "Omega of the cell"},
+            ),
+            "cell_V0_m_per_h": (
+                "cell",
+                [c.V0_m_per_h for c, _ in cells],
+                {"units": "m h-1", "long_name": "V0 of the cell (display unit)"},
+            ),
+            "cell_Omega_rpm": (
+                "cell",
+                [c.Omega_rpm for c, _ in cells],
+                {"units": "rpm", "long_name": "Omega of the cell (display unit)"},
+            ),
+            "cell_label": (
+                "cell",
+                np.array([c.directory for c, _ in cells], dtype=object),
+                {"units": "1", "long_name": "cell directory below results/cells"},
+            ),
+            "role": (
+                "cell",
+                np.array([r for _, r in cells], dtype=object),
+                {
+                    "units": "1",
+                    "long_name": "why the cell is reported (robust_optimum "
+                    "or configured in study.convergence_cells)",
+                },
+            ),
+        },
+        attrs={
+            "title": "drillsim Monte Carlo convergence of the ROP",
+            "rel_tol": float(rel_tol),
+            "confidence": float(confidence),
+            **_provenance(stochastic.attrs),
+        },
     )
     return dataset, verdicts
 
 
 #: Columns of the convergence verdict table (convergence/verdict.csv).
 CONVERGENCE_FIELDS: tuple[str, ...] = (
-    "cell", "V0_m_per_h", "Omega_rpm", "role", "n_realizations", "n_excluded",
-    "relative_change", "rel_tol", "converged", "conv_m_per_h", "mean_rop_m_per_h",
+    "cell",
+    "V0_m_per_h",
+    "Omega_rpm",
+    "role",
+    "n_realizations",
+    "n_excluded",
+    "relative_change",
+    "rel_tol",
+    "converged",
+    "conv_m_per_h",
+    "mean_rop_m_per_h",
 )
 
 
@@ -143,18 +192,29 @@ def convergence_table(dataset) -> list[dict[str, Any]]:
             conv = float(dataset["conv"].values[k, index])
             if math.isnan(conv):
                 continue
-            rows.append({
-                "cell": str(dataset["cell_label"].values[k]), "role": str(dataset["role"].values[k]),
-                "N": int(n), "conv_m_per_s": conv,
-                "running_mean_m_per_s": float(dataset["running_mean"].values[k, index]),
-                "running_mean_low_m_per_s": float(dataset["running_mean_low"].values[k, index]),
-                "running_mean_high_m_per_s": float(dataset["running_mean_high"].values[k, index]),
-            })
+            rows.append(
+                {
+                    "cell": str(dataset["cell_label"].values[k]),
+                    "role": str(dataset["role"].values[k]),
+                    "N": int(n),
+                    "conv_m_per_s": conv,
+                    "running_mean_m_per_s": float(dataset["running_mean"].values[k, index]),
+                    "running_mean_low_m_per_s": float(dataset["running_mean_low"].values[k, index]),
+                    "running_mean_high_m_per_s": float(
+                        dataset["running_mean_high"].values[k, index]
+                    ),
+                }
+            )
     return rows
 
 
 #: Columns of :func:`convergence_table`.
 CONVERGENCE_CURVE_FIELDS: tuple[str, ...] = (
-    "cell", "role", "N", "conv_m_per_s", "running_mean_m_per_s", "running_mean_low_m_per_s",
+    "cell",
+    "role",
+    "N",
+    "conv_m_per_s",
+    "running_mean_m_per_s",
+    "running_mean_low_m_per_s",
     "running_mean_high_m_per_s",
 )

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -58,20 +59,25 @@ def grid_values(lo: float, hi: float, n: int, key: str) -> tuple[float, ...]:
     if lo > hi:
         raise ConfigError(f"{key}: inverted window, lower edge {lo} > upper edge {hi}")
     if lo <= 0 or float(format_grid_value(lo)) <= 0:
-        raise ConfigError(f"{key}: edges must be > 0 (at the {10.0 ** -CELL_DECIMALS:g} "
-                          f"resolution of the cell labels), got [{lo}, {hi}]")
+        raise ConfigError(
+            f"{key}: edges must be > 0 (at the {10.0**-CELL_DECIMALS:g} "
+            f"resolution of the cell labels), got [{lo}, {hi}]"
+        )
     count_key = key.rsplit(".", 1)[0] + (".n_V0" if key.endswith("V0_m_per_h") else ".n_Omega")
     if lo == hi:
         if n != 1:
-            raise ConfigError(f"{count_key}: must be 1 when the window is a single value "
-                              f"({lo}), got {n}")
+            raise ConfigError(
+                f"{count_key}: must be 1 when the window is a single value ({lo}), got {n}"
+            )
         return (float(format_grid_value(lo)),)
     if n < 2:
         raise ConfigError(f"{count_key}: must be >= 2 for the window [{lo}, {hi}], got {n}")
     values = tuple(float(format_grid_value(lo + i * (hi - lo) / (n - 1))) for i in range(n))
     if len(set(values)) != n:
-        raise ConfigError(f"{count_key}: {n} points on [{lo}, {hi}] are closer than the "
-                          f"{10.0 ** -CELL_DECIMALS:g} resolution of the cell labels")
+        raise ConfigError(
+            f"{count_key}: {n} points on [{lo}, {hi}] are closer than the "
+            f"{10.0**-CELL_DECIMALS:g} resolution of the cell labels"
+        )
     return values
 
 
@@ -95,7 +101,7 @@ class Cell:
         object.__setattr__(self, "Omega_rpm", float(format_grid_value(self.Omega_rpm)))
 
     @classmethod
-    def from_labels(cls, V0: str, Omega: str) -> "Cell":
+    def from_labels(cls, V0: str, Omega: str) -> Cell:
         """The cell of the wildcard values ``V0`` (m/h) and ``Omega`` (rpm)."""
         return cls(float(V0), float(Omega))
 
@@ -158,7 +164,7 @@ class Window:
     Omega_rpm: tuple[float, ...]
 
     @classmethod
-    def from_config(cls, section: Mapping[str, Any], key: str) -> "Window":
+    def from_config(cls, section: Mapping[str, Any], key: str) -> Window:
         """Build from ``{V0_m_per_h: [lo, hi], Omega_rpm: [lo, hi], n_V0, n_Omega}``."""
         if not isinstance(section, Mapping):
             raise ConfigError(f"{key}: must be a mapping, got {type(section).__name__}")
@@ -228,7 +234,7 @@ class StudyPlan:
     convergence_rel_tol: float
 
     @classmethod
-    def from_config(cls, config: Mapping[str, Any]) -> "StudyPlan":
+    def from_config(cls, config: Mapping[str, Any]) -> StudyPlan:
         """Build and check the plan; errors are :class:`ConfigError` naming the key."""
         study = dict(config.get("study") or {})
         monte_carlo = dict(config.get("monte_carlo") or {})
@@ -254,24 +260,33 @@ class StudyPlan:
         on_rop_grid = set(rop.cells)
         for entry in study.get("convergence_cells") or []:
             if not (isinstance(entry, Sequence) and len(entry) == 2):
-                raise ConfigError(f"study.convergence_cells: each entry must be [V0 m/h, "
-                                  f"Omega rpm], got {entry!r}")
+                raise ConfigError(
+                    f"study.convergence_cells: each entry must be [V0 m/h, "
+                    f"Omega rpm], got {entry!r}"
+                )
             cell = Cell(float(entry[0]), float(entry[1]))
             if cell not in on_rop_grid:
                 raise ConfigError(
                     f"study.convergence_cells: {cell} is not a cell of study.rop_window "
-                    f"(V0 in {list(rop.V0_m_per_h)} m/h, Omega in {list(rop.Omega_rpm)} rpm)")
+                    f"(V0 in {list(rop.V0_m_per_h)} m/h, Omega in {list(rop.Omega_rpm)} rpm)"
+                )
             if cell not in convergence_cells:
                 convergence_cells.append(cell)
         rel_tol = study.get("convergence_rel_tol", 0.01)
         if not rel_tol > 0:
             raise ConfigError(f"study.convergence_rel_tol: must be > 0, got {rel_tol}")
-        return cls(efficiency_window=efficiency, rop_window=rop,
-                   n_realizations=int(n_realizations), block_size=int(block_size),
-                   uts=float(uts), p_risk=float(p_risk), confidence=float(confidence),
-                   efficiency_stress_limit=bool(study.get("efficiency_stress_limit", False)),
-                   convergence_cells=tuple(convergence_cells),
-                   convergence_rel_tol=float(rel_tol))
+        return cls(
+            efficiency_window=efficiency,
+            rop_window=rop,
+            n_realizations=int(n_realizations),
+            block_size=int(block_size),
+            uts=float(uts),
+            p_risk=float(p_risk),
+            confidence=float(confidence),
+            efficiency_stress_limit=bool(study.get("efficiency_stress_limit", False)),
+            convergence_cells=tuple(convergence_cells),
+            convergence_rel_tol=float(rel_tol),
+        )
 
     @property
     def nominal_cells(self) -> tuple[Cell, ...]:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from drillsim.config import ModelParameters, SimulationSettings
 from drillsim.uq.montecarlo import uncertainty_section
@@ -74,8 +75,11 @@ def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
     """
     uncertainty = uncertainty_section(config)
     monte_carlo = config.get("monte_carlo") or {}
-    job = {"simulation": simulation_section(config), "uncertainty": uncertainty,
-           "monte_carlo": {"time_series": bool(monte_carlo.get("time_series", False))}}
+    job = {
+        "simulation": simulation_section(config),
+        "uncertainty": uncertainty,
+        "monte_carlo": {"time_series": bool(monte_carlo.get("time_series", False))},
+    }
     if uncertainty.get("design") == "lhs":
         job["monte_carlo"]["n_realizations"] = int(monte_carlo.get("n_realizations", 128))
     return job
@@ -89,8 +93,9 @@ def job_config_text(data: Mapping[str, Any]) -> str:
     """
     import yaml
 
-    return yaml.safe_dump(_plain(data), sort_keys=True, default_flow_style=True,
-                          width=math.inf).strip()
+    return yaml.safe_dump(
+        _plain(data), sort_keys=True, default_flow_style=True, width=math.inf
+    ).strip()
 
 
 def _plain(value):
@@ -147,8 +152,7 @@ def simulation_seconds(config: Mapping[str, Any], batch: int) -> float:
     per_second = REGIME_SECONDS[parameters.initial_state]
     if parameters.strain_measure == "literal":
         per_second *= LITERAL_STRAIN_FACTOR
-    scale = (max(1.0, parameters.n_elements / 500)
-             * max(1.0, parameters.reduced_basis.n_modes / 49))
+    scale = max(1.0, parameters.n_elements / 500) * max(1.0, parameters.reduced_basis.n_modes / 49)
     if settings.step_control == "fixed":
         scale *= max(1.0, 2.0e-4 / settings.time_step)
     return settings.t_final * per_second * batch * scale

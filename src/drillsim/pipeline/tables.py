@@ -5,7 +5,8 @@ from __future__ import annotations
 import csv
 import math
 import os
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from drillsim.io.atomic import write_text_atomic
 from drillsim.pipeline.aggregation import window_map
@@ -36,24 +37,48 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
     efficiency = window_map(deterministic, plan.efficiency_window.cells)
     rop = window_map(deterministic, plan.rop_window.cells)
     return {
-        "efficiency_optimum": attempt(deterministic_optimum, efficiency, plan.uts,
-                                      objective="efficiency",
-                                      enforce_stress_limit=plan.efficiency_stress_limit),
-        "deterministic_rop_optimum": attempt(deterministic_optimum, rop, plan.uts,
-                                             objective="rop", enforce_stress_limit=True),
-        "robust_rop_optimum": attempt(robust_optimum, statistics, p_risk=plan.p_risk,
-                                      samples=stochastic, confidence=plan.confidence),
-        "settings": {"uts_pa": plan.uts, "p_risk": plan.p_risk, "confidence": plan.confidence,
-                     "n_realizations": plan.n_realizations,
-                     "efficiency_stress_limit": plan.efficiency_stress_limit},
+        "efficiency_optimum": attempt(
+            deterministic_optimum,
+            efficiency,
+            plan.uts,
+            objective="efficiency",
+            enforce_stress_limit=plan.efficiency_stress_limit,
+        ),
+        "deterministic_rop_optimum": attempt(
+            deterministic_optimum, rop, plan.uts, objective="rop", enforce_stress_limit=True
+        ),
+        "robust_rop_optimum": attempt(
+            robust_optimum,
+            statistics,
+            p_risk=plan.p_risk,
+            samples=stochastic,
+            confidence=plan.confidence,
+        ),
+        "settings": {
+            "uts_pa": plan.uts,
+            "p_risk": plan.p_risk,
+            "confidence": plan.confidence,
+            "n_realizations": plan.n_realizations,
+            "efficiency_stress_limit": plan.efficiency_stress_limit,
+        },
     }
 
 
 #: Columns of the optima table (optima.csv / optima.md).
 OPTIMA_FIELDS: tuple[str, ...] = (
-    "optimum", "V0_m_per_s", "Omega_rad_per_s", "V0_m_per_h", "Omega_rpm", "objective",
-    "value_si", "si_unit", "value_display", "display_unit", "interval_display",
-    "constraint", "verdict",
+    "optimum",
+    "V0_m_per_s",
+    "Omega_rad_per_s",
+    "V0_m_per_h",
+    "Omega_rpm",
+    "objective",
+    "value_si",
+    "si_unit",
+    "value_display",
+    "display_unit",
+    "interval_display",
+    "constraint",
+    "verdict",
 )
 
 
@@ -66,39 +91,58 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
             rows.append({"optimum": name, "verdict": f"no feasible cell: {entry['reason']}"})
             continue
         si_unit = "1" if entry["objective"] == "efficiency" else "m s-1"
-        rows.append({
-            "optimum": name, "V0_m_per_s": entry["V0"], "Omega_rad_per_s": entry["Omega"],
-            "V0_m_per_h": entry["V0_m_per_h"], "Omega_rpm": entry["Omega_rpm"],
-            "objective": entry["objective"], "value_si": entry["value"], "si_unit": si_unit,
-            "value_display": entry["value_display"], "display_unit": entry["display_unit"],
-            "interval_display": "",
-            "constraint": f"UTS - max von Mises = {entry['stress_margin'] / 1e6:.1f} MPa"
-                          + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
-            "verdict": f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
-        })
+        rows.append(
+            {
+                "optimum": name,
+                "V0_m_per_s": entry["V0"],
+                "Omega_rad_per_s": entry["Omega"],
+                "V0_m_per_h": entry["V0_m_per_h"],
+                "Omega_rpm": entry["Omega_rpm"],
+                "objective": entry["objective"],
+                "value_si": entry["value"],
+                "si_unit": si_unit,
+                "value_display": entry["value_display"],
+                "display_unit": entry["display_unit"],
+                "interval_display": "",
+                "constraint": f"UTS - max von Mises = {entry['stress_margin'] / 1e6:.1f} MPa"
+                + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
+                "verdict": f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
+            }
+        )
     entry = optima["robust_rop_optimum"]
     if not entry["feasible"]:
-        rows.append({"optimum": "robust_rop_optimum",
-                     "verdict": f"no feasible cell: {entry['reason']}"})
+        rows.append(
+            {"optimum": "robust_rop_optimum", "verdict": f"no feasible cell: {entry['reason']}"}
+        )
     else:
         best = entry["optimum"]
-        rows.append({
-            "optimum": "robust_rop_optimum", "V0_m_per_s": best["V0"],
-            "Omega_rad_per_s": best["Omega"], "V0_m_per_h": best["V0_m_per_h"],
-            "Omega_rpm": best["Omega_rpm"], "objective": "mean_rop",
-            "value_si": best["mean_rop"], "si_unit": "m s-1",
-            "value_display": best["mean_rop_m_per_h"], "display_unit": "m h-1",
-            "interval_display": f"[{best['mean_rop_low'] / M_PER_H:.3f}, "
-                                f"{best['mean_rop_high'] / M_PER_H:.3f}]",
-            "constraint": f"P(UTS - max von Mises >= 0) = {best['p_constraint']:.3f} "
-                          f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}]"
-                          f" >= {1 - entry['p_risk']:g}",
-            "verdict": f"{entry['verdict']}"
-                       + ("" if entry.get("paired_decisive") is None else
-                          "; paired with the runner-up: "
-                          + ("decisive" if entry["paired_decisive"] else "not decisive"))
-                       + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
-        })
+        rows.append(
+            {
+                "optimum": "robust_rop_optimum",
+                "V0_m_per_s": best["V0"],
+                "Omega_rad_per_s": best["Omega"],
+                "V0_m_per_h": best["V0_m_per_h"],
+                "Omega_rpm": best["Omega_rpm"],
+                "objective": "mean_rop",
+                "value_si": best["mean_rop"],
+                "si_unit": "m s-1",
+                "value_display": best["mean_rop_m_per_h"],
+                "display_unit": "m h-1",
+                "interval_display": f"[{best['mean_rop_low'] / M_PER_H:.3f}, "
+                f"{best['mean_rop_high'] / M_PER_H:.3f}]",
+                "constraint": f"P(UTS - max von Mises >= 0) = {best['p_constraint']:.3f} "
+                f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}]"
+                f" >= {1 - entry['p_risk']:g}",
+                "verdict": f"{entry['verdict']}"
+                + (
+                    ""
+                    if entry.get("paired_decisive") is None
+                    else "; paired with the runner-up: "
+                    + ("decisive" if entry["paired_decisive"] else "not decisive")
+                )
+                + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
+            }
+        )
     return rows
 
 
@@ -114,9 +158,12 @@ def comparison_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
         compare_with_paper,
     )
 
-    entries = {name: optima[name] for name in ("efficiency_optimum", "deterministic_rop_optimum",
-                                                "robust_rop_optimum")}
+    entries = {
+        name: optima[name]
+        for name in ("efficiency_optimum", "deterministic_rop_optimum", "robust_rop_optimum")
+    }
     if all(entry["feasible"] for entry in entries.values()):
+
         def deterministic(entry):
             return DeterministicOptimum(**{k: v for k, v in entry.items() if k != "feasible"})
 
@@ -124,34 +171,57 @@ def comparison_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
         robust_entry.pop("feasible")
         from drillsim.analysis.optima import CellEstimate
 
-        robust = RobustOptimum(**{
-            **robust_entry,
-            "optimum": CellEstimate(**robust_entry["optimum"]),
-            "runner_up": (CellEstimate(**robust_entry["runner_up"])
-                          if robust_entry["runner_up"] else None),
-            "feasible_cells": tuple(tuple(c) for c in robust_entry["feasible_cells"]),
-        })
-        return compare_with_paper(deterministic(entries["deterministic_rop_optimum"]), robust,
-                                  deterministic(entries["efficiency_optimum"]))
+        robust = RobustOptimum(
+            **{
+                **robust_entry,
+                "optimum": CellEstimate(**robust_entry["optimum"]),
+                "runner_up": (
+                    CellEstimate(**robust_entry["runner_up"]) if robust_entry["runner_up"] else None
+                ),
+                "feasible_cells": tuple(tuple(c) for c in robust_entry["feasible_cells"]),
+            }
+        )
+        return compare_with_paper(
+            deterministic(entries["deterministic_rop_optimum"]),
+            robust,
+            deterministic(entries["efficiency_optimum"]),
+        )
     # Degenerate study (an optimum without a feasible cell): the paper's numbers alone.
     rows = []
-    quantities = {"efficiency_optimum": ("efficiency", "%", 100.0),
-                  "deterministic_rop_optimum": ("rop", "m h-1", 1.0 / M_PER_H),
-                  "robust_rop_optimum": ("E[ROP]", "m h-1", 1.0 / M_PER_H)}
+    quantities = {
+        "efficiency_optimum": ("efficiency", "%", 100.0),
+        "deterministic_rop_optimum": ("rop", "m h-1", 1.0 / M_PER_H),
+        "robust_rop_optimum": ("E[ROP]", "m h-1", 1.0 / M_PER_H),
+    }
     for name, paper in PAPER_RESULTS.items():
         quantity, unit, factor = quantities[name]
-        for q, u, value in (("V0", "m h-1", paper["V0"] / M_PER_H),
-                            ("Omega", "rpm", paper["Omega"] / RPM),
-                            (quantity, unit, paper["value"] * factor)):
-            rows.append({"result": name, "quantity": q, "unit": u, "paper": value,
-                         "ours": math.nan, "difference": math.nan})
+        for q, u, value in (
+            ("V0", "m h-1", paper["V0"] / M_PER_H),
+            ("Omega", "rpm", paper["Omega"] / RPM),
+            (quantity, unit, paper["value"] * factor),
+        ):
+            rows.append(
+                {
+                    "result": name,
+                    "quantity": q,
+                    "unit": u,
+                    "paper": value,
+                    "ours": math.nan,
+                    "difference": math.nan,
+                }
+            )
     return rows
 
 
-def write_table(rows: Sequence[Mapping[str, Any]], fields: Sequence[str],
-                csv_path: str | os.PathLike, markdown_path: str | os.PathLike | None = None,
-                title: str | None = None) -> None:
+def write_table(
+    rows: Sequence[Mapping[str, Any]],
+    fields: Sequence[str],
+    csv_path: str | os.PathLike,
+    markdown_path: str | os.PathLike | None = None,
+    title: str | None = None,
+) -> None:
     """Write rows as CSV and, optionally, as a Markdown table (atomically)."""
+
     def cell_text(value):
         if isinstance(value, float):
             return "" if math.isnan(value) else f"{value:.6g}"
@@ -161,8 +231,9 @@ def write_table(rows: Sequence[Mapping[str, Any]], fields: Sequence[str],
 
     lines = []
     buffer = StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(fields), extrasaction="ignore",
-                            lineterminator="\n")
+    writer = csv.DictWriter(
+        buffer, fieldnames=list(fields), extrasaction="ignore", lineterminator="\n"
+    )
     writer.writeheader()
     for row in rows:
         writer.writerow({key: row.get(key, "") for key in fields})

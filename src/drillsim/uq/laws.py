@@ -27,8 +27,9 @@ import inspect
 import math
 import numbers
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import chaospy
 import numpy as np
@@ -92,7 +93,7 @@ class BitRockLaws:
     mu: ParameterLaw
 
     @classmethod
-    def from_config(cls, section: Mapping[str, Any]) -> "BitRockLaws":
+    def from_config(cls, section: Mapping[str, Any]) -> BitRockLaws:
         """Build and validate the laws from the ``uncertainty`` config section.
 
         Parameters
@@ -143,7 +144,7 @@ class UncertaintyStudy:
     design: str
 
     @classmethod
-    def from_config(cls, section: Mapping[str, Any]) -> "UncertaintyStudy":
+    def from_config(cls, section: Mapping[str, Any]) -> UncertaintyStudy:
         """Build and validate the study from the ``uncertainty`` config section.
 
         All five keys (``alpha``, ``gamma``, ``mu``, ``seed``, ``design``) are required.
@@ -175,9 +176,7 @@ def _check_keys(
     allowed = set(required) | set(optional)
     for name in section:
         if name not in allowed:
-            raise ValueError(
-                f"{key}.{name}: unknown key (allowed: {', '.join(sorted(allowed))})"
-            )
+            raise ValueError(f"{key}.{name}: unknown key (allowed: {', '.join(sorted(allowed))})")
     for name in required:
         if name not in section:
             raise ValueError(f"{key}.{name}: missing key")
@@ -333,9 +332,7 @@ def _validate_indices(indices: Any) -> np.ndarray:
     if realisation_indices.ndim == 0:
         realisation_indices = realisation_indices.reshape(1)
     if realisation_indices.ndim != 1:
-        raise ValueError(
-            f"indices: must be one-dimensional, got shape {realisation_indices.shape}"
-        )
+        raise ValueError(f"indices: must be one-dimensional, got shape {realisation_indices.shape}")
     if realisation_indices.size and not np.issubdtype(realisation_indices.dtype, np.integer):
         raise ValueError(f"indices: must be integers, got dtype {realisation_indices.dtype}")
     realisation_indices = realisation_indices.astype(np.int64)

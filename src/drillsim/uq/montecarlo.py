@@ -8,7 +8,8 @@ simulation job, while editing the post-processing in :mod:`drillsim.pipeline` do
 
 from __future__ import annotations
 
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -20,8 +21,9 @@ from drillsim.units import M_PER_H, RPM
 def n_blocks(n_realizations: int, block_size: int) -> int:
     """Number of blocks ⌈n_realizations / block_size⌉."""
     if n_realizations < 1 or block_size < 1:
-        raise ValueError(f"n_realizations and block_size: must be >= 1, got "
-                         f"{n_realizations}, {block_size}")
+        raise ValueError(
+            f"n_realizations and block_size: must be >= 1, got {n_realizations}, {block_size}"
+        )
     return -(-n_realizations // block_size)
 
 
@@ -36,8 +38,9 @@ def block_realizations(block: int, block_size: int, n_realizations: int) -> rang
     ([4, 5, 6, 7], [8, 9])
     """
     if not 0 <= block < n_blocks(n_realizations, block_size):
-        raise ValueError(f"block: must be in [0, {n_blocks(n_realizations, block_size)}), "
-                         f"got {block}")
+        raise ValueError(
+            f"block: must be in [0, {n_blocks(n_realizations, block_size)}), got {block}"
+        )
     start = block * block_size
     return range(start, min(start + block_size, n_realizations))
 
@@ -60,9 +63,15 @@ def uncertainty_section(config: Mapping[str, Any]) -> dict[str, Any]:
     return {key: section[key] for key in keys if key in section}
 
 
-def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
-             realizations: Iterable[int] | None = None, progress: bool = False,
-             threads: int = 1):
+def run_cell(
+    model,
+    config: Mapping[str, Any],
+    V0: float,
+    Omega: float,
+    realizations: Iterable[int] | None = None,
+    progress: bool = False,
+    threads: int = 1,
+):
     """Simulate one cell, nominal or a block of realisations, as a Dataset.
 
     Parameters
@@ -93,9 +102,11 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
     from drillsim.io.provenance import provenance_attrs
 
     settings = SimulationSettings.from_dict(config.get("simulation"))
-    attrs = {**provenance_attrs(model.parameters),
-             "simulation_settings": canonical_json(settings.to_dict()),
-             "source_fingerprint": source_fingerprint()}
+    attrs = {
+        **provenance_attrs(model.parameters),
+        "simulation_settings": canonical_json(settings.to_dict()),
+        "source_fingerprint": source_fingerprint(),
+    }
     if realizations is None:
         result = simulate(model, V0, Omega, settings, progress=progress, threads=threads)
         attrs["bit_rock"] = "nominal (model.bit_rock)"
@@ -107,21 +118,41 @@ def run_cell(model, config: Mapping[str, Any], V0: float, Omega: float,
     monte_carlo = config.get("monte_carlo") or {}
     design_size = monte_carlo.get("n_realizations") if study.design == "lhs" else None
     draws = sample_realisations(study.laws, indices, study.seed, study.design, design_size)
-    result = simulate(model, V0, Omega, settings, alpha=draws["alpha"], gamma=draws["gamma"],
-                      mu=draws["mu"], progress=progress, threads=threads)
-    attrs.update({"bit_rock": "random realisations",
-                  "uncertainty": canonical_json(uncertainty_section(config)),
-                  "realization_range": f"{int(indices.min())}:{int(indices.max()) + 1}"})
+    result = simulate(
+        model,
+        V0,
+        Omega,
+        settings,
+        alpha=draws["alpha"],
+        gamma=draws["gamma"],
+        mu=draws["mu"],
+        progress=progress,
+        threads=threads,
+    )
+    attrs.update(
+        {
+            "bit_rock": "random realisations",
+            "uncertainty": canonical_json(uncertainty_section(config)),
+            "realization_range": f"{int(indices.min())}:{int(indices.max()) + 1}",
+        }
+    )
     dataset = result.to_dataset(attrs=attrs, realizations=indices)
     if not monte_carlo.get("time_series", False):
         dataset = dataset.drop_dims(["time", "station"], errors="ignore")
     return dataset
 
 
-
-def cell_command(config_path: str, model_path: str, V0: str, Omega: str, out: str,
-                 block: int | None = None, realizations: str | None = None,
-                 progress: bool = False, threads: int = 1) -> str:
+def cell_command(
+    config_path: str,
+    model_path: str,
+    V0: str,
+    Omega: str,
+    out: str,
+    block: int | None = None,
+    realizations: str | None = None,
+    progress: bool = False,
+    threads: int = 1,
+) -> str:
     """``drillsim cell``: run one cell from a config file and write it atomically.
 
     Parameters
@@ -165,24 +196,28 @@ def cell_command(config_path: str, model_path: str, V0: str, Omega: str, out: st
         for key in ("block_size", "n_realizations"):
             if key not in monte_carlo:
                 raise ConfigError(f"monte_carlo.{key}: needed by --block, missing")
-        indices = block_realizations(block, monte_carlo["block_size"],
-                                     monte_carlo["n_realizations"])
+        indices = block_realizations(
+            block, monte_carlo["block_size"], monte_carlo["n_realizations"]
+        )
     elif realizations is not None:
         indices = parse_realizations(realizations)
     else:
         indices = None
     model = load_model(model_path)
     simulation_started = time.perf_counter()
-    dataset = run_cell(model, config, drive_velocity, drive_speed, indices, progress=progress,
-                       threads=threads)
+    dataset = run_cell(
+        model, config, drive_velocity, drive_speed, indices, progress=progress, threads=threads
+    )
     simulation_time = time.perf_counter() - simulation_started
     write_dataset_atomic(dataset, out)
     status = dataset["status"].values
     rop = dataset["rop"].values[np.isfinite(dataset["rop"].values)]
     mean_rop = f"{rop.mean() / M_PER_H:.3f} m/h" if rop.size else "n/a"
     what = "nominal" if indices is None else f"realisations {indices.start}:{indices.stop}"
-    return (f"wrote {out}: V0 = {drive_velocity / M_PER_H:.3f} m/h, Omega = "
-            f"{drive_speed / RPM:.3f} rpm, {what}, {int((status != 0).sum())} of {status.size} "
-            f"failed, mean rop {mean_rop}, "
-            f"simulation {simulation_time:.2f} s, "
-            f"job {time.perf_counter() - started:.2f} s")
+    return (
+        f"wrote {out}: V0 = {drive_velocity / M_PER_H:.3f} m/h, Omega = "
+        f"{drive_speed / RPM:.3f} rpm, {what}, {int((status != 0).sum())} of {status.size} "
+        f"failed, mean rop {mean_rop}, "
+        f"simulation {simulation_time:.2f} s, "
+        f"job {time.perf_counter() - started:.2f} s"
+    )
