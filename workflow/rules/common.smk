@@ -55,16 +55,12 @@ for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUM
 # not the interpreter of this Snakemake process, so that a node with another layout, or a
 # conda environment, runs them. Without conda it must be on PATH here (jobs inherit PATH,
 # SLURM jobs too: the executor submits with --export=ALL).
-DRILLSIM = "drillsim"
-# (A variable, not the word in the shell commands: Snakemake's `code` trigger hashes a rule's
-# unexpanded command, so results made when DRILLSIM was `python -m drillsim` stay valid;
-# `snakemake --lint` notes the use of a global variable for that reason.)
 USES_CONDA = DeploymentMethod.CONDA in workflow.deployment_settings.deployment_method
 
 
 onstart:
     # Before the first job of a real run (not a dry run, not inside a job).
-    if not USES_CONDA and shutil.which(DRILLSIM) is None:
+    if not USES_CONDA and shutil.which("drillsim") is None:
         raise WorkflowError("drillsim: command not found on PATH: activate the environment "
                             "drillsim is installed in (e.g. `. .venv/bin/activate`, or run "
                             "through make) or use --sdm conda")

@@ -20,4 +20,4 @@ rule model:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | {DRILLSIM} model /dev/stdin --out {output} > {log} 2>&1"
+        "echo {params.config:q} | drillsim model /dev/stdin --out {output} > {log} 2>&1"

@@ -92,6 +92,8 @@ rule plot_sensitivity:
         source=script_source("plot_sensitivity.py"),
     log:
         "logs/plots/sensitivity.log",
+    conda:
+        CONDA_ENV
     script:
         "../scripts/plot_sensitivity.py"
 

@@ -37,5 +37,7 @@ rule summary:
         source=script_source("summary.py"),
     log:
         "logs/summary.log",
+    conda:
+        CONDA_ENV
     script:
         "../scripts/summary.py"

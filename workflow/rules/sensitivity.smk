@@ -18,5 +18,7 @@ rule sensitivity:
         source=script_source("sensitivity.py"),
     log:
         "logs/sensitivity.log",
+    conda:
+        CONDA_ENV
     script:
         "../scripts/sensitivity.py"

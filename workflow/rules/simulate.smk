@@ -25,7 +25,7 @@ rule simulate_nominal:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | {DRILLSIM} cell /dev/stdin --model {input.model}"
+        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm --out {output} > {log} 2>&1"
 
 
@@ -49,6 +49,6 @@ rule simulate_block:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | {DRILLSIM} cell /dev/stdin --model {input.model}"
+        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
         " --realizations {params.realizations} --out {output} > {log} 2>&1"
