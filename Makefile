@@ -14,7 +14,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 # Pipeline jobs call the `drillsim` command found on PATH (README "Pipeline"): the venv's.
 export PATH := $(CURDIR)/$(BIN):$(PATH)
 
-.PHONY: all install test cluster-test slurm-up slurm-down bench clean-venv
+.PHONY: all install test test-all lint check cluster-test slurm-up slurm-down bench clean-venv
 
 # The whole study with the default config (a few minutes on 2 cores): README "Pipeline".
 all: install
@@ -28,8 +28,22 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -e '.[test,cluster]'
 	touch $@
 
+# The fast suite (a few minutes): everything but the tests marked slow.
 test: install
+	$(BIN)/pytest -q -m "not slow"
+
+# Every test, the slow physics checks too (tests/test_cluster.py skips without SLURM).
+test-all: install
 	$(BIN)/pytest -q
+
+# ruff (lint and format) and Snakemake's linter; each fails on any finding.
+lint: install
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/snakemake --lint --configfile config/tiny.yaml
+
+# What CI runs (.ci/run, which also brings up SLURM for the cluster test).
+check: lint test-all
 
 # The tiny study through a single-node SLURM cluster on this machine (README "Cluster"):
 # brings SLURM up (installing it with apt-get, as root) unless one is already up, runs

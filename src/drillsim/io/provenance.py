@@ -63,7 +63,7 @@ def package_source_dir() -> Path:
     return Path(package_init).resolve().parent
 
 
-def _module_path(module: str, directory: Path) -> Path | None:
+def module_path(module: str, directory: Path) -> Path | None:
     """Source file of ``drillsim.a.b`` under ``directory`` (a module or a package)."""
     parts = module.split(".")[1:]
     candidates = (
@@ -109,7 +109,7 @@ def import_closure(entries: Iterable[str], directory: Path) -> set[str]:
         module = todo.pop()
         if module in seen:
             continue
-        path = _module_path(module, directory)
+        path = module_path(module, directory)
         if path is None:
             continue  # a name imported from a module, not a module
         seen.add(module)
@@ -132,7 +132,7 @@ def source_units(modules: Iterable[str], directory: Path) -> list[Path]:
         if parts and (directory / parts[0]).is_dir():
             files.update((directory / parts[0]).rglob("*.py"))
         else:
-            path = _module_path(module, directory)
+            path = module_path(module, directory)
             if path is not None:
                 files.add(path)
     return sorted(files)

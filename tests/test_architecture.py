@@ -1,0 +1,57 @@
+"""The package's layers (docs/architecture.md): imports flow one way, from top to bottom."""
+
+from pathlib import Path
+
+import pytest
+
+from drillsim.io import provenance
+
+PACKAGE_DIR = Path(provenance.package_source_dir())
+
+#: Layer of each top-level module or subpackage (docs/architecture.md).
+LAYERS = {
+    "drillsim": 0,
+    "config": 0,
+    "units": 0,
+    "_kernel_cache": 0,
+    "fe": 1,
+    "mechanics": 2,
+    "model": 3,
+    "io": 4,
+    "dynamics": 5,
+    "uq": 6,
+    "analysis": 7,
+    "pipeline": 8,
+    "plots": 9,
+    "report": 9,
+    "cli": 9,
+    "__main__": 10,
+}
+
+
+def layer(module: str) -> int:
+    parts = module.split(".")
+    return LAYERS["drillsim" if len(parts) == 1 else parts[1]]
+
+
+def modules():
+    for path in sorted(PACKAGE_DIR.rglob("*.py")):
+        relative = path.relative_to(PACKAGE_DIR).with_suffix("")
+        parts = [p for p in relative.parts if p != "__init__"]
+        yield path, ".".join(["drillsim", *parts])
+
+
+def test_every_module_has_a_layer():
+    for _, module in modules():
+        assert layer(module) >= 0, module
+
+
+@pytest.mark.parametrize("path, module", list(modules()), ids=lambda v: str(v))
+def test_imports_flow_one_way(path, module):
+    own = layer(module)
+    upward = sorted(
+        name
+        for name in provenance.imported_modules(path, module)
+        if provenance.module_path(name, PACKAGE_DIR) is not None and layer(name) > own
+    )
+    assert not upward, f"{module} (layer {own}) imports {upward} from a lower layer"
