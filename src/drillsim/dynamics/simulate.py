@@ -20,36 +20,8 @@ from drillsim.config import SimulationSettings
 from drillsim.dynamics.integrator import (
     FAILURES,
     INTEGRALS,
-    R_FACTORISATIONS,
-    R_FAILURE,
-    R_FAILURE_STEP,
-    R_FAILURE_TIME,
-    R_FIRST_ENERGY,
-    R_IMPACTS,
-    R_ITERATIONS,
-    R_LAST_ENERGY,
-    R_MAX_CONTACT_FORCE,
-    R_MAX_STEP,
-    R_MIN_STEP,
-    R_REJ_BIT,
-    R_REJ_CONTACT,
-    R_REJ_ENERGY,
-    R_REJ_ERROR,
-    R_REJ_ITERATION,
-    R_STATUS,
-    R_STEPS,
-    R_STRESS,
-    R_STRESS_ELEMENT,
-    R_STRESS_TIME,
-    R_TANGENTS,
     RUN,
     SERIES,
-    SS_CONTACT_TIME,
-    SS_IMPACTS,
-    SS_MAX_FORCE,
-    ST_FORCE,
-    ST_V,
-    ST_W,
     STATION_SCALARS,
     STATION_SERIES,
     ReducedSystem,
@@ -395,43 +367,47 @@ def simulate(
         bar.close()
 
     duration = settings.t_final
-    failed = run[:, R_STATUS] != 0
-    nan_if_failed = lambda a: np.where(failed, np.nan, a)  # noqa: E731
-    energy_change = run[:, R_LAST_ENERGY] - run[:, R_FIRST_ENERGY]
+    # The kernel's flat outputs by name (their layouts are RUN, INTEGRALS, ... above).
+    runs = {name: run[:, k] for k, name in enumerate(RUN)}
     total = {name: integrals[:, k] for k, name in enumerate(INTEGRALS)}
+    at_stations = {name: station_series[:, k] for k, name in enumerate(STATION_SERIES)}
+    per_station = {name: station_scalars[:, k] for k, name in enumerate(STATION_SCALARS)}
+    failed = runs["status"] != 0
+    nan_if_failed = lambda a: np.where(failed, np.nan, a)  # noqa: E731
+    energy_change = runs["last_energy"] - runs["first_energy"]
     residual = (
         total["p_in_full"] - energy_change - total["damping"] - total["contact"] - total["p_bit"]
     )
     with np.errstate(invalid="ignore", divide="ignore"):
         efficiency = total["p_out"] / total["p_in"]
     fe = model.fe
-    lateral_v = station_series[:, ST_V]
-    lateral_w = station_series[:, ST_W]
+    lateral_v = at_stations["lateral_v"]
+    lateral_w = at_stations["lateral_w"]
     stations = {
         "lateral_displacement": np.hypot(lateral_v, lateral_w),
         "lateral_v": lateral_v,
         "lateral_w": lateral_w,
-        "contact_force": station_series[:, ST_FORCE],
+        "contact_force": at_stations["contact_force"],
     }
     reasons = [
-        _failure_message(run[b, R_FAILURE], run[b, R_FAILURE_TIME], run[b, R_FAILURE_STEP])
+        _failure_message(runs["failure"][b], runs["failure_time"][b], runs["failure_step"][b])
         for b in range(n_batch)
     ]
     step_counts = {
-        name: run[:, k].astype(np.int64)
-        for name, k in (
-            ("n_steps", R_STEPS),
-            ("n_iterations", R_ITERATIONS),
-            ("n_tangents", R_TANGENTS),
-            ("n_factorisations", R_FACTORISATIONS),
-            ("rejected_contact", R_REJ_CONTACT),
-            ("rejected_bit", R_REJ_BIT),
-            ("rejected_error", R_REJ_ERROR),
-            ("rejected_iteration", R_REJ_ITERATION),
-            ("rejected_energy", R_REJ_ENERGY),
+        name: runs[name].astype(np.int64)
+        for name in (
+            "n_steps",
+            "n_iterations",
+            "n_tangents",
+            "n_factorisations",
+            "rejected_contact",
+            "rejected_bit",
+            "rejected_error",
+            "rejected_iteration",
+            "rejected_energy",
         )
     }
-    station_values = lambda k: np.where(failed[:, None], np.nan, station_scalars[:, k])  # noqa: E731
+    station_values = lambda name: np.where(failed[:, None], np.nan, per_station[name])  # noqa: E731
     return SimulationResult(
         drive_velocity=float(drive_velocity),
         drive_speed=float(drive_speed),
@@ -442,11 +418,11 @@ def simulate(
         failure_reason=reasons,
         rop=nan_if_failed(total["rop"] / duration),
         efficiency=nan_if_failed(efficiency),
-        max_von_mises=nan_if_failed(run[:, R_STRESS]),
+        max_von_mises=nan_if_failed(runs["max_von_mises"]),
         max_von_mises_position=nan_if_failed(
-            fe.x[run[:, R_STRESS_ELEMENT].astype(int)] + 0.5 * fe.element_length
+            fe.x[runs["max_von_mises_element"].astype(int)] + 0.5 * fe.element_length
         ),
-        max_von_mises_time=nan_if_failed(run[:, R_STRESS_TIME]),
+        max_von_mises_time=nan_if_failed(runs["max_von_mises_time"]),
         mean_bit_velocity=nan_if_failed(total["bit_velocity"] / duration),
         off_rock_fraction=nan_if_failed(total["off_rock"] / duration),
         work_input=nan_if_failed(total["p_in_full"]),
@@ -455,14 +431,14 @@ def simulate(
         damping_dissipation=nan_if_failed(total["damping"]),
         contact_dissipation=nan_if_failed(total["contact"]),
         energy_residual=nan_if_failed(residual),
-        n_impacts=nan_if_failed(run[:, R_IMPACTS]),
-        max_contact_force=nan_if_failed(run[:, R_MAX_CONTACT_FORCE]),
+        n_impacts=nan_if_failed(runs["n_impacts"]),
+        max_contact_force=nan_if_failed(runs["max_contact_force"]),
         contact_fraction=nan_if_failed(total["contact_nodes"] / (duration * fe.n_nodes)),
-        station_impacts=station_values(SS_IMPACTS),
-        station_contact_fraction=station_values(SS_CONTACT_TIME) / duration,
-        station_max_contact_force=station_values(SS_MAX_FORCE),
-        min_step=run[:, R_MIN_STEP].copy(),
-        max_step=run[:, R_MAX_STEP].copy(),
+        station_impacts=station_values("impacts"),
+        station_contact_fraction=station_values("contact_time") / duration,
+        station_max_contact_force=station_values("max_contact_force"),
+        min_step=runs["min_step"].copy(),
+        max_step=runs["max_step"].copy(),
         step_counts=step_counts,
         gap=float(model.parameters.gap),
         times=np.arange(n_out) * control.output_interval,
