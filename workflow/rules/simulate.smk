@@ -4,6 +4,9 @@
 # the simulation settings and physics source for every cell; the laws, seed, design and
 # the block's realisation range for a block -- never n_realizations (raising it only adds
 # blocks; the lhs design is the exception, see drillsim.pipeline.jobs.block_job_config).
+# A block job integrates `threads` realisations at once (one per core, bit-identical
+# whatever the number): 1 by default, where jobs side by side fill the cores; on a
+# cluster `--set-threads simulate_block=8` gives each block job 8 cores.
 
 
 rule simulate_nominal:
@@ -51,4 +54,4 @@ rule simulate_block:
     shell:
         "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
-        " --realizations {params.realizations} --out {output} > {log} 2>&1"
+        " --realizations {params.realizations} --threads {threads} --out {output} > {log} 2>&1"
