@@ -23,19 +23,15 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 def load_config(path: Path) -> dict:
-    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
-    for key, value in (yaml.safe_load(path.read_text()) or {}).items():
-        if isinstance(value, dict):
-            config.setdefault(key, {}).update(value)
-        else:
-            config[key] = value
-    return config
+    """config/config.yaml overlaid by ``path`` and validated, as the pipeline reads them."""
+    from drillsim.config import load_config, validate_config
+
+    return validate_config(load_config(REPO / "config" / "config.yaml", path))
 
 
 def write_cells(root: Path, config: dict) -> int:

@@ -4,16 +4,39 @@ Every modelling choice that the paper (Cunha Jr, Soize & Sampaio 2015) leaves op
 field here with a documented default; ``docs/model.md`` lists them. Units are SI
 throughout: m, s, kg, N, Pa, rad.
 
-The configuration file has (among the pipeline's own sections) a ``model:`` section read
-by :func:`ModelParameters.from_dict` and a ``simulation:`` section read by
-:func:`SimulationSettings.from_dict`. Any wrong value raises :class:`ConfigError` with a
-one-line message that names the key, for example
-``model.outer_radius: must be greater than model.inner_radius (0.05), got 0.04``.
+One source, one path
+--------------------
+The JSON schema shipped in the package, ``drillsim/config.schema.yaml`` (:data:`SCHEMA_PATH`;
+``workflow/schemas/config.schema.yaml`` links to it), is the single source of
+
+* every **default** (the dataclass field defaults below are read from it, the pipeline's
+  defaults are filled in from it, ``config/README.md`` is generated from it:
+  ``python -m drillsim.config --markdown > config/README.md``);
+* every **per-key rule**: the keys of each section (unknown keys are errors), types,
+  allowed values and ranges.
+
+:func:`validate_config` (the whole config, used by the pipeline) and :func:`config_section`
+(one section, used by every reader of a section: :meth:`ModelParameters.from_dict`,
+:meth:`SimulationSettings.from_dict`, :class:`drillsim.pipeline.grids.StudyPlan`, ...) apply
+it the same way: numbers written as strings are read (:func:`coerce_numeric_strings`),
+the schema is checked and missing keys take its defaults. What a schema cannot say lives
+here once: finite numbers (:func:`_coerce`) and the cross-field rules of the model and the
+simulation (``R_int < R_ext < R_bh``, ``time_step <= t_final``, ...); the cross-field rules
+of the study (windows, convergence cells, the laws) live in :mod:`drillsim.pipeline` and
+:mod:`drillsim.uq.laws`. Only ``model.n_elements >= 4`` is also tested before the schema,
+so that its message gives the reason.
+
+Any wrong value raises :class:`ConfigError` with a one-line message that names the key,
+for example ``model.outer_radius: must be greater than model.inner_radius (0.05), got 0.04``.
+:func:`load_config` is the one YAML config loader (files merged as Snakemake merges
+``--configfile`` files).
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 import math
 import numbers
 import types
@@ -25,12 +48,63 @@ from typing import Any
 
 import yaml
 
-#: Static correction vectors the reduced basis can hold (see drillsim.fe.reduction).
-STATIC_CORRECTION_NAMES = ("bit_force", "bit_torque", "uniform_axial", "uniform_torque")
-
 
 class ConfigError(ValueError):
     """A configuration value is missing, of the wrong type or out of range."""
+
+
+#: The configuration schema: keys, types, ranges, descriptions and defaults.
+SCHEMA_PATH = Path(__file__).resolve().with_name("config.schema.yaml")
+
+
+@functools.cache
+def _schema_text() -> str:
+    return SCHEMA_PATH.read_text()
+
+
+def schema() -> dict[str, Any]:
+    """The configuration schema (a fresh copy of :data:`SCHEMA_PATH`, parsed)."""
+    return yaml.safe_load(_schema_text())
+
+
+@functools.cache
+def _cached_schema() -> dict[str, Any]:
+    return schema()
+
+
+def schema_defaults(node: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Nested dict of the schema's defaults (every key that has one; objects recursively).
+
+    Parameters
+    ----------
+    node : mapping, optional
+        A schema node with ``properties``; default: the whole schema.
+    """
+    node = _cached_schema() if node is None else node
+    out: dict[str, Any] = {}
+    for name, sub in node.get("properties", {}).items():
+        if sub.get("type") == "object" and "properties" in sub:
+            out[name] = schema_defaults(sub)
+        elif "default" in sub:
+            out[name] = copy.deepcopy(sub["default"])
+    return out
+
+
+def schema_default(key: str) -> Any:
+    """Schema default of a dotted key (``"simulation.t_final"``); lists become tuples."""
+    node = _cached_schema()
+    for part in key.split("."):
+        node = node["properties"][part]
+    value = copy.deepcopy(node["default"])
+    return tuple(value) if isinstance(value, list) else value
+
+
+#: Static correction vectors the reduced basis can hold (see drillsim.fe.reduction).
+STATIC_CORRECTION_NAMES: tuple[str, ...] = tuple(
+    _cached_schema()["properties"]["model"]["properties"]["reduced_basis"]["properties"][
+        "static_corrections"
+    ]["items"]["enum"]
+)
 
 
 @dataclass(frozen=True)
@@ -53,11 +127,11 @@ class WallContact:
         friction and v = R_bh θ̇x (the surface speed) for the friction torque.
     """
 
-    stiffness_linear: float = 1.0e10
-    stiffness_cubic: float = 1.0e16
-    damping: float = 1.0e16
-    friction: float = 0.3
-    sign_velocity: float = 1.0e-3
+    stiffness_linear: float = schema_default("model.wall.stiffness_linear")
+    stiffness_cubic: float = schema_default("model.wall.stiffness_cubic")
+    damping: float = schema_default("model.wall.damping")
+    friction: float = schema_default("model.wall.friction")
+    sign_velocity: float = schema_default("model.wall.sign_velocity")
 
 
 @dataclass(frozen=True)
@@ -74,9 +148,9 @@ class BitRock:
         μ_BR, bit-rock friction coefficient.
     """
 
-    alpha: float = 400.0
-    gamma: float = 30.0e3
-    mu: float = 0.4
+    alpha: float = schema_default("model.bit_rock.alpha")
+    gamma: float = schema_default("model.bit_rock.gamma")
+    mu: float = schema_default("model.bit_rock.mu")
 
 
 @dataclass(frozen=True)
@@ -101,14 +175,9 @@ class ReducedBasisSettings:
         pure 49-mode basis.
     """
 
-    n_modes: int = 49
-    cutoff_hz: float | None = None
-    static_corrections: tuple[str, ...] = (
-        "bit_force",
-        "bit_torque",
-        "uniform_axial",
-        "uniform_torque",
-    )
+    n_modes: int = schema_default("model.reduced_basis.n_modes")
+    cutoff_hz: float | None = schema_default("model.reduced_basis.cutoff_hz")
+    static_corrections: tuple[str, ...] = schema_default("model.reduced_basis.static_corrections")
 
 
 @dataclass(frozen=True)
@@ -153,28 +222,33 @@ class ModelParameters:
         See :class:`WallContact`, :class:`BitRock`, :class:`ReducedBasisSettings`.
     """
 
-    length: float = 100.0
-    inner_radius: float = 0.050
-    outer_radius: float = 0.080
-    borehole_radius: float = 0.095
-    density: float = 7900.0
-    young_modulus: float = 203.0e9
-    poisson_ratio: float = 0.3
-    shear_factor: float = 6.0 / 7.0
-    gravity: float = 9.81
-    damping: float = 0.01
-    n_elements: int = 500
-    ultimate_tensile_strength: float = 650.0e6
-    initial_state: str = "static"
-    strain_measure: str = "objective"
+    length: float = schema_default("model.length")
+    inner_radius: float = schema_default("model.inner_radius")
+    outer_radius: float = schema_default("model.outer_radius")
+    borehole_radius: float = schema_default("model.borehole_radius")
+    density: float = schema_default("model.density")
+    young_modulus: float = schema_default("model.young_modulus")
+    poisson_ratio: float = schema_default("model.poisson_ratio")
+    shear_factor: float = schema_default("model.shear_factor")
+    gravity: float = schema_default("model.gravity")
+    damping: float = schema_default("model.damping")
+    n_elements: int = schema_default("model.n_elements")
+    ultimate_tensile_strength: float = schema_default("model.ultimate_tensile_strength")
+    initial_state: str = schema_default("model.initial_state")
+    strain_measure: str = schema_default("model.strain_measure")
     wall: WallContact = field(default_factory=WallContact)
     bit_rock: BitRock = field(default_factory=BitRock)
     reduced_basis: ReducedBasisSettings = field(default_factory=ReducedBasisSettings)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None, prefix: str = "model") -> ModelParameters:
-        """Build from the ``model:`` section of a config; missing keys take defaults."""
-        params = _build(cls, data or {}, prefix)
+        """Build from the ``model:`` section of a config; missing keys take the defaults.
+
+        The section is checked by the schema (:func:`config_section`), then by the
+        cross-field rules (R_int < R_ext < R_bh). Raises :class:`ConfigError` naming the key.
+        """
+        _check_element_count(data, prefix)
+        params = _build(cls, config_section({"model": data}, "model", prefix), prefix)
         _check_model(params, prefix)
         return params
 
@@ -234,7 +308,8 @@ class SimulationSettings:
     Attributes
     ----------
     t_final : float
-        End of the analysis window t_f, s (the window starts at t_0 = 0).
+        End of the analysis window t_f, s (the window starts at t_0 = 0). The default,
+        2 s, is the pipeline's default study's; the paper's 10 s is config/paper.yaml's.
     time_step : float
         Newmark time step Δt, s: the step of ``step_control: fixed``, the first step of
         ``adaptive``; the output grid is ``output_stride`` × ``time_step`` in both.
@@ -277,51 +352,37 @@ class SimulationSettings:
         V0 (1 − cos(π t/τ))/2 (and Ω likewise) up to t = τ; must be 0 with ``rigid``.
     """
 
-    t_final: float = 10.0
-    time_step: float = 2.0e-4
-    step_control: str = "adaptive"
-    max_time_step: float = 1.0e-3
-    min_time_step: float = 1.0e-8
-    step_tolerance: float = 1.0e-7
-    energy_tolerance: float = 0.05
-    iteration: str = "newton"
-    tolerance: float = 1.0e-6
-    max_iterations: int = 30
-    max_halvings: int = 4
-    tangent_refresh: int = 200
-    output_stride: int = 25
-    stations: tuple[float, ...] = (0.25, 0.5, 0.75)
-    initial_velocity: str = "rigid"
-    drive_ramp_time: float = 0.0
+    t_final: float = schema_default("simulation.t_final")
+    time_step: float = schema_default("simulation.time_step")
+    step_control: str = schema_default("simulation.step_control")
+    max_time_step: float = schema_default("simulation.max_time_step")
+    min_time_step: float = schema_default("simulation.min_time_step")
+    step_tolerance: float = schema_default("simulation.step_tolerance")
+    energy_tolerance: float = schema_default("simulation.energy_tolerance")
+    iteration: str = schema_default("simulation.iteration")
+    tolerance: float = schema_default("simulation.tolerance")
+    max_iterations: int = schema_default("simulation.max_iterations")
+    max_halvings: int = schema_default("simulation.max_halvings")
+    tangent_refresh: int = schema_default("simulation.tangent_refresh")
+    output_stride: int = schema_default("simulation.output_stride")
+    stations: tuple[float, ...] = schema_default("simulation.stations")
+    initial_velocity: str = schema_default("simulation.initial_velocity")
+    drive_ramp_time: float = schema_default("simulation.drive_ramp_time")
 
     @classmethod
     def from_dict(
         cls, data: Mapping[str, Any] | None, prefix: str = "simulation"
     ) -> SimulationSettings:
-        settings = _build(cls, data or {}, prefix)
-        _positive(settings, prefix, "t_final", "time_step", "tolerance")
-        _positive(settings, prefix, "max_iterations", "output_stride")
-        _positive(
-            settings, prefix, "max_time_step", "min_time_step", "step_tolerance", "energy_tolerance"
-        )
-        for key, allowed in (
-            ("step_control", ("adaptive", "fixed")),
-            ("iteration", ("newton", "fixed_point")),
-            ("initial_velocity", ("rigid", "rest")),
-        ):
-            if getattr(settings, key) not in allowed:
-                raise ConfigError(
-                    f"{prefix}.{key}: must be one of {', '.join(allowed)}, "
-                    f"got {getattr(settings, key)!r}"
-                )
+        """Build from the ``simulation:`` section of a config; missing keys take the defaults.
+
+        The section is checked by the schema (:func:`config_section`), then by the
+        cross-field rules below. Raises :class:`ConfigError` naming the key.
+        """
+        settings = _build(cls, config_section({"simulation": data}, "simulation", prefix), prefix)
         if settings.min_time_step > settings.max_time_step:
             raise ConfigError(
                 f"{prefix}.min_time_step: must not exceed {prefix}.max_time_step "
                 f"({settings.max_time_step}), got {settings.min_time_step}"
-            )
-        if settings.drive_ramp_time < 0:
-            raise ConfigError(
-                f"{prefix}.drive_ramp_time: must be >= 0, got {settings.drive_ramp_time}"
             )
         if settings.initial_velocity == "rest" and settings.drive_ramp_time <= 0:
             raise ConfigError(
@@ -339,23 +400,30 @@ class SimulationSettings:
                 f"{prefix}.time_step: must not exceed {prefix}.t_final "
                 f"({settings.t_final}), got {settings.time_step}"
             )
-        if settings.max_halvings < 0 or settings.tangent_refresh < 0:
-            key = "max_halvings" if settings.max_halvings < 0 else "tangent_refresh"
-            raise ConfigError(f"{prefix}.{key}: must be >= 0, got {getattr(settings, key)}")
-        for s in settings.stations:
-            if not 0.0 <= s <= 1.0:
-                raise ConfigError(
-                    f"{prefix}.stations: positions are fractions of L in [0, 1], got {s}"
-                )
         return settings
 
     def to_dict(self) -> dict[str, Any]:
         return _to_plain(self)
 
 
-def load_config(path: str | Path) -> dict[str, Any]:
-    """Read a YAML config file into a dict; errors name the file."""
-    path = Path(path)
+def load_config(*paths: str | Path) -> dict[str, Any]:
+    """Read YAML config files into one dict; errors name the file.
+
+    Each file after the first is merged into the result as Snakemake merges
+    ``--configfile`` files over the Snakefile's ``configfile:`` (a mapping is merged key by
+    key, recursively; any other value replaces). Nothing is validated here: readers of a
+    section validate it (:func:`config_section`), the pipeline the whole config
+    (:func:`validate_config`).
+    """
+    if not paths:
+        raise TypeError("load_config: expected at least one path")
+    merged: dict[str, Any] = {}
+    for path in paths:
+        _merge_into(merged, _load_one(Path(path)))
+    return merged
+
+
+def _load_one(path: Path) -> dict[str, Any]:
     try:
         text = path.read_text()
     except OSError as exc:
@@ -371,77 +439,257 @@ def load_config(path: str | Path) -> dict[str, Any]:
     return data
 
 
+def _merge_into(target: dict, source: Mapping) -> None:
+    # snakemake.utils.update_config: mappings merge recursively, other values replace.
+    for key, value in source.items():
+        if isinstance(value, Mapping) and isinstance(target.get(key), dict):
+            _merge_into(target[key], value)
+        else:
+            target[key] = copy.deepcopy(value)
+
+
 def load_model_parameters(path: str | Path) -> ModelParameters:
     """Model parameters from the ``model:`` section of a YAML config file."""
     return ModelParameters.from_dict(load_config(path).get("model"))
 
 
 # ----------------------------------------------------------------------------------------
-# Generic typed loading from nested dicts.
+# The schema: validation with defaults, numbers written as strings, one-line errors.
+
+
+def validate_config(config: dict[str, Any]) -> dict[str, Any]:
+    """Check a whole config against the schema and fill in its defaults, in place.
+
+    Numbers written as strings are read first (:func:`coerce_numeric_strings`), then every
+    key is checked and every missing key with a default is set (as
+    ``snakemake.utils.validate(config, schema, set_default=True)`` does). The cross-field
+    rules are :func:`drillsim.pipeline.checks.check_config`'s.
+
+    Returns
+    -------
+    dict
+        ``config`` itself.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key (:func:`describe_validation_error`) of the first error.
+    """
+    root = _cached_schema()
+    coerce_numeric_strings(config, root)
+    _raise_first_error(_validator(None), config, "")
+    return config
+
+
+def config_section(config: Mapping[str, Any], name: str, prefix: str | None = None) -> dict:
+    """Section ``name`` of ``config``, checked by the schema, with every default filled in.
+
+    A missing or null section is an empty one (every key takes its default). ``config`` is
+    not modified: the result is a new dict.
+
+    Parameters
+    ----------
+    config : mapping
+        A (partial) config.
+    name : str
+        Section name, a key of the schema (``"model"``, ``"study"``, ...).
+    prefix : str, optional
+        How error messages name the section (default ``name``).
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key.
+    """
+    prefix = name if prefix is None else prefix
+    section = config.get(name)
+    section = {} if section is None else copy.deepcopy(section)
+    if not isinstance(section, Mapping):
+        raise ConfigError(f"{prefix}: must be a mapping, got {type(section).__name__}")
+    section = dict(section)
+    coerce_numeric_strings(section, _section_schema(name))
+    _raise_first_error(_validator(name), section, prefix)
+    return section
+
+
+@functools.cache
+def _section_schema(name: str) -> dict[str, Any]:
+    root = _cached_schema()
+    return {**root["properties"][name], "$defs": root["$defs"]}
+
+
+@functools.cache
+def _validator(name: str | None):
+    """A validator filling in the schema's defaults (None: the whole config)."""
+    import jsonschema
+
+    base = jsonschema.Draft202012Validator
+    properties = base.VALIDATORS["properties"]
+
+    def set_defaults(validator, subschemas, instance, node):
+        # As snakemake.utils.validate(set_default=True), with a copy of each default.
+        if isinstance(instance, dict):
+            for key, subschema in subschemas.items():
+                if "default" in subschema and key not in instance:
+                    instance[key] = copy.deepcopy(subschema["default"])
+        yield from properties(validator, subschemas, instance, node)
+
+    # numpy scalars are numbers (YAML gives none; library callers may).
+    checker = base.TYPE_CHECKER.redefine_many(
+        {
+            "number": lambda _, v: isinstance(v, numbers.Real) and not isinstance(v, bool),
+            "integer": lambda _, v: (
+                (isinstance(v, numbers.Integral) and not isinstance(v, bool))
+                or (isinstance(v, float) and v.is_integer())
+            ),
+        }
+    )
+    cls = jsonschema.validators.extend(base, {"properties": set_defaults}, type_checker=checker)
+    return cls(_cached_schema() if name is None else _section_schema(name))
+
+
+def _raise_first_error(validator, instance, prefix: str) -> None:
+    for error in validator.iter_errors(instance):
+        raise ConfigError(describe_validation_error(error, prefix)) from None
+
+
+def describe_validation_error(error, prefix: str = "") -> str:
+    """One line naming the config key of a :class:`jsonschema.ValidationError`.
+
+    ``study.p_risk: 1.5 is greater than the maximum of 1``; for an unknown key
+    ``study.colour: unknown key (expected one of: ...)``; for a list item
+    ``model.reduced_basis.static_corrections: item 0: 'x' is not one of [...]``.
+
+    Parameters
+    ----------
+    error : jsonschema.ValidationError
+    prefix : str
+        Dotted key of the validated instance (``""`` for a whole config).
+    """
+    names = [prefix] if prefix else []
+    items = []
+    for part in error.absolute_path:
+        (items if isinstance(part, int) else names).append(str(part))
+    path = ".".join(names)
+    if error.validator == "additionalProperties" and isinstance(error.instance, Mapping):
+        allowed = set((error.schema or {}).get("properties", {}))
+        unknown = sorted(set(error.instance) - allowed)
+        if unknown:
+            key = f"{path}.{unknown[0]}" if path else str(unknown[0])
+            expected = ", ".join(sorted(allowed))
+            return f"{key}: unknown key (expected one of: {expected})"
+    where = "".join(f"item {index}: " for index in items)
+    return f"{path or 'config'}: {where}{error.message}"
+
+
+def coerce_numeric_strings(config: dict, schema: Mapping[str, Any]) -> list[str]:
+    """Read numbers written as strings where the schema expects a number, in place.
+
+    YAML 1.1 (PyYAML) reads ``2e-4`` or ``1e10`` (no dot, or no sign in the exponent) as
+    strings. The rule: where the schema expects a ``number``, a string that Python's
+    ``float()`` reads as a finite number becomes that number; any other string is left for
+    the schema to refuse. Integers are never read from strings.
+
+    Parameters
+    ----------
+    config : dict
+        A config or a section (modified in place).
+    schema : mapping
+        Its schema node (:func:`schema` for a whole config); ``$ref`` to ``#/$defs/...``
+        are followed in ``schema``.
+
+    Returns
+    -------
+    list of str
+        The dotted keys that were converted.
+    """
+    converted: list[str] = []
+
+    def resolve(node):
+        while isinstance(node, Mapping) and "$ref" in node:
+            ref = node["$ref"]
+            if not ref.startswith("#/"):
+                return node
+            target = schema
+            for part in ref[2:].split("/"):
+                target = target[part]
+            node = {**target, **{k: v for k, v in node.items() if k != "$ref"}}
+        return node
+
+    def expects_number(node) -> bool:
+        kinds = node.get("type")
+        kinds = [kinds] if isinstance(kinds, str) else list(kinds or [])
+        return "number" in kinds and "string" not in kinds
+
+    def visit(value, node, key):
+        node = resolve(node)
+        if not isinstance(node, Mapping):
+            return value
+        if isinstance(value, str) and expects_number(node):
+            try:
+                number = float(value)
+            except ValueError:
+                return value
+            if math.isfinite(number):
+                converted.append(key)
+                return number
+            return value
+        if isinstance(value, dict):
+            properties = node.get("properties") or {}
+            for name in list(value):
+                if name in properties:
+                    value[name] = visit(
+                        value[name], properties[name], f"{key}.{name}" if key else name
+                    )
+        elif isinstance(value, list):
+            items = node.get("items")
+            if items is not None:
+                for index, item in enumerate(value):
+                    value[index] = visit(item, items, key)
+        for branch in node.get("oneOf", []) + node.get("anyOf", []):
+            branch = resolve(branch)
+            if isinstance(value, list) and "items" in branch:
+                value = visit(value, branch, key)
+        return value
+
+    visit(config, schema, "")
+    return converted
+
+
+# ----------------------------------------------------------------------------------------
+# Typed building from a checked section.
 
 
 def _build(cls, data: Mapping[str, Any], prefix: str):
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"{prefix}: must be a mapping, got {type(data).__name__}")
+    """``cls`` from a section the schema has checked and completed (nested dataclasses too)."""
     hints = typing.get_type_hints(cls)
-    names = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - names)
-    if unknown:
-        raise ConfigError(
-            f"{prefix}.{unknown[0]}: unknown key (expected one of: {', '.join(sorted(names))})"
-        )
     values = {}
-    for name in names & set(data):
-        values[name] = _coerce(data[name], hints[name], f"{prefix}.{name}")
+    for f in dataclasses.fields(cls):
+        values[f.name] = _coerce(data[f.name], hints[f.name], f"{prefix}.{f.name}")
     return cls(**values)
 
 
 def _coerce(value: Any, hint: Any, key: str):
+    """The checked ``value`` as the field type ``hint``; numbers must be finite."""
     origin = typing.get_origin(hint)
     if dataclasses.is_dataclass(hint):
-        return _build(hint, value if value is not None else {}, key)
+        return _build(hint, value, key)
     if origin in (typing.Union, types.UnionType):
         args = [a for a in typing.get_args(hint) if a is not type(None)]
-        if value is None:
-            return None
-        return _coerce(value, args[0], key)
+        return None if value is None else _coerce(value, args[0], key)
     if origin is tuple:
         (item,) = {a for a in typing.get_args(hint) if a is not Ellipsis}
-        if not isinstance(value, (list, tuple)):
-            raise ConfigError(f"{key}: must be a list, got {type(value).__name__}")
         return tuple(_coerce(v, item, key) for v in value)
     if hint is float:
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            value = _number_from_string(value, key)
         value = float(value)
         if not math.isfinite(value):
             raise ConfigError(f"{key}: must be a finite number, got {value}")
         return value
     if hint is int:
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-            if isinstance(value, numbers.Real) and float(value).is_integer():
-                return int(value)
-            raise ConfigError(f"{key}: must be an integer, got {value!r}")
         return int(value)
-    if hint is str:
-        if not isinstance(value, str):
-            raise ConfigError(f"{key}: must be a string, got {value!r}")
-        return value
-    if hint is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(f"{key}: must be true or false, got {value!r}")
+    if hint in (str, bool):
         return value
     raise TypeError(f"unsupported config type {hint} for {key}")
-
-
-def _number_from_string(value: Any, key: str) -> float:
-    # YAML 1.1 reads "1e10" (no dot) as a string: accept numeric strings, reject the rest.
-    if isinstance(value, str):
-        try:
-            return float(value)
-        except ValueError:
-            pass
-    raise ConfigError(f"{key}: must be a number, got {value!r}")
 
 
 def _to_plain(obj):
@@ -452,32 +700,18 @@ def _to_plain(obj):
     return obj
 
 
-def _positive(obj, prefix: str, *names: str) -> None:
-    for name in names:
-        value = getattr(obj, name)
-        if not value > 0:
-            raise ConfigError(f"{prefix}.{name}: must be > 0, got {value}")
+def _check_element_count(data: Any, prefix: str) -> None:
+    # Also the schema's minimum; tested first so that the message gives the reason.
+    n = data.get("n_elements") if isinstance(data, Mapping) else None
+    if isinstance(n, numbers.Integral) and not isinstance(n, bool) and n < 4:
+        raise ConfigError(
+            f"{prefix}.n_elements: must be >= 4 (each field group needs free "
+            f"DOFs for its modes), got {n}"
+        )
 
 
 def _check_model(p: ModelParameters, prefix: str) -> None:
-    _positive(
-        p,
-        prefix,
-        "length",
-        "inner_radius",
-        "outer_radius",
-        "borehole_radius",
-        "density",
-        "young_modulus",
-        "shear_factor",
-        "n_elements",
-        "ultimate_tensile_strength",
-    )
-    if p.n_elements < 4:
-        raise ConfigError(
-            f"{prefix}.n_elements: must be >= 4 (each field group needs free "
-            f"DOFs for its modes), got {p.n_elements}"
-        )
+    """Cross-field rules of the model section (the schema checks each key alone)."""
     if p.inner_radius >= p.outer_radius:
         raise ConfigError(
             f"{prefix}.outer_radius: must be greater than {prefix}.inner_radius "
@@ -488,36 +722,3 @@ def _check_model(p: ModelParameters, prefix: str) -> None:
             f"{prefix}.borehole_radius: must be greater than {prefix}.outer_radius "
             f"({p.outer_radius}): the borehole is smaller than the pipe, got {p.borehole_radius}"
         )
-    if not -1.0 < p.poisson_ratio < 0.5:
-        raise ConfigError(f"{prefix}.poisson_ratio: must be in (-1, 0.5), got {p.poisson_ratio}")
-    for name in ("gravity", "damping"):
-        if getattr(p, name) < 0:
-            raise ConfigError(f"{prefix}.{name}: must be >= 0, got {getattr(p, name)}")
-    if p.strain_measure not in ("objective", "literal"):
-        raise ConfigError(
-            f"{prefix}.strain_measure: must be 'objective' or 'literal', got {p.strain_measure!r}"
-        )
-    if p.initial_state not in ("static", "straight"):
-        raise ConfigError(
-            f"{prefix}.initial_state: must be 'static' or 'straight', got {p.initial_state!r}"
-        )
-    w = p.wall
-    _positive(w, f"{prefix}.wall", "sign_velocity")
-    for name in ("stiffness_linear", "stiffness_cubic", "damping", "friction"):
-        if getattr(w, name) < 0:
-            raise ConfigError(f"{prefix}.wall.{name}: must be >= 0, got {getattr(w, name)}")
-    b = p.bit_rock
-    _positive(b, f"{prefix}.bit_rock", "alpha", "gamma")
-    if not 0 <= b.mu <= 1:
-        raise ConfigError(f"{prefix}.bit_rock.mu: must be in [0, 1], got {b.mu}")
-    rb = p.reduced_basis
-    if rb.n_modes < 1:
-        raise ConfigError(f"{prefix}.reduced_basis.n_modes: must be >= 1, got {rb.n_modes}")
-    if rb.cutoff_hz is not None and rb.cutoff_hz <= 0:
-        raise ConfigError(f"{prefix}.reduced_basis.cutoff_hz: must be > 0, got {rb.cutoff_hz}")
-    for name in rb.static_corrections:
-        if name not in STATIC_CORRECTION_NAMES:
-            raise ConfigError(
-                f"{prefix}.reduced_basis.static_corrections: unknown correction {name!r} "
-                f"(expected one of: {', '.join(STATIC_CORRECTION_NAMES)})"
-            )

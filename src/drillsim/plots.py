@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from drillsim.config import config_section, schema_default  # noqa: E402
 from drillsim.io.atomic import atomic_output  # noqa: E402
 from drillsim.pipeline.aggregation import window_map  # noqa: E402
 from drillsim.pipeline.grids import Cell, StudyPlan
@@ -42,21 +43,22 @@ class PlotOptions:
         ``"deterministic_optimum"`` or (V0 m/h, Ω rpm) of a simulated cell.
     """
 
-    dpi: int = 150
-    colormap: str = "viridis"
-    levels: int = 12
-    time_history_cell: Any = "deterministic_optimum"
+    dpi: int = schema_default("plots.dpi")
+    colormap: str = schema_default("plots.colormap")
+    levels: int = schema_default("plots.levels")
+    time_history_cell: Any = schema_default("plots.time_history_cell")
 
     @classmethod
     def from_config(cls, section: Mapping[str, Any] | None) -> PlotOptions:
-        section = dict(section or {})
-        choice = section.get("time_history_cell", cls.time_history_cell)
+        """Build from the ``plots`` section (schema-checked, defaults filled in)."""
+        section = config_section({"plots": section}, "plots")
+        choice = section["time_history_cell"]
         if not isinstance(choice, str):
             choice = tuple(float(v) for v in choice)
         return cls(
-            dpi=int(section.get("dpi", cls.dpi)),
-            colormap=str(section.get("colormap", cls.colormap)),
-            levels=int(section.get("levels", cls.levels)),
+            dpi=int(section["dpi"]),
+            colormap=str(section["colormap"]),
+            levels=int(section["levels"]),
             time_history_cell=choice,
         )
 

@@ -14,6 +14,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from drillsim.config import config_section
 from drillsim.units import M_PER_H
 
 _OPTIMUM_NAMES = {
@@ -271,33 +272,34 @@ def provenance_rst(config: Mapping[str, Any], provenance: Mapping[str, Any]) -> 
     provenance : mapping
         ``config files`` and the config fingerprint (and anything else to show).
     """
-    simulation, model = config.get("simulation", {}), config.get("model", {})
-    study, uncertainty = config.get("study", {}), config.get("uncertainty", {})
-    monte_carlo = config.get("monte_carlo", {})
-    basis = model.get("reduced_basis", {})
+    simulation, model, study, uncertainty, monte_carlo = (
+        config_section(config, name)
+        for name in ("simulation", "model", "study", "uncertainty", "monte_carlo")
+    )
+    basis = model["reduced_basis"]
 
     def window(name):
-        w = study.get(name, {})
+        w = study[name]
         return (
-            f"{_range(w.get('V0_m_per_h'))} m/h × {_range(w.get('Omega_rpm'))} rpm "
-            f"({w.get('n_V0')} × {w.get('n_Omega')} cells)"
+            f"{_range(w['V0_m_per_h'])} m/h × {_range(w['Omega_rpm'])} rpm "
+            f"({w['n_V0']} × {w['n_Omega']} cells)"
         )
 
     fingerprint = next((str(v) for k, v in provenance.items() if "fingerprint" in k), "")
     dispersions = ", ".join(
-        f"{symbol} {100 * uncertainty.get(name, {}).get('dispersion', math.nan):g} %"
+        f"{symbol} {100 * uncertainty[name]['dispersion']:g} %"
         for name, symbol in _PARAMETER_SYMBOLS.items()
     )
     return (
         f"*Config:* {_escape(provenance.get('config files', 'config/config.yaml'))} "
-        f"(merged config sha256 {fingerprint[:12]}…): t_f = {simulation.get('t_final')} s, "
-        f"Δt = {simulation.get('time_step')} s, {model.get('n_elements')} elements, "
-        f"{basis.get('n_modes')} modes + {len(basis.get('static_corrections', []))} static "
+        f"(merged config sha256 {fingerprint[:12]}…): t_f = {simulation['t_final']} s, "
+        f"Δt = {simulation['time_step']} s, {model['n_elements']} elements, "
+        f"{basis['n_modes']} modes + {len(basis['static_corrections'])} static "
         f"corrections; rate-of-penetration window {window('rop_window')}, efficiency window "
-        f"{window('efficiency_window')}; {monte_carlo.get('n_realizations')} realisations per "
-        f"cell (design {uncertainty.get('design')}, seed {uncertainty.get('seed')}), "
+        f"{window('efficiency_window')}; {monte_carlo['n_realizations']} realisations per "
+        f"cell (design {uncertainty['design']}, seed {uncertainty['seed']}), "
         f"dispersions {dispersions}; confidence level "
-        f"{100 * study.get('confidence', 0.95):g} %, P_risk = {study.get('p_risk')}.\n"
+        f"{100 * study['confidence']:g} %, P_risk = {study['p_risk']}.\n"
     )
 
 

@@ -1,40 +1,30 @@
 # Configuration checks, grids and fingerprints shared by every rule.
 #
-# The config is validated against workflow/schemas/config.schema.yaml (defaults filled
-# in, unknown keys rejected), then checked by drillsim.pipeline.checks.check_config for what a
-# schema cannot say (inverted windows, R_bh > R_ext, ...). Any error stops the run before
-# a job starts, with one line naming the key; nothing is written.
+# The config is validated by drillsim.config.validate_config against the package's schema
+# (src/drillsim/config.schema.yaml, linked as workflow/schemas/config.schema.yaml: numbers
+# written as strings read, defaults filled in, unknown keys rejected), then checked by
+# drillsim.pipeline.checks.check_config for what a schema cannot say (inverted windows,
+# R_bh > R_ext, ...). Any error stops the run before a job starts, with one line naming
+# the key; nothing is written.
 
 import os
 import shutil
 import sys
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 from snakemake_interface_executor_plugins.settings import DeploymentMethod
 
 from drillsim.pipeline import checks, grids, jobs
 from drillsim.io import provenance
 from drillsim.uq import montecarlo
-from drillsim.config import ConfigError
+from drillsim.config import ConfigError, validate_config
 
 
 def _validated_config(config):
     # A config error is one line on stderr and exit status 1 (checks.config_error_exit):
     # raising here would wrap it in a WorkflowError header and traceback lines.
-    import yaml
-
-    with open(workflow.source_path("../schemas/config.schema.yaml")) as handle:
-        checks.coerce_numeric_strings(config, yaml.safe_load(handle))  # 2e-4 read as a string
     try:
-        validate(config, "../schemas/config.schema.yaml")
-    except WorkflowError as error:
-        # snakemake.utils.validate raises from the jsonschema ValidationError.
-        cause = error.__cause__ or error.__context__
-        if hasattr(cause, "absolute_path"):
-            checks.config_error_exit(f"invalid config: {checks.describe_validation_error(cause)}")
-        raise
-    try:
+        validate_config(config)  # in place, as snakemake.utils.validate(set_default=True)
         return checks.check_config(config)
     except ConfigError as error:
         checks.config_error_exit(f"invalid config: {error}")

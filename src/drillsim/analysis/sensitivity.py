@@ -45,6 +45,8 @@ from typing import Any
 
 import numpy as np
 
+from drillsim.config import config_section, schema_default
+
 #: Observables of the stochastic map whose indices are computed, and their SI units.
 OBSERVABLES: dict[str, str] = {"rop": "m s-1", "efficiency": "1", "max_von_mises": "Pa"}
 
@@ -82,30 +84,22 @@ class SensitivitySettings:
         ``poor fit`` above it.
     """
 
-    max_degree: int = 4
-    loo_tolerance: float = 0.05
+    max_degree: int = schema_default("sensitivity.max_degree")
+    loo_tolerance: float = schema_default("sensitivity.loo_tolerance")
 
     @classmethod
     def from_config(cls, section: Mapping[str, Any] | None) -> SensitivitySettings:
-        """Build from the (schema-validated) ``sensitivity`` section; errors name the key."""
-        section = dict(section or {})
-        unknown = sorted(set(section) - {"max_degree", "loo_tolerance"})
-        if unknown:
-            raise ValueError(
-                f"sensitivity.{unknown[0]}: unknown key (expected one of: "
-                "loo_tolerance, max_degree)"
-            )
-        degree = section.get("max_degree", cls.max_degree)
-        if isinstance(degree, bool) or not isinstance(degree, int) or degree < 1:
-            raise ValueError(f"sensitivity.max_degree: must be an integer >= 1, got {degree!r}")
-        tolerance = section.get("loo_tolerance", cls.loo_tolerance)
-        if (
-            isinstance(tolerance, bool)
-            or not isinstance(tolerance, (int, float))
-            or not 0 < tolerance < 1
-        ):
-            raise ValueError(f"sensitivity.loo_tolerance: must be in (0, 1), got {tolerance!r}")
-        return cls(max_degree=int(degree), loo_tolerance=float(tolerance))
+        """Build from the ``sensitivity`` section (schema-checked, defaults filled in).
+
+        Raises
+        ------
+        ConfigError
+            A ValueError naming the key.
+        """
+        section = config_section({"sensitivity": section}, "sensitivity")
+        return cls(
+            max_degree=int(section["max_degree"]), loo_tolerance=float(section["loo_tolerance"])
+        )
 
 
 class NotFittable(ValueError):

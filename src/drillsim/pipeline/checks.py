@@ -1,14 +1,28 @@
-"""Checks of a merged config beyond the schema, warnings and one-line error exits."""
+"""Checks of a merged config beyond the schema, warnings and one-line error exits.
+
+The pipeline's config is checked in two steps, each rule in one place:
+:func:`drillsim.config.validate_config` (the schema: keys, types, ranges, defaults; also
+re-exported here with :func:`coerce_numeric_strings` and :func:`describe_validation_error`),
+then :func:`check_config` (what a schema cannot say: cross-field rules, the grids, the
+laws, a colormap that matplotlib knows).
+"""
 
 from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from drillsim.config import ConfigError, ModelParameters, SimulationSettings
+from drillsim.config import (
+    ConfigError,
+    ModelParameters,
+    SimulationSettings,
+    coerce_numeric_strings,
+    config_section,
+    describe_validation_error,
+)
 from drillsim.pipeline.grids import Cell, StudyPlan
 
 
@@ -35,7 +49,7 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
     ModelParameters.from_dict(config.get("model"))
     SimulationSettings.from_dict(config.get("simulation"))
     try:
-        UncertaintyStudy.from_config(config.get("uncertainty") or {})
+        UncertaintyStudy.from_config(config_section(config, "uncertainty"))
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     plan = StudyPlan.from_config(config)
@@ -45,26 +59,33 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
         SensitivitySettings.from_config(config.get("sensitivity"))
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
-    choice = (config.get("plots") or {}).get("time_history_cell", "deterministic_optimum")
+    plots = config_section(config, "plots")
+    choice = plots["time_history_cell"]
     if choice != "deterministic_optimum":
-        if not (isinstance(choice, Sequence) and len(choice) == 2):
-            raise ConfigError(
-                f"plots.time_history_cell: must be deterministic_optimum or "
-                f"[V0 m/h, Omega rpm], got {choice!r}"
-            )
         cell = Cell(float(choice[0]), float(choice[1]))
         if cell not in plan.nominal_cells:
             raise ConfigError(
                 f"plots.time_history_cell: {cell} is not a cell of "
                 "study.efficiency_window or study.rop_window"
             )
-    colormap = (config.get("plots") or {}).get("colormap")
-    if colormap is not None:
-        import matplotlib
+    import matplotlib
 
-        if colormap not in matplotlib.colormaps:
-            raise ConfigError(f"plots.colormap: unknown matplotlib colormap {colormap!r}")
+    if plots["colormap"] not in matplotlib.colormaps:
+        raise ConfigError(f"plots.colormap: unknown matplotlib colormap {plots['colormap']!r}")
     return plan
+
+
+__all__ = [
+    "PRACTICE_LIMITS",
+    "check_config",
+    "coerce_numeric_strings",
+    "config_error_exit",
+    "config_warnings",
+    "describe_validation_error",
+    "nominal_mismatch",
+    "relative_path",
+    "speed_warning",
+]
 
 
 #: Edges of the windows of drilling practice: beyond them a warning (README, "Messages").
@@ -109,97 +130,25 @@ def speed_warning(
 
 
 def config_warnings(config: Mapping[str, Any]) -> list[str]:
-    """Warnings (not errors) about a checked config: nominal law, far-out windows."""
+    """Warnings (not errors) about a checked config: nominal law, far-out windows.
+
+    Raises
+    ------
+    ConfigError
+        If the ``study`` section does not pass the schema.
+    """
     warnings = []
     mismatch = nominal_mismatch(config)
     if mismatch:
         warnings.append(mismatch)
+    study = config_section(config, "study")
     for key in ("efficiency_window", "rop_window"):
-        section = (config.get("study") or {}).get(key) or {}
-        try:
-            v0 = max(float(v) for v in section.get("V0_m_per_h", [0.0]))
-            omega = max(float(v) for v in section.get("Omega_rpm", [0.0]))
-        except (TypeError, ValueError):
-            continue
+        v0 = max(study[key]["V0_m_per_h"])
+        omega = max(study[key]["Omega_rpm"])
         warnings += speed_warning(
             v0, omega, (f"study.{key}.V0_m_per_h: upper edge", f"study.{key}.Omega_rpm: upper edge")
         )
     return warnings
-
-
-def coerce_numeric_strings(config: dict, schema: Mapping[str, Any]) -> list[str]:
-    """Read numbers written as strings where the schema expects a number, in place.
-
-    YAML 1.1 (PyYAML) reads ``2e-4`` or ``1e10`` (no dot, or no sign in the exponent) as
-    strings. The rule, the same as :mod:`drillsim.config`'s loader: where the schema
-    expects a ``number``, a string that Python's ``float()`` reads as a finite number
-    becomes that number; any other string is left for the schema to refuse. Integers
-    are never read from strings.
-
-    Parameters
-    ----------
-    config : dict
-        The merged config (modified in place).
-    schema : mapping
-        The JSON schema (``workflow/schemas/config.schema.yaml``); ``$ref`` to
-        ``#/$defs/...`` are followed.
-
-    Returns
-    -------
-    list of str
-        The dotted keys that were converted.
-    """
-    converted: list[str] = []
-
-    def resolve(node):
-        while isinstance(node, Mapping) and "$ref" in node:
-            ref = node["$ref"]
-            if not ref.startswith("#/"):
-                return node
-            target = schema
-            for part in ref[2:].split("/"):
-                target = target[part]
-            node = {**target, **{k: v for k, v in node.items() if k != "$ref"}}
-        return node
-
-    def expects_number(node) -> bool:
-        kinds = node.get("type")
-        kinds = [kinds] if isinstance(kinds, str) else list(kinds or [])
-        return "number" in kinds and "string" not in kinds
-
-    def visit(value, node, key):
-        node = resolve(node)
-        if not isinstance(node, Mapping):
-            return value
-        if isinstance(value, str) and expects_number(node):
-            try:
-                number = float(value)
-            except ValueError:
-                return value
-            if math.isfinite(number):
-                converted.append(key)
-                return number
-            return value
-        if isinstance(value, dict):
-            properties = node.get("properties") or {}
-            for name in list(value):
-                if name in properties:
-                    value[name] = visit(
-                        value[name], properties[name], f"{key}.{name}" if key else name
-                    )
-        elif isinstance(value, list):
-            items = node.get("items")
-            if items is not None:
-                for index, item in enumerate(value):
-                    value[index] = visit(item, items, key)
-        for branch in node.get("oneOf", []) + node.get("anyOf", []):
-            branch = resolve(branch)
-            if isinstance(value, list) and "items" in branch:
-                value = visit(value, branch, key)
-        return value
-
-    visit(config, schema, "")
-    return converted
 
 
 def relative_path(path: str | os.PathLike) -> str:
@@ -250,20 +199,3 @@ def nominal_mismatch(config: Mapping[str, Any]) -> str | None:
         + ", ".join(differ)
         + ": the nominal runs use model.bit_rock"
     )
-
-
-def describe_validation_error(error) -> str:
-    """One line naming the config key of a :class:`jsonschema.ValidationError`.
-
-    ``study.p_risk: 1.5 is greater than the maximum of 1``; for an unknown key
-    ``study.colour: unknown key (additional properties are not allowed)``.
-    """
-    path = ".".join(str(part) for part in error.absolute_path)
-    if error.validator == "additionalProperties" and isinstance(error.instance, Mapping):
-        allowed = set((error.schema or {}).get("properties", {}))
-        unknown = sorted(set(error.instance) - allowed)
-        if unknown:
-            key = f"{path}.{unknown[0]}" if path else str(unknown[0])
-            expected = ", ".join(sorted(allowed))
-            return f"{key}: unknown key (expected one of: {expected})"
-    return f"{path or 'config'}: {error.message}"

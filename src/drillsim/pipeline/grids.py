@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from drillsim.config import ConfigError, ModelParameters
+from drillsim.config import ConfigError, ModelParameters, config_section
 from drillsim.units import M_PER_H, RPM
 from drillsim.uq.montecarlo import block_realizations, n_blocks
 
@@ -165,17 +165,14 @@ class Window:
 
     @classmethod
     def from_config(cls, section: Mapping[str, Any], key: str) -> Window:
-        """Build from ``{V0_m_per_h: [lo, hi], Omega_rpm: [lo, hi], n_V0, n_Omega}``."""
-        if not isinstance(section, Mapping):
-            raise ConfigError(f"{key}: must be a mapping, got {type(section).__name__}")
+        """Build from ``{V0_m_per_h: [lo, hi], Omega_rpm: [lo, hi], n_V0, n_Omega}``.
+
+        The section's shape is the schema's (``$defs/window``, checked by
+        :meth:`StudyPlan.from_config`); :func:`grid_values` checks the edges and counts.
+        """
         values = {}
         for axis, count in (("V0_m_per_h", "n_V0"), ("Omega_rpm", "n_Omega")):
-            edges = section.get(axis)
-            if not isinstance(edges, Sequence) or len(edges) != 2 or isinstance(edges, str):
-                raise ConfigError(f"{key}.{axis}: must be a list [lo, hi], got {edges!r}")
-            n = section.get(count)
-            if isinstance(n, bool) or not isinstance(n, int):
-                raise ConfigError(f"{key}.{count}: must be an integer, got {n!r}")
+            edges, n = section[axis], section[count]
             values[axis] = grid_values(float(edges[0]), float(edges[1]), n, f"{key}.{axis}")
         return cls(key=key, **values)
 
@@ -235,35 +232,24 @@ class StudyPlan:
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> StudyPlan:
-        """Build and check the plan; errors are :class:`ConfigError` naming the key."""
-        study = dict(config.get("study") or {})
-        monte_carlo = dict(config.get("monte_carlo") or {})
-        efficiency = Window.from_config(study.get("efficiency_window"), "study.efficiency_window")
-        rop = Window.from_config(study.get("rop_window"), "study.rop_window")
-        uts = study.get("uts_pa")
+        """Build and check the plan; errors are :class:`ConfigError` naming the key.
+
+        The ``study`` and ``monte_carlo`` sections are checked by the schema (missing keys
+        take its defaults, :func:`drillsim.config.config_section`); the rules here are the
+        ones a schema cannot say (grids, convergence cells on the rop grid).
+        """
+        study = config_section(config, "study")
+        monte_carlo = config_section(config, "monte_carlo")
+        efficiency = Window.from_config(study["efficiency_window"], "study.efficiency_window")
+        rop = Window.from_config(study["rop_window"], "study.rop_window")
+        uts = study["uts_pa"]
         if uts is None:
             uts = ModelParameters.from_dict(config.get("model")).ultimate_tensile_strength
-        if not (isinstance(uts, (int, float)) and math.isfinite(uts) and uts > 0):
+        if not math.isfinite(uts):
             raise ConfigError(f"study.uts_pa: must be a stress > 0 Pa, got {uts!r}")
-        p_risk = study.get("p_risk", 0.10)
-        if not 0.0 < p_risk < 1.0:
-            raise ConfigError(f"study.p_risk: must be in (0, 1), got {p_risk}")
-        confidence = study.get("confidence", 0.95)
-        if not 0.0 < confidence < 1.0:
-            raise ConfigError(f"study.confidence: must be in (0, 1), got {confidence}")
-        n_realizations = monte_carlo.get("n_realizations", 128)
-        block_size = monte_carlo.get("block_size", 16)
-        for name, value in (("n_realizations", n_realizations), ("block_size", block_size)):
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ConfigError(f"monte_carlo.{name}: must be an integer >= 1, got {value!r}")
         convergence_cells = []
         on_rop_grid = set(rop.cells)
-        for entry in study.get("convergence_cells") or []:
-            if not (isinstance(entry, Sequence) and len(entry) == 2):
-                raise ConfigError(
-                    f"study.convergence_cells: each entry must be [V0 m/h, "
-                    f"Omega rpm], got {entry!r}"
-                )
+        for entry in study["convergence_cells"]:
             cell = Cell(float(entry[0]), float(entry[1]))
             if cell not in on_rop_grid:
                 raise ConfigError(
@@ -272,20 +258,17 @@ class StudyPlan:
                 )
             if cell not in convergence_cells:
                 convergence_cells.append(cell)
-        rel_tol = study.get("convergence_rel_tol", 0.01)
-        if not rel_tol > 0:
-            raise ConfigError(f"study.convergence_rel_tol: must be > 0, got {rel_tol}")
         return cls(
             efficiency_window=efficiency,
             rop_window=rop,
-            n_realizations=int(n_realizations),
-            block_size=int(block_size),
+            n_realizations=int(monte_carlo["n_realizations"]),
+            block_size=int(monte_carlo["block_size"]),
             uts=float(uts),
-            p_risk=float(p_risk),
-            confidence=float(confidence),
-            efficiency_stress_limit=bool(study.get("efficiency_stress_limit", False)),
+            p_risk=float(study["p_risk"]),
+            confidence=float(study["confidence"]),
+            efficiency_stress_limit=bool(study["efficiency_stress_limit"]),
             convergence_cells=tuple(convergence_cells),
-            convergence_rel_tol=float(rel_tol),
+            convergence_rel_tol=float(study["convergence_rel_tol"]),
         )
 
     @property

@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from drillsim.config import ModelParameters, SimulationSettings
+from drillsim.config import ModelParameters, SimulationSettings, config_section
 from drillsim.uq.montecarlo import uncertainty_section
 
 
@@ -74,14 +74,14 @@ def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
     ``lhs`` design, whose point ``i`` depends on the design size.
     """
     uncertainty = uncertainty_section(config)
-    monte_carlo = config.get("monte_carlo") or {}
+    monte_carlo = config_section(config, "monte_carlo")
     job = {
         "simulation": simulation_section(config),
         "uncertainty": uncertainty,
-        "monte_carlo": {"time_series": bool(monte_carlo.get("time_series", False))},
+        "monte_carlo": {"time_series": bool(monte_carlo["time_series"])},
     }
-    if uncertainty.get("design") == "lhs":
-        job["monte_carlo"]["n_realizations"] = int(monte_carlo.get("n_realizations", 128))
+    if uncertainty["design"] == "lhs":
+        job["monte_carlo"]["n_realizations"] = int(monte_carlo["n_realizations"])
     return job
 
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from drillsim.config import ConfigError, SimulationSettings
+from drillsim.config import SimulationSettings, config_section
 from drillsim.io.provenance import canonical_json, source_fingerprint
 from drillsim.units import M_PER_H, RPM
 
@@ -57,10 +57,12 @@ def parse_realizations(text: str) -> range:
 
 
 def uncertainty_section(config: Mapping[str, Any]) -> dict[str, Any]:
-    """The ``uncertainty`` section with exactly the keys UncertaintyStudy.from_config takes."""
-    section = config.get("uncertainty") or {}
-    keys = ("alpha", "gamma", "mu", "seed", "design")
-    return {key: section[key] for key in keys if key in section}
+    """The ``uncertainty`` section, schema-checked, with its defaults filled in.
+
+    Exactly the keys :meth:`drillsim.uq.laws.UncertaintyStudy.from_config` takes (the
+    schema's: ``alpha``, ``gamma``, ``mu``, ``seed``, ``design``).
+    """
+    return config_section(config, "uncertainty")
 
 
 def run_cell(
@@ -78,9 +80,10 @@ def run_cell(
     ----------
     model : DrillstringModel
     config : mapping
-        Needs ``simulation``; for realisations also ``uncertainty`` (laws, seed, design)
-        and optionally ``monte_carlo.time_series`` (default False: time series are dropped
-        from block files) and, for the ``lhs`` design, ``monte_carlo.n_realizations``.
+        Its ``simulation``, ``uncertainty`` (realisations: laws, seed, design) and
+        ``monte_carlo`` (``time_series``: whether block files keep the time series; for the
+        ``lhs`` design ``n_realizations``) sections; missing keys take the schema's
+        defaults (:func:`drillsim.config.config_section`).
     V0, Omega : float
         Operating point, m/s and rad/s.
     realizations : iterable of int, optional
@@ -115,8 +118,8 @@ def run_cell(
 
     indices = np.asarray(list(realizations), dtype=np.int64)
     study = UncertaintyStudy.from_config(uncertainty_section(config))
-    monte_carlo = config.get("monte_carlo") or {}
-    design_size = monte_carlo.get("n_realizations") if study.design == "lhs" else None
+    monte_carlo = config_section(config, "monte_carlo")
+    design_size = monte_carlo["n_realizations"] if study.design == "lhs" else None
     draws = sample_realisations(study.laws, indices, study.seed, study.design, design_size)
     result = simulate(
         model,
@@ -137,7 +140,7 @@ def run_cell(
         }
     )
     dataset = result.to_dataset(attrs=attrs, realizations=indices)
-    if not monte_carlo.get("time_series", False):
+    if not monte_carlo["time_series"]:
         dataset = dataset.drop_dims(["time", "station"], errors="ignore")
     return dataset
 
@@ -167,7 +170,7 @@ def cell_command(
         Output NetCDF path.
     block : int, optional
         Block index; its realisations follow ``monte_carlo.block_size`` and
-        ``monte_carlo.n_realizations`` of the config.
+        ``monte_carlo.n_realizations`` of the config (or their defaults).
     realizations : str, optional
         ``START:STOP`` realisation range (exclusive of ``block``); neither: nominal.
     progress : bool
@@ -192,10 +195,7 @@ def cell_command(
     drive_velocity = parse_speed(V0, "V0")
     drive_speed = parse_speed(Omega, "Omega")
     if block is not None:
-        monte_carlo = config.get("monte_carlo") or {}
-        for key in ("block_size", "n_realizations"):
-            if key not in monte_carlo:
-                raise ConfigError(f"monte_carlo.{key}: needed by --block, missing")
+        monte_carlo = config_section(config, "monte_carlo")
         indices = block_realizations(
             block, monte_carlo["block_size"], monte_carlo["n_realizations"]
         )

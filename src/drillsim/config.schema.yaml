@@ -1,0 +1,299 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: drillsim pipeline configuration
+description: >
+  Configuration of the drillsim Snakemake pipeline, validated at the start of every run
+  (workflow/rules/common.smk). SI units everywhere except at the edges: operating windows
+  in m/h and rpm, figures. Unknown keys are errors. Defaults are filled in for missing
+  keys; cross-field rules (R_bh > R_ext, lo <= hi of a window, a Beta law with a density,
+  convergence cells on the rop grid) are checked right after, in drillsim.pipeline.checks.check_config.
+  YAML 1.1 reads 1e10 or 2e-4 (no dot) as strings: where a number is expected, a string that
+  Python's float() reads as a finite number is taken as that number before validation
+  (drillsim.pipeline.checks.coerce_numeric_strings; drillsim.config does the same); integers are never
+  read from strings. Writing 1.0e+10 avoids the question.
+type: object
+additionalProperties: false
+$defs:
+  positive_number:
+    type: number
+    exclusiveMinimum: 0
+  non_negative_number:
+    type: number
+    minimum: 0
+  window:
+    type: object
+    additionalProperties: false
+    required: [V0_m_per_h, Omega_rpm, n_V0, n_Omega]
+    properties:
+      V0_m_per_h:
+        description: "[lo, hi] of the imposed axial velocity V0, m/h (edges included)"
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+      Omega_rpm:
+        description: "[lo, hi] of the imposed rotation speed Omega, rpm (edges included)"
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+      n_V0:
+        description: number of equally spaced V0 values (>= 2, or 1 when lo == hi)
+        type: integer
+        minimum: 1
+      n_Omega:
+        description: number of equally spaced Omega values (>= 2, or 1 when lo == hi)
+        type: integer
+        minimum: 1
+  law:
+    type: object
+    additionalProperties: false
+    required: [mean, dispersion]
+    properties:
+      mean:
+        description: mean m of the parameter, SI unit of the parameter
+        type: number
+        exclusiveMinimum: 0
+      dispersion:
+        description: dispersion delta = standard deviation / mean, in (0, 1)
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+
+properties:
+  model:
+    description: >
+      Physical and numerical parameters of the drillstring (drillsim.config.ModelParameters;
+      docs/model.md). Any change reruns the model and every simulation.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      length: {description: "L, drillstring length, m", $ref: "#/$defs/positive_number", default: 100.0}
+      inner_radius: {description: "R_int, m", $ref: "#/$defs/positive_number", default: 0.050}
+      outer_radius: {description: "R_ext, m (> R_int)", $ref: "#/$defs/positive_number", default: 0.080}
+      borehole_radius: {description: "R_bh, m (> R_ext)", $ref: "#/$defs/positive_number", default: 0.095}
+      density: {description: "rho, kg/m^3", $ref: "#/$defs/positive_number", default: 7900.0}
+      young_modulus: {description: "E, Pa", $ref: "#/$defs/positive_number", default: 203.0e+9}
+      poisson_ratio: {description: "nu, in (-1, 0.5)", type: number, exclusiveMinimum: -1, exclusiveMaximum: 0.5, default: 0.3}
+      shear_factor: {description: "kappa_s, Timoshenko shear correction", $ref: "#/$defs/positive_number", default: 0.8571428571428571}
+      gravity: {description: "g, m/s^2, along -z", $ref: "#/$defs/non_negative_number", default: 9.81}
+      damping: {description: "c, 1/s: [C] = c [M]", $ref: "#/$defs/non_negative_number", default: 0.01}
+      ultimate_tensile_strength: {description: "UTS, Pa", $ref: "#/$defs/positive_number", default: 650.0e+6}
+      n_elements: {description: "number of two-node Timoshenko elements", type: integer, minimum: 4, default: 500}
+      initial_state: {description: "static (resting on the wall) or straight", enum: [static, straight], default: static}
+      strain_measure: {description: "objective (shear strains invariant under a rigid spin) or literal (eq. 1 taken literally, fixed-frame theta_y, theta_z)", enum: [objective, literal], default: objective}
+      wall:
+        description: wall shock (Hunt-Crossley) and friction, paper eqs. 2-4
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          stiffness_linear: {description: "k_FS1, N/m", $ref: "#/$defs/non_negative_number", default: 1.0e+10}
+          stiffness_cubic: {description: "k_FS2, N/m^3", $ref: "#/$defs/non_negative_number", default: 1.0e+16}
+          damping: {description: "c_FS, N s/m^4", $ref: "#/$defs/non_negative_number", default: 1.0e+16}
+          friction: {description: "mu_FS, pipe/wall Coulomb friction coefficient", $ref: "#/$defs/non_negative_number", default: 0.3}
+          sign_velocity: {description: "eps, m/s, regularisation of sgn as tanh(s/eps)", $ref: "#/$defs/positive_number", default: 1.0e-3}
+      bit_rock:
+        description: nominal bit-rock law, paper eqs. 5-6 (the deterministic study)
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          alpha: {description: "alpha_BR, s/m", $ref: "#/$defs/positive_number", default: 400.0}
+          gamma: {description: "Gamma_BR, bit-rock limit force, N", $ref: "#/$defs/positive_number", default: 30.0e+3}
+          mu: {description: "mu_BR, bit-rock friction coefficient, in [0, 1]", type: number, minimum: 0, maximum: 1, default: 0.4}
+      reduced_basis:
+        description: choice of the reduced basis, paper section 2.5
+        type: object
+        default: {}
+        additionalProperties: false
+        properties:
+          n_modes: {description: "number of normal modes kept", type: integer, minimum: 1, default: 49}
+          cutoff_hz: {description: "Hz; if set, every mode below it instead of n_modes", type: ["number", "null"], exclusiveMinimum: 0, default: null}
+          static_corrections:
+            description: static correction vectors appended to the modes
+            type: array
+            items: {enum: [bit_force, bit_torque, uniform_axial, uniform_torque]}
+            uniqueItems: true
+            default: [bit_force, bit_torque, uniform_axial, uniform_torque]
+
+  simulation:
+    description: >
+      Time integration and output (drillsim.config.SimulationSettings). Any change reruns
+      every simulation (not the model).
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      t_final: {description: "end of the analysis window t_f, s", $ref: "#/$defs/positive_number", default: 2.0}
+      time_step: {description: "Newmark time step of step_control fixed, first step of adaptive, s (<= t_final); the output grid is output_stride x time_step", $ref: "#/$defs/positive_number", default: 2.0e-4}
+      step_control: {description: "adaptive (local error of the Newmark displacement) or fixed", enum: [adaptive, fixed], default: adaptive}
+      max_time_step: {description: "largest adaptive step, s", $ref: "#/$defs/positive_number", default: 1.0e-3}
+      min_time_step: {description: "smallest adaptive step, s; below it the run fails", $ref: "#/$defs/positive_number", default: 1.0e-8}
+      step_tolerance: {description: "adaptive control: local displacement error per step over the state scale gap sqrt(rho A L)", $ref: "#/$defs/positive_number", default: 1.0e-7}
+      energy_tolerance: {description: "a step creating more energy than this fraction of the energy that flowed in it is rejected", $ref: "#/$defs/positive_number", default: 0.05}
+      iteration: {description: "newton (consistent wall, friction and bit tangent) or fixed_point (the paper's)", enum: [newton, fixed_point], default: newton}
+      tolerance: {description: "convergence of the iteration, relative to the step increment", $ref: "#/$defs/positive_number", default: 1.0e-6}
+      max_iterations: {description: "iterations per step before the step is retried smaller", type: integer, minimum: 1, default: 30}
+      max_halvings: {description: "step_control fixed: halvings of a step before the run fails", type: integer, minimum: 0, default: 4}
+      tangent_refresh: {description: "newton: most steps between tangent rebuilds (also rebuilt when the contact set changes)", type: integer, minimum: 0, default: 200}
+      output_stride: {description: "time series every output_stride x time_step seconds", type: integer, minimum: 1, default: 25}
+      initial_velocity: {description: "rigid (moving with the drive at t = 0) or rest (the drive ramps up over drive_ramp_time)", enum: [rigid, rest], default: rigid}
+      drive_ramp_time: {description: "s; with initial_velocity rest the drive speeds follow (1 - cos(pi t / tau)) / 2 up to tau; 0 with rigid", type: number, minimum: 0, default: 0.0}
+      stations:
+        description: positions x/L in [0, 1] where lateral displacement and contact force are recorded
+        type: array
+        items: {type: number, minimum: 0, maximum: 1}
+        default: [0.25, 0.5, 0.75]
+
+  study:
+    description: operating windows (m/h, rpm), constraint and decision settings
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      efficiency_window:
+        description: grid of the efficiency map (nominal runs only); paper 10-30 m/h x 45-60 rpm
+        $ref: "#/$defs/window"
+        default: {V0_m_per_h: [10.0, 30.0], Omega_rpm: [45.0, 60.0], n_V0: 3, n_Omega: 3}
+      rop_window:
+        description: grid of the rop maps (nominal runs and Monte Carlo); paper 10-40 m/h x 45-70 rpm
+        $ref: "#/$defs/window"
+        default: {V0_m_per_h: [10.0, 40.0], Omega_rpm: [45.0, 70.0], n_V0: 3, n_Omega: 3}
+      uts_pa:
+        description: >
+          UTS of the constraint UTS - max von Mises >= 0, Pa; null: model.ultimate_tensile_strength.
+          Post-processing only: changing it reruns no simulation.
+        type: ["number", "null"]
+        exclusiveMinimum: 0
+        default: null
+      p_risk:
+        description: accepted risk of the robust problem, P(constraint met) >= 1 - p_risk
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.10
+      confidence:
+        description: level of the Monte Carlo confidence intervals
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.95
+      efficiency_stress_limit:
+        description: search the efficiency optimum among cells meeting the stress limit only (the paper does not)
+        type: boolean
+        default: false
+      convergence_cells:
+        description: "[V0 m/h, Omega rpm] cells of the rop grid whose Monte Carlo convergence is reported (the robust optimum always is)"
+        type: array
+        items:
+          type: array
+          items: {type: number, exclusiveMinimum: 0}
+          minItems: 2
+          maxItems: 2
+        default: []
+      convergence_rel_tol:
+        description: tolerance of the convergence verdict on conv(N) over the last half of N
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+
+  uncertainty:
+    description: >
+      Random bit-rock parameters, paper section 3 (drillsim.uq.laws.UncertaintyStudy):
+      Gamma laws for alpha and gamma, Beta law for mu, each by mean and dispersion.
+      Realisation i depends only on these and on i (designs random and sobol).
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      alpha:
+        description: alpha_BR, s/m
+        $ref: "#/$defs/law"
+        default: {mean: 400.0, dispersion: 0.005}
+      gamma:
+        description: Gamma_BR, N
+        $ref: "#/$defs/law"
+        default: {mean: 30.0e+3, dispersion: 0.01}
+      mu:
+        description: mu_BR (mean in (0, 1))
+        $ref: "#/$defs/law"
+        default: {mean: 0.4, dispersion: 0.005}
+      seed:
+        description: study seed; realisation i uses the stream SeedSequence([seed, i])
+        type: integer
+        minimum: 0
+        default: 2015
+      design:
+        description: >
+          random (independent streams per realisation), sobol (scrambled Sobol' points) or
+          lhs (Latin hypercube: point i depends on n_realizations, so raising it reruns every block)
+        enum: [random, sobol, lhs]
+        default: random
+
+  monte_carlo:
+    description: size of the Monte Carlo study and its split into jobs
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      n_realizations:
+        description: realisations per cell of the rop grid (raising it adds only the new blocks)
+        type: integer
+        minimum: 1
+        default: 8
+      block_size:
+        description: realisations per job (changing it re-lays, hence reruns, every block)
+        type: integer
+        minimum: 1
+        default: 4
+      time_series:
+        description: keep the time series of every realisation in the block files (large)
+        type: boolean
+        default: false
+
+  sensitivity:
+    description: >
+      Global sensitivity (drillsim.analysis.sensitivity): Sobol' indices of rop, efficiency and max
+      von Mises stress with respect to alpha_BR, Gamma_BR, mu_BR per cell of the rop grid,
+      from a polynomial chaos expansion fitted by least squares on the Monte Carlo
+      realisations (no new simulation). Changing it reruns only the sensitivity rules.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      max_degree:
+        description: >
+          highest total degree of the expansion tried; the one with the smallest
+          leave-one-out error is kept among those with fewer terms than successful
+          realisations (3 inputs: degree 1 needs >= 5 realisations, 2 >= 11, 3 >= 21, 4 >= 36)
+        type: integer
+        minimum: 1
+        default: 4
+      loo_tolerance:
+        description: relative leave-one-out error above which a fit is reported as poor
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.05
+
+  plots:
+    description: figure options; changing them reruns only the plot rules
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      dpi: {description: "resolution of the PNG figures", type: integer, minimum: 10, default: 150}
+      colormap: {description: "matplotlib colormap of the maps", type: string, default: viridis}
+      levels: {description: "number of filled contour levels", type: integer, minimum: 2, default: 12}
+      time_history_cell:
+        description: >
+          cell whose time histories are drawn: deterministic_optimum (of the rop window) or
+          [V0 m/h, Omega rpm] of a simulated cell
+        oneOf:
+          - {enum: [deterministic_optimum]}
+          - type: array
+            items: {type: number, exclusiveMinimum: 0}
+            minItems: 2
+            maxItems: 2
+        default: deterministic_optimum
