@@ -262,7 +262,12 @@ def test_physics_fingerprint_follows_the_imports_of_the_cell_job(source_copy):
     edited = provenance.source_fingerprint(directory=source_copy)
     assert edited != before
     (source_copy / "mechanics" / "helper.py").write_text("x = 1\n")
-    assert provenance.source_fingerprint(directory=source_copy) != edited
+    added = provenance.source_fingerprint(directory=source_copy)
+    assert added != edited
+    # the schema holds the defaults: part of the physics
+    schema = source_copy / "config.schema.yaml"
+    schema.write_text(schema.read_text() + "\n# edited\n")
+    assert provenance.source_fingerprint(directory=source_copy) != added
 
 
 def test_physics_closure_is_the_simulation_layers(source_copy):
