@@ -1,0 +1,122 @@
+"""Tables of a finished study's maps beside the paper's Figs. 3-6 (docs/reproduction.md).
+
+Run after `snakemake --cores 2 all --configfile config/paper_coarse.yaml`:
+
+    python benchmarks/paper_study_tables.py [RESULTS_DIR] [--update-docs]
+
+prints (and with --update-docs writes into docs/reproduction.md between the
+`paper-study` markers) the efficiency, rop, stress-margin, E[ROP] and P(constraint) maps per
+cell, the optima against the paper's, and copies the study's figures to docs/figures/.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from drillsim.units import M_PER_H, MPA, RPM
+
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / "docs" / "reproduction.md"
+FIGURES = ROOT / "docs" / "figures" / "paper_coarse"
+
+
+def replace_block(text: str, body: str) -> str:
+    """``text`` with the part between the paper-study markers replaced by ``body``."""
+    begin, end = "<!-- paper-study:begin -->", "<!-- paper-study:end -->"
+    if begin not in text or end not in text:
+        raise SystemExit(f"docs/reproduction.md: markers {begin} ... {end} missing")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return f"{head}{begin}\n{body}\n{end}{tail}"
+
+
+def grid_table(values: xr.DataArray, scale: float, fmt: str, cells) -> str:
+    """Markdown table of a map over the cells of one window (rows Ω, columns V0)."""
+    v0s = sorted({c[0] for c in cells})
+    omegas = sorted({c[1] for c in cells})
+    head = "| Ω (rpm) \\ V0 (m/h) | " + " | ".join(f"{v:g}" for v in v0s) + " |"
+    lines = [head, "|---" * (len(v0s) + 1) + "|"]
+    for omega in omegas:
+        row = []
+        for v0 in v0s:
+            value = values.sel(V0=v0 * M_PER_H, Omega=omega * RPM, method="nearest").item()
+            row.append(format(value / scale, fmt) if np.isfinite(value) else "–")
+        lines.append(f"| {omega:g} | " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
+def window_cells(ds: xr.Dataset, window: str) -> list[tuple[float, float]]:
+    flag = ds[f"in_{window}_window"].values if f"in_{window}_window" in ds else None
+    cells = []
+    for i, v0 in enumerate(ds["V0"].values):
+        for j, omega in enumerate(ds["Omega"].values):
+            if flag is None or flag[i, j]:
+                cells.append((round(v0 / M_PER_H, 3), round(omega / RPM, 3)))
+    return cells
+
+
+def tables(results: Path) -> str:
+    deterministic = xr.load_dataset(results / "maps" / "deterministic.nc")
+    statistics = xr.load_dataset(results / "maps" / "statistics.nc")
+    optima = json.loads((results / "optima.json").read_text())
+    uts = optima["settings"]["uts_pa"]
+    eff_cells = window_cells(deterministic, "efficiency")
+    rop_cells = window_cells(deterministic, "rop")
+    stat_cells = [
+        (round(v / M_PER_H, 3), round(o / RPM, 3))
+        for v in statistics["V0"].values
+        for o in statistics["Omega"].values
+    ]
+    margin = uts - deterministic["max_von_mises"]
+    parts = [
+        "Efficiency, nominal parameters (%; paper Fig. 3: 2–14 %, optimum (25, 50) ≈ 16 %):",
+        "",
+        grid_table(deterministic["efficiency"], 0.01, ".1f", eff_cells),
+        "",
+        "Stress margin UTS − max σ_VM, nominal (MPa; paper Fig. 4: 0–500 MPa, violated only "
+        "near (10, 70)):",
+        "",
+        grid_table(margin, MPA, ".0f", sorted(set(eff_cells) | set(rop_cells))),
+        "",
+        "Rate of penetration, nominal (m/h; paper Fig. 5: 20–80 m/h, optimum (35, 60) ≈ 90 m/h):",
+        "",
+        grid_table(deterministic["rop"], M_PER_H, ".2f", rop_cells),
+        "",
+        f"E[ROP] over {int(statistics['n_realizations'].max())} realisations (m/h; paper "
+        "Fig. 6: 20–55 m/h, robust optimum (40, 70) ≈ 58 m/h):",
+        "",
+        grid_table(statistics["mean_rop"], M_PER_H, ".2f", stat_cells),
+        "",
+        "P(UTS − max σ_VM ≥ 0) over the realisations:",
+        "",
+        grid_table(statistics["p_constraint"], 1.0, ".2f", stat_cells),
+    ]
+    return "\n".join(parts)
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("results", nargs="?", default="results")
+    parser.add_argument("--update-docs", action="store_true")
+    args = parser.parse_args(argv)
+    results = Path(args.results)
+    text = tables(results)
+    comparison = (results / "comparison.md").read_text().strip()
+    block = text + "\n\nOptima against the paper (`results/comparison.md`):\n\n" + comparison
+    print(block)
+    if args.update_docs:
+        DOC.write_text(replace_block(DOC.read_text(), block))
+        FIGURES.mkdir(parents=True, exist_ok=True)
+        for figure in sorted((results / "figures").glob("*.png")):
+            shutil.copyfile(figure, FIGURES / figure.name)
+        print(f"updated {DOC} and {FIGURES}")
+
+
+if __name__ == "__main__":
+    main()
