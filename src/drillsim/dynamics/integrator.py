@@ -53,6 +53,13 @@ import numpy as np
 
 from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
 from drillsim.mechanics.bitrock import bit_damping, xi
+from drillsim.mechanics.contact import (
+    normal_block,
+    normal_force,
+    normal_force_slopes,
+    pressed,
+    wall_friction_slopes,
+)
 from drillsim.mechanics.forces import (
     BIT_FORCE,
     BIT_TORQUE,
@@ -343,13 +350,16 @@ def _add_weighted_gram(matrix, system, field_a, field_b, nodes, weights, count):
 def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
     """Reduced tangent G_K (stiffness) and G_C (damping) of −(wall + friction + bit forces).
 
-    With n the unit normal of a pressed node, f(δ, δ̇) = k1 δ + k2 δ³ + c_FS δ³ δ̇ the
-    normal force and ∂f/∂δ, ∂f/∂δ̇ its slopes: the normal block ∂f/∂δ n nᵀ + f/r (I − n nᵀ)
-    on (v, w) and ∂f/∂δ̇ n nᵀ in damping; the friction slopes μ f/ε sech²(u̇/ε) (axial) and
-    μ f R_bh²/ε sech²(R_bh θ̇x/ε) (torque) in damping; the dependence of the friction force
-    and torque on f through the normal displacement and velocity; and the bit slopes
-    −∂F_BR/∂u̇, −∂T_BR/∂ω (and −∂T_BR/∂u̇ through |F_BR|) in damping. The geometric
-    stiffness and the gyroscopic terms are left out (small against Λ and 4/Δt²).
+    The wall terms are the slopes of the one wall law of :mod:`drillsim.mechanics.contact`
+    (paper eqs. 2–4), with its convention at δ = 0 (a node on the closed pressed set gets
+    the slopes of the pressed side): for a pressed node with unit normal n, the normal block
+    ∂f/∂δ n nᵀ + f/r (I − n nᵀ) (:func:`~drillsim.mechanics.contact.normal_block`) on
+    (v, w) and ∂f/∂δ̇ n nᵀ in damping (:func:`~drillsim.mechanics.contact.normal_force_slopes`);
+    the friction slopes −∂F_a/∂u̇ and −∂T/∂θ̇x in damping and the dependence of the friction
+    force and torque on f through the normal displacement and velocity
+    (:func:`~drillsim.mechanics.contact.wall_friction_slopes`). The bit slopes −∂F_BR/∂u̇,
+    −∂T_BR/∂ω (and −∂T_BR/∂u̇ through |F_BR|) go in damping. The geometric stiffness and
+    the gyroscopic terms are left out (small against Λ and 4/Δt²).
     """
     gap, k1, k2, c_fs, mu_fs, r_bh, eps = (
         system.wall[0],
@@ -373,23 +383,24 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
         v, w = q[i + V], q[i + W]
         r = np.sqrt(v * v + w * w)
         delta = r - gap
-        if delta <= 0.0:
+        if delta < 0.0 or r == 0.0:
             continue
         ny, nz = v / r, w / r
         rate = ny * qd[i + V] + nz * qd[i + W]
-        fn = k1 * delta + k2 * delta**3 + c_fs * delta**3 * rate
-        if fn <= 0.0:
+        if not pressed(delta, rate, k1, k2, c_fs):
             continue
-        kn = k1 + 3.0 * k2 * delta * delta + 3.0 * c_fs * delta * delta * rate
-        cn = c_fs * delta**3
-        tangential = fn / r
-        su = np.tanh(qd[i + U] / eps)
-        st = np.tanh(r_bh * qd[i + THETA_X] / eps)
-        fu, ft = mu_fs * su, mu_fs * r_bh * st
+        fn, _ = normal_force(delta, rate, k1, k2, c_fs)
+        kn, cn = normal_force_slopes(delta, rate, k1, k2, c_fs)
+        k_vv, k_ww, k_vw = normal_block(kn, fn, r, ny, nz)
+        # Slopes of the friction force and torque (negated: the tangent is of −F).
+        fa_f, ft_f, fa_u, ft_t = wall_friction_slopes(
+            fn, qd[i + U], qd[i + THETA_X], mu_fs, r_bh, eps
+        )
+        fu, ft = -fa_f, -ft_f
         nodes[count] = n
-        ws[0, count] = kn * ny * ny + tangential * (1.0 - ny * ny)  # v v
-        ws[1, count] = kn * nz * nz + tangential * (1.0 - nz * nz)  # w w
-        ws[2, count] = (kn - tangential) * ny * nz  # v w and w v
+        ws[0, count] = k_vv  # v v
+        ws[1, count] = k_ww  # w w
+        ws[2, count] = k_vw  # v w and w v
         ws[3, count] = fu * kn * ny  # u v
         ws[4, count] = fu * kn * nz  # u w
         ws[5, count] = ft * kn * ny  # θ v
@@ -397,8 +408,8 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
         wd[0, count] = cn * ny * ny
         wd[1, count] = cn * nz * nz
         wd[2, count] = cn * ny * nz
-        wd[3, count] = mu_fs * fn / eps * (1.0 - su * su)  # u u
-        wd[4, count] = mu_fs * fn * r_bh * r_bh / eps * (1.0 - st * st)  # θ θ
+        wd[3, count] = -fa_u  # u u
+        wd[4, count] = -ft_t  # θ θ
         wd[5, count] = fu * cn * ny
         wd[6, count] = fu * cn * nz
         wd[7, count] = ft * cn * ny

@@ -6,7 +6,9 @@ Solves, on the free DOFs of the full finite element model,
 
 with the nonlinear elastic force of :func:`drillsim.fe.element.internal_force` and the penalty
 wall force of :mod:`drillsim.mechanics.contact` (no velocity, so no damping or friction), by Newton's
-method with the tangent [K] + K_wall(Q) and a backtracking line search. The start is the
+method with the tangent [K] + K_wall(Q) and a backtracking line search. K_wall holds the
+slopes of the same wall law (:func:`drillsim.mechanics.contact.wall_stiffness_blocks`), with
+its convention at δ = 0: a node just touching the wall carries the stiffness k1 n nᵀ. The start is the
 Euler–Bernoulli shape of a pipe lying on a rigid floor (:func:`_lying_pipe_guess`).
 """
 
