@@ -70,7 +70,7 @@ def test_kernel_cache_directory_follows_every_source_file(tmp_path):
     before = _kernel_cache.source_hash(copy)
     assert before == _kernel_cache.source_hash(package)
     # Edit a callee of the integrator's kernels in another module (contact.py).
-    contact = copy / "contact.py"
+    contact = copy / "mechanics" / "contact.py"
     contact.write_text(contact.read_text().replace("n_contacts += 1", "n_contacts += 2"))
     assert _kernel_cache.source_hash(copy) != before
 
@@ -110,7 +110,7 @@ def test_edited_callee_is_recompiled_not_loaded_stale(tmp_path):
         check=True,
         timeout=600,
     ).stdout.split()[-1]
-    contact = root / "drillsim" / "contact.py"
+    contact = root / "drillsim" / "mechanics" / "contact.py"
     contact.write_text(contact.read_text().replace("n_contacts += 1", "n_contacts += 2"))
     second = subprocess.run(
         [sys.executable, "-c", probe],
