@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from drillsim.units import M_PER_H, RPM, parse_speed
+from drillsim.units import KN, M_PER_H, MM, MPA, RPM, parse_speed
 
 
 def test_constants():
@@ -14,6 +14,7 @@ def test_constants():
     assert 35 * M_PER_H == pytest.approx(7 / 720)
     assert 60 * RPM == pytest.approx(2 * math.pi)
     assert 70 * RPM == pytest.approx(7 * math.pi / 3)
+    assert (650e6 / MPA, 30e3 / KN, 0.015 / MM) == (650.0, 30.0, 15.0)
 
 
 @pytest.mark.parametrize(

@@ -24,7 +24,7 @@ from drillsim.config import config_section, schema_default  # noqa: E402
 from drillsim.io.atomic import atomic_output  # noqa: E402
 from drillsim.pipeline.aggregation import window_map  # noqa: E402
 from drillsim.pipeline.grids import Cell, StudyPlan
-from drillsim.units import M_PER_H, RPM  # noqa: E402
+from drillsim.units import KN, M_PER_H, MM, MPA, RPM  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -255,7 +255,7 @@ def map_figures(
     _save(figure, outputs["efficiency"], options)
 
     figure, ax = plt.subplots(figsize=(6, 4.5))
-    margin = rop["stress_margin"].values / 1e6
+    margin = rop["stress_margin"].values / MPA
     draw_map(ax, rop, margin, options, "UTS − max σ_VM (MPa)")
     infeasible = np.isfinite(margin) & (margin < 0)
     if infeasible.any() and rop.sizes["V0"] >= 2 and rop.sizes["Omega"] >= 2:
@@ -271,7 +271,7 @@ def map_figures(
         )
         ax.contour(grid_v0, grid_omega, margin, levels=[0.0], colors="black", linewidths=1.5)
     _mark_failed(ax, rop, rop["status"].values == 1)
-    ax.set_title(f"Stress margin (UTS = {plan.uts / 1e6:.0f} MPa); hatched: UTS exceeded")
+    ax.set_title(f"Stress margin (UTS = {plan.uts / MPA:.0f} MPa); hatched: UTS exceeded")
     _save(figure, outputs["stress_margin"], options)
 
     rop_values = rop["rop"].values / M_PER_H
@@ -356,8 +356,8 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
     panels = [
         ("bit_velocity", 1.0 / M_PER_H, "bit velocity (m/h)", cell.V0_m_per_h, "V0"),
         ("bit_speed", 1.0 / RPM, "bit speed (rpm)", cell.Omega_rpm, "Ω"),
-        ("bit_force", 1e-3, "bit-rock force (kN)", None, None),
-        ("bit_torque", 1e-3, "bit-rock torque (kN m)", None, None),
+        ("bit_force", 1.0 / KN, "bit-rock force (kN)", None, None),
+        ("bit_torque", 1.0 / KN, "bit-rock torque (kN m)", None, None),
     ]
     figure = plt.figure(figsize=(12, 9), layout="constrained")
     grid = figure.add_gridspec(len(panels), 2, width_ratios=(2.2, 1.0))
@@ -394,15 +394,15 @@ def _orbit_panels(figure, grid, ds, n_rows: int) -> None:
     stations = ds["station_x"].values[:n_rows]
     for k, x in enumerate(stations):
         ax = figure.add_subplot(grid[k, 1])
-        v = ds["lateral_v"].values[:, k] * 1e3
-        w = ds["lateral_w"].values[:, k] * 1e3
+        v = ds["lateral_v"].values[:, k] / MM
+        w = ds["lateral_w"].values[:, k] / MM
         ax.plot(v, w, linewidth=0.6)
         ax.plot(v[:1], w[:1], "o", color="green", markersize=3, label="start")
         if np.isfinite(gap):
             angle = np.linspace(0.0, 2.0 * np.pi, 200)
             ax.plot(
-                1e3 * gap * np.cos(angle),
-                1e3 * gap * np.sin(angle),
+                gap / MM * np.cos(angle),
+                gap / MM * np.sin(angle),
                 color="black",
                 linewidth=0.8,
                 label="wall (gap)",

@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from drillsim.config import config_section
-from drillsim.units import M_PER_H
+from drillsim.units import M_PER_H, MPA
 
 _OPTIMUM_NAMES = {
     "efficiency_optimum": "efficiency optimum (efficiency window)",
@@ -112,7 +112,7 @@ def optima_table(optima: Mapping[str, Any]) -> str:
                 _number(entry["Omega_rpm"]),
                 f"{entry['objective']} = {entry['value_display']:.4g} {unit}",
                 "–",
-                f"UTS − max σ_VM = {entry['stress_margin'] / 1e6:.1f} MPa"
+                f"UTS − max σ_VM = {entry['stress_margin'] / MPA:.1f} MPa"
                 + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
                 f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
             ]

@@ -1,12 +1,18 @@
-"""Unit conversions at the edges of drillsim (CLI, config, figures).
+"""Unit conversions at the edges of drillsim (CLI, config, tables, report, figures).
 
-Everything inside the library is SI (m, s, rad). Drilling practice quotes the rate of
-penetration in m/h and the rotation speed in rpm; those units are converted here, once.
+Everything inside the library is SI (m, s, rad, N, Pa). Drilling practice quotes the rate
+of penetration in m/h and the rotation speed in rpm, stresses in MPa and forces in kN;
+those units are defined here, once, each as its value in SI. A display value is the SI
+value divided by its unit, an SI value the display value times it:
 
 >>> 35 * M_PER_H            # 35 m/h in m/s
 0.009722222222222222
 >>> round(60 * RPM, 6)      # 60 rpm in rad/s
 6.283185
+>>> 650e6 / MPA             # a stress of 650e6 Pa in MPa
+650.0
+>>> 30e3 / KN, 0.015 / MM   # a force in kN, a length in mm
+(30.0, 15.0)
 >>> parse_speed("35 m/h", "V0") == 35 * M_PER_H
 True
 >>> parse_speed("60rpm", "Omega") == 60 * RPM
@@ -23,6 +29,12 @@ import re
 M_PER_H = 1.0 / 3600.0
 #: One revolution per minute in rad/s.
 RPM = 2.0 * math.pi / 60.0
+#: One megapascal in Pa.
+MPA = 1.0e6
+#: One kilonewton in N.
+KN = 1.0e3
+#: One millimetre in m.
+MM = 1.0e-3
 
 #: Accepted units per kind of speed, lower case, with their factor to SI.
 SPEED_UNITS = {

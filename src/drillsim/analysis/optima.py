@@ -31,17 +31,14 @@ from drillsim.analysis.statistics import (
     quantiles,
     wilson_interval,
 )
-
-# Unit conversions at the edges (SI per display unit).
-_METRE_PER_HOUR = 1.0 / 3600.0  # m/s in 1 m/h
-_RPM = 2.0 * math.pi / 60.0  # rad/s in 1 rpm
+from drillsim.units import M_PER_H, RPM
 
 _GRID_DIMS: tuple[str, str] = ("V0", "Omega")
 _REALIZATION_DIM = "realization"
 _OBSERVABLES: tuple[str, ...] = ("rop", "efficiency", "max_von_mises")
 _OBJECTIVE_UNITS: dict[str, tuple[str, str, float]] = {
     # objective: (SI unit, display unit, display value per SI value)
-    "rop": ("m s-1", "m h-1", 1.0 / _METRE_PER_HOUR),
+    "rop": ("m s-1", "m h-1", 1.0 / M_PER_H),
     "efficiency": ("1", "%", 100.0),
 }
 
@@ -58,13 +55,13 @@ PAPER_RESULTS: dict[str, dict[str, Any]] = {
         "objective": "rop",
         "V0": 7.0 / 720.0,  # m/s = 35 m/h
         "Omega": 2.0 * math.pi,  # rad/s = 60 rpm
-        "value": 90.0 * _METRE_PER_HOUR,  # rop ≈ 90 m/h
+        "value": 90.0 * M_PER_H,  # rop ≈ 90 m/h
     },
     "robust_rop_optimum": {
         "objective": "mean_rop",
         "V0": 1.0 / 90.0,  # m/s = 40 m/h
         "Omega": 7.0 * math.pi / 3.0,  # rad/s = 70 rpm
-        "value": 58.0 * _METRE_PER_HOUR,  # E[ROP] ≈ 58 m/h
+        "value": 58.0 * M_PER_H,  # E[ROP] ≈ 58 m/h
     },
 }
 
@@ -262,8 +259,8 @@ def deterministic_optimum(
         objective=objective,
         V0=v0,
         Omega=omega,
-        V0_m_per_h=v0 / _METRE_PER_HOUR,
-        Omega_rpm=omega / _RPM,
+        V0_m_per_h=v0 / M_PER_H,
+        Omega_rpm=omega / RPM,
         value=float(values[i, j]),
         value_display=float(values[i, j]) * display_factor,
         display_unit=display_unit,
@@ -426,12 +423,12 @@ def _cell_estimate(stats: xr.Dataset, i: int, j: int) -> CellEstimate:
     return CellEstimate(
         V0=v0,
         Omega=omega,
-        V0_m_per_h=v0 / _METRE_PER_HOUR,
-        Omega_rpm=omega / _RPM,
+        V0_m_per_h=v0 / M_PER_H,
+        Omega_rpm=omega / RPM,
         mean_rop=at("mean_rop"),
         mean_rop_low=at("mean_rop_low"),
         mean_rop_high=at("mean_rop_high"),
-        mean_rop_m_per_h=at("mean_rop") / _METRE_PER_HOUR,
+        mean_rop_m_per_h=at("mean_rop") / M_PER_H,
         p_constraint=at("p_constraint"),
         p_constraint_low=at("p_constraint_low"),
         p_constraint_high=at("p_constraint_high"),
@@ -629,10 +626,8 @@ def _comparison_row(result: str, quantity: str, unit: str, paper: float, ours: f
 def _point_rows(result: str, ours_v0: float, ours_omega: float) -> list[dict]:
     paper = PAPER_RESULTS[result]
     return [
-        _comparison_row(
-            result, "V0", "m h-1", paper["V0"] / _METRE_PER_HOUR, ours_v0 / _METRE_PER_HOUR
-        ),
-        _comparison_row(result, "Omega", "rpm", paper["Omega"] / _RPM, ours_omega / _RPM),
+        _comparison_row(result, "V0", "m h-1", paper["V0"] / M_PER_H, ours_v0 / M_PER_H),
+        _comparison_row(result, "Omega", "rpm", paper["Omega"] / RPM, ours_omega / RPM),
     ]
 
 
@@ -674,14 +669,14 @@ def compare_with_paper(
         "deterministic_rop_optimum",
         "rop",
         "m h-1",
-        paper["deterministic_rop_optimum"]["value"] / _METRE_PER_HOUR,
-        det.value / _METRE_PER_HOUR,
+        paper["deterministic_rop_optimum"]["value"] / M_PER_H,
+        det.value / M_PER_H,
     )
     mean_rop_row = _comparison_row(
         "robust_rop_optimum",
         "E[ROP]",
         "m h-1",
-        paper["robust_rop_optimum"]["value"] / _METRE_PER_HOUR,
+        paper["robust_rop_optimum"]["value"] / M_PER_H,
         robust.optimum.mean_rop_m_per_h,
     )
     return [

@@ -31,6 +31,7 @@ from drillsim.dynamics.integrator import (
 from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
 from drillsim.mechanics.contact import wall_constants
 from drillsim.model.build import DrillstringModel
+from drillsim.units import M_PER_H
 
 STATUS_OK, STATUS_FAILED = 0, 1
 
@@ -87,7 +88,7 @@ class SimulationResult:
     @property
     def rop_m_per_h(self) -> np.ndarray:
         """Rate of penetration in m/h."""
-        return self.rop * 3600.0
+        return self.rop / M_PER_H
 
     @property
     def relative_energy_residual(self) -> np.ndarray:
