@@ -1,6 +1,8 @@
 """SI conversions at the edges and parsing of speeds given on the command line."""
 
 import math
+import re
+from pathlib import Path
 
 import pytest
 
@@ -73,3 +75,26 @@ def test_option_name_and_kind_checked():
         parse_speed("0 m/h", "V0", option="--rop-speed")
     with pytest.raises(ValueError, match="kind must be one of"):
         parse_speed(1.0, "speed")
+
+
+#: Conversion factors of display units written as literals (m/h, rpm, MPa, kN, mm).
+_LITERAL_CONVERSIONS = re.compile(
+    r"[*/]\s*3600\b|\b3600(\.0)?\s*\*"  # m/h
+    r"|\b30(\.0)?\s*/\s*(np|math)\.pi|(np|math)\.pi\s*/\s*(30|60)\b"  # rpm
+    r"|[*/]\s*1(\.0)?e[36]\b|\b1(\.0)?e3\s*\*|[*]\s*1(\.0)?e-3\b"  # MPa, kN, mm
+)
+
+
+def test_display_units_are_converted_only_through_drillsim_units():
+    """SI inside; m/h, rpm, MPa, kN and mm come from drillsim.units, not from literals."""
+    root = Path(__file__).resolve().parents[1]
+    files = sorted((root / "src" / "drillsim").rglob("*.py"))
+    files += sorted((root / "workflow" / "scripts").glob("*.py"))
+    offending = [
+        f"{path.relative_to(root)}:{number}: {line.strip()}"
+        for path in files
+        if path.name != "units.py"
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        if _LITERAL_CONVERSIONS.search(line.split("#")[0])
+    ]
+    assert not offending, "\n".join(offending)

@@ -244,7 +244,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
     from drillsim.io.files import load_model
     from drillsim.io.provenance import provenance_attrs
     from drillsim.model.build import build_model
-    from drillsim.units import M_PER_H, parse_speed
+    from drillsim.units import KN, M_PER_H, MPA, RPM, parse_speed
 
     drive_velocity = parse_speed(args.V0, "V0")
     drive_speed = parse_speed(args.Omega, "Omega")
@@ -291,7 +291,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
         print(json.dumps(scalars, indent=1))
     else:
         print(
-            f"V0 = {drive_velocity / M_PER_H:.4g} m/h, Omega = {drive_speed * 30 / np.pi:.4g} rpm, "
+            f"V0 = {drive_velocity / M_PER_H:.4g} m/h, Omega = {drive_speed / RPM:.4g} rpm, "
             f"t_f = {result.t_final:g} s, "
             f"{'ok' if scalars['status'] == 0 else 'FAILED: ' + scalars['failure_reason']}"
         )
@@ -300,7 +300,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
         )
         print(f"  efficiency           {scalars['efficiency']:.4f}")
         print(
-            f"  max von Mises stress {scalars['max_von_mises_pa'] / 1e6:.3f} MPa at "
+            f"  max von Mises stress {scalars['max_von_mises_pa'] / MPA:.3f} MPa at "
             f"x = {scalars['max_von_mises_x_m']:.2f} m, t = {scalars['max_von_mises_t_s']:.4f} s"
         )
         print(f"  bit off the rock     {100 * scalars['off_rock_fraction']:.2f} % of the window")
@@ -309,7 +309,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
         )
         print(
             f"  wall impacts         {scalars['n_impacts']:.0f}, largest contact force "
-            f"{scalars['max_contact_force_n'] / 1e3:.1f} kN"
+            f"{scalars['max_contact_force_n'] / KN:.1f} kN"
         )
         rejected = ", ".join(
             f"{k.removeprefix('rejected_')} {v}" for k, v in scalars["rejected_steps"].items()

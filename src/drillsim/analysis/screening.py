@@ -22,7 +22,7 @@ import numpy as np
 from drillsim.config import ModelParameters, SimulationSettings
 from drillsim.dynamics.simulate import simulate
 from drillsim.model.build import build_model
-from drillsim.units import M_PER_H, RPM
+from drillsim.units import KN, M_PER_H, MPA, RPM
 
 #: The paper's operating points of interest (V0 m/h, Ω rpm) and what it reports there.
 PAPER_POINTS = {
@@ -156,9 +156,9 @@ def screen(
                 "status": int(result.status[0]),
                 "rop_m_per_h": float(result.rop[0] / M_PER_H),
                 "efficiency": float(result.efficiency[0]),
-                "max_von_mises_mpa": float(result.max_von_mises[0] / 1e6),
+                "max_von_mises_mpa": float(result.max_von_mises[0] / MPA),
                 "n_impacts": float(result.n_impacts[0]),
-                "max_contact_force_kn": float(result.max_contact_force[0] / 1e3),
+                "max_contact_force_kn": float(result.max_contact_force[0] / KN),
                 "off_rock_fraction": float(result.off_rock_fraction[0]),
                 "min_bit_velocity_m_per_h": float(
                     np.nanmin(result.series["bit_velocity"][0]) / M_PER_H

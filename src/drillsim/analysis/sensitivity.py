@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from drillsim.config import config_section, schema_default
+from drillsim.units import M_PER_H, RPM
 
 #: Observables of the stochastic map whose indices are computed, and their SI units.
 OBSERVABLES: dict[str, str] = {"rop": "m s-1", "efficiency": "1", "max_von_mises": "Pa"}
@@ -727,12 +728,12 @@ def summary_rows(dataset) -> list[dict[str, Any]]:
     v0 = (
         dataset["V0_m_per_h"].values
         if "V0_m_per_h" in dataset.coords
-        else dataset["V0"].values * 3600.0
+        else dataset["V0"].values / M_PER_H
     )
     omega = (
         dataset["Omega_rpm"].values
         if "Omega_rpm" in dataset.coords
-        else dataset["Omega"].values * 30.0 / math.pi
+        else dataset["Omega"].values / RPM
     )
     for i in range(dataset.sizes["V0"]):
         for j in range(dataset.sizes["Omega"]):

@@ -11,7 +11,7 @@ from typing import Any
 from drillsim.io.atomic import write_text_atomic
 from drillsim.pipeline.aggregation import window_map
 from drillsim.pipeline.grids import StudyPlan
-from drillsim.units import M_PER_H, RPM
+from drillsim.units import M_PER_H, MPA, RPM
 
 
 def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> dict[str, Any]:
@@ -104,7 +104,7 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
                 "value_display": entry["value_display"],
                 "display_unit": entry["display_unit"],
                 "interval_display": "",
-                "constraint": f"UTS - max von Mises = {entry['stress_margin'] / 1e6:.1f} MPa"
+                "constraint": f"UTS - max von Mises = {entry['stress_margin'] / MPA:.1f} MPa"
                 + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
                 "verdict": f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
             }
