@@ -78,8 +78,9 @@ def _axes_values(ds) -> tuple[np.ndarray, np.ndarray]:
 def contour_levels(vmin: float, vmax: float, n: int) -> np.ndarray:
     """About ``n`` filled-contour levels at round values covering [vmin, vmax].
 
-    >>> contour_levels(0.3661, 0.8197, 12).tolist()[:3]
-    [0.35, 0.4, 0.45]
+    >>> levels = contour_levels(0.3661, 0.8197, 12)
+    >>> [round(float(level), 9) for level in levels[:3]], bool(levels[0] <= 0.3661 < 0.8197 <= levels[-1])
+    ([0.35, 0.4, 0.45], True)
     """
     from matplotlib.ticker import MaxNLocator
 
