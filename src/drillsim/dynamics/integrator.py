@@ -358,8 +358,10 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
     the friction slopes −∂F_a/∂u̇ and −∂T/∂θ̇x in damping and the dependence of the friction
     force and torque on f through the normal displacement and velocity
     (:func:`~drillsim.mechanics.contact.wall_friction_slopes`). The bit slopes −∂F_BR/∂u̇,
-    −∂T_BR/∂ω (and −∂T_BR/∂u̇ through |F_BR|) go in damping. The geometric stiffness and
-    the gyroscopic terms are left out (small against Λ and 4/Δt²).
+    −∂T_BR/∂ω (and −∂T_BR/∂u̇ through |F_BR|) go in damping. Left out: the geometric
+    stiffness and the gyroscopic terms (small against Λ and 4/Δt²), and the turning of n in
+    δ̇ = n · (v̇, ẇ), whose term c_FS δ³ (I − n nᵀ)(v̇, ẇ)/r vanishes for a radial velocity
+    (tests/test_contact.py checks the rest against finite differences of the force).
     """
     gap, k1, k2, c_fs, mu_fs, r_bh, eps = (
         system.wall[0],
