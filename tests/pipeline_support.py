@@ -144,3 +144,15 @@ def assert_every_netcdf_opens(workdir: Path) -> None:
             ds.load()
     leftovers = [str(p) for p in (workdir / "results").rglob("*.tmp")]
     assert not leftovers, leftovers
+
+
+def default_interrupt_handling() -> None:
+    """``preexec_fn`` of a child that a test interrupts: SIGINT back to its default.
+
+    A shell starts background commands with SIGINT ignored, and an ignored signal stays
+    ignored across exec (Python then installs no KeyboardInterrupt handler): a suite run
+    in the background would otherwise test a child that cannot be interrupted.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

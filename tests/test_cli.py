@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from pipeline_support import default_interrupt_handling
 
 from drillsim.config import ModelParameters
 from drillsim.fe.assembly import build_finite_element_model
@@ -257,6 +258,7 @@ def test_a_signalled_cell_command_writes_nothing_and_says_so(
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_interrupt_handling,
     )
     try:
         process.stderr.read(1)  # the progress bar: the simulation is under way

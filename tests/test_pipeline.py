@@ -26,6 +26,7 @@ from pipeline_support import (
     SNAKEMAKE,
     assert_every_netcdf_opens,
     assert_same_numbers,
+    default_interrupt_handling,
     job_stats,
     make_workdir,
     pipeline_env,
@@ -412,6 +413,7 @@ def start_tiny_run(workdir):
         stderr=subprocess.STDOUT,
         stdin=subprocess.DEVNULL,
         start_new_session=True,
+        preexec_fn=default_interrupt_handling,
     )
 
 
