@@ -24,6 +24,15 @@ from drillsim.units import M_PER_H, MPA, RPM
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "reproduction.md"
 FIGURES = ROOT / "docs" / "figures" / "paper_coarse"
+#: The study's figures that stand beside the paper's Figs. 3-6, and its time histories.
+FIGURE_NAMES = (
+    "efficiency.png",
+    "stress_margin.png",
+    "rop.png",
+    "mean_rop.png",
+    "p_constraint.png",
+    "time_histories.png",
+)
 
 
 def replace_block(text: str, body: str) -> str:
@@ -108,13 +117,15 @@ def main(argv=None) -> None:
     results = Path(args.results)
     text = tables(results)
     comparison = (results / "comparison.md").read_text().strip()
+    comparison = "\n".join(line for line in comparison.splitlines() if not line.startswith("# "))
+    comparison = comparison.strip()
     block = text + "\n\nOptima against the paper (`results/comparison.md`):\n\n" + comparison
     print(block)
     if args.update_docs:
         DOC.write_text(replace_block(DOC.read_text(), block))
         FIGURES.mkdir(parents=True, exist_ok=True)
-        for figure in sorted((results / "figures").glob("*.png")):
-            shutil.copyfile(figure, FIGURES / figure.name)
+        for name in FIGURE_NAMES:
+            shutil.copyfile(results / "figures" / name, FIGURES / name)
         print(f"updated {DOC} and {FIGURES}")
 
 

@@ -1,6 +1,6 @@
 # The paper's windows and 10 s analysis window on coarse grids (4 × 3 rop, 3 × 3 efficiency),
-# 2 realisations per cell (measured 9 min 42 s on 2 cores with the first wave's objective
-# strains; the literal strains of the paper's reading cost 3-6x more per run).
+# 2 realisations per cell, paper fidelity: 41 jobs, measured 1 h 03 min 38 s on 2 cores
+# (10 s runs of 120-150 s each; docs/reproduction.md has its maps and optima).
 model:                           # as config/paper.yaml (docs/reproduction.md)
   strain_measure: literal
   initial_state: straight
