@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from drillsim.io.atomic import write_text_atomic
 from drillsim.units import M_PER_H, MPA, RPM
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -122,7 +123,7 @@ def main(argv=None) -> None:
     block = text + "\n\nOptima against the paper (`results/comparison.md`):\n\n" + comparison
     print(block)
     if args.update_docs:
-        DOC.write_text(replace_block(DOC.read_text(), block))
+        write_text_atomic(replace_block(DOC.read_text(), block), DOC)
         FIGURES.mkdir(parents=True, exist_ok=True)
         for name in FIGURE_NAMES:
             shutil.copyfile(results / "figures" / name, FIGURES / name)

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from drillsim.analysis.screening import HYPOTHESES, PAPER_POINTS, markdown_table, ranking, screen
+from drillsim.io.atomic import write_text_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "reproduction.md"
@@ -62,17 +63,14 @@ def main() -> int:
             output[f"ranking_{key}"] = ranking(output[key])
             print(f"ranking by mean rop ({key}):", ", ".join(output[f"ranking_{key}"]))
     path = Path(args.out)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_suffix(".tmp")
-    temporary.write_text(json.dumps(output, indent=1))
-    temporary.replace(path)
+    write_text_atomic(json.dumps(output, indent=1), path)
     print(f"wrote {path}")
     if args.update_docs:
         text = DOC.read_text()
         text = replace_block(text, "full", markdown_table(output["full"]))
         if "cheap" in output:
             text = replace_block(text, "cheap", markdown_table(output["cheap"]))
-        DOC.write_text(text)
+        write_text_atomic(text, DOC)
         print(f"updated {DOC}")
     return 0
 
