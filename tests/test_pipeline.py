@@ -282,6 +282,7 @@ def test_sensitivity_with_too_few_realisations_is_nan_with_the_reason(completed)
     assert (workdir / "results" / "figures" / "sensitivity.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
 def test_sensitivity_map_end_to_end_reusing_the_cached_cells(completed, tmp_path):
     # Raising n_realizations to 8 adds 2 blocks per cell (the 2 first are cached); with
     # 8 samples a degree-1 expansion (4 terms) is fitted in every cell.
@@ -434,6 +435,7 @@ def wait_for_a_running_block_job(process):
     raise AssertionError("no block job started")
 
 
+@pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
 def test_a_killed_run_completes_after_unlock(tmp_path):
     workdir = make_workdir(tmp_path / "work")
     process = start_tiny_run(workdir)
@@ -460,6 +462,7 @@ def test_a_killed_run_completes_after_unlock(tmp_path):
     assert planned_jobs(workdir) == {}
 
 
+@pytest.mark.slow  # a whole pipeline run each (35-45 s)
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop):
     """SIGINT or SIGTERM to the Snakemake PID while a block job runs, then a plain rerun."""
@@ -490,6 +493,7 @@ def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop)
     assert planned_jobs(workdir) == {}
 
 
+@pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
 def test_a_truncated_cell_file_is_named_removed_and_redone(completed, tmp_path):
     """A cell file cut short after a complete run: the next run names and removes it and
     stops before writing a map; the run after that redoes that cell only and completes."""
