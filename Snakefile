@@ -6,7 +6,8 @@
 #
 # config -> model (once) -> one job per grid cell and block of realisations -> maps ->
 # optima, convergence, sensitivity, figures, report tables. Rules are thin: the work is in
-# drillsim (study.py, sensitivity.py, report.py, cli.py, plots.py). README.md, "Pipeline".
+# drillsim (drillsim.pipeline, analysis, plots, report; `drillsim cell` for the cells;
+# docs/architecture.md). README.md, "Pipeline".
 
 configfile: "config/config.yaml"
 

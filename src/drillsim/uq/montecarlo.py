@@ -1,9 +1,10 @@
 """Running one grid cell of the study: the code behind ``drillsim cell``.
 
 Kept apart from :mod:`drillsim.pipeline` (grids, aggregation, tables) because what it does
-decides the content of every cell file: it is part of the "physics" source fingerprint
-(:data:`drillsim.io.provenance.NON_PHYSICS_MODULES` does not list it), so editing it reruns every
-simulation job, while editing the post-processing in :mod:`drillsim.pipeline` does not.
+decides the content of every cell file: it is the entry of the "physics" source fingerprint
+(:data:`drillsim.io.provenance.PHYSICS_ENTRY`: its import closure), so editing it, or
+anything it imports, reruns every simulation job, while editing the post-processing in
+:mod:`drillsim.pipeline` does not.
 """
 
 from __future__ import annotations
