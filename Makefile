@@ -1,4 +1,5 @@
-# drillsim: `make all` reproduces the results, `make test` runs the test suite.
+# drillsim: `make all` reproduces the results, `make test` runs the fast test suite,
+# `make check` (CI) the linters and every test.
 # Needs only Python >= 3.11 with pip; everything else is installed into .venv.
 
 PYTHON ?= python3
@@ -14,7 +15,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 # Pipeline jobs call the `drillsim` command found on PATH (README "Pipeline"): the venv's.
 export PATH := $(CURDIR)/$(BIN):$(PATH)
 
-.PHONY: all install test test-all lint check cluster-test slurm-up slurm-down bench clean-venv
+.PHONY: all install test test-slow test-all lint check cluster-test slurm-up slurm-down bench clean-venv
 
 # The whole study with the default config (a few minutes on 2 cores): README "Pipeline".
 all: install
@@ -32,7 +33,11 @@ $(STAMP): pyproject.toml
 test: install
 	$(BIN)/pytest -q -m "not slow"
 
-# Every test, the slow physics checks too (tests/test_cluster.py skips without SLURM).
+# The tests marked slow (long physics checks, whole pipeline runs): what `make test` leaves out.
+test-slow: install
+	$(BIN)/pytest -q -m slow
+
+# Every test in one run (tests/test_cluster.py skips without SLURM).
 test-all: install
 	$(BIN)/pytest -q
 
@@ -42,8 +47,8 @@ lint: install
 	$(BIN)/ruff format --check .
 	$(BIN)/snakemake --lint --configfile config/tiny.yaml
 
-# What CI runs (.ci/run, which also brings up SLURM for the cluster test).
-check: lint test-all
+# What CI runs (.ci/run, which also brings up SLURM for the cluster test): every test once.
+check: lint test test-slow
 
 # The tiny study through a single-node SLURM cluster on this machine (README "Cluster"):
 # brings SLURM up (installing it with apt-get, as root) unless one is already up, runs

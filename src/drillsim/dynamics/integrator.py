@@ -468,6 +468,29 @@ def _iteration_matrix(system, stiff, damp, dt, newton, inverse, diagonal):
 
 
 @numba.njit(cache=True)
+def _physical_force(system, q_total, qd_total, qdd_total, alpha, gamma, mu, force, normal, scalars):
+    """F(Q, Q̇, Q̈) of a physical state (paper eq. 10; :func:`total_force` with the model's
+    constants), with the wall normals and the force's scalars."""
+    total_force(
+        q_total,
+        qd_total,
+        qdd_total,
+        system.element_length,
+        system.section,
+        system.wall,
+        system.gravity_load,
+        system.rho_j_nodal,
+        alpha,
+        gamma,
+        mu,
+        system.borehole_radius,
+        force,
+        normal,
+        scalars,
+    )
+
+
+@numba.njit(cache=True)
 def _evaluate(
     system,
     q,
@@ -501,23 +524,7 @@ def _evaluate(
         q_total[k] = system.base0[k] + s * vr + qp[k]
         qd_total[k] = sd * vr + a1 * dq - qdp_n[k]
         qdd_total[k] = sdd * vr + a2 * dq - a3 * qdp_n[k] - qddp_n[k]
-    total_force(
-        q_total,
-        qd_total,
-        qdd_total,
-        system.element_length,
-        system.section,
-        system.wall,
-        system.gravity_load,
-        system.rho_j_nodal,
-        alpha,
-        gamma,
-        mu,
-        system.borehole_radius,
-        force,
-        normal,
-        scalars,
-    )
+    _physical_force(system, q_total, qd_total, qdd_total, alpha, gamma, mu, force, normal, scalars)
     project(system, force, reduced_force)
 
 
@@ -657,22 +664,8 @@ def initial_acceleration(system, q, qd, alpha, gamma, mu, ramp_time, qdd):
             q_total[k] = system.base0[k] + s * vr + qp[k]
             qd_total[k] = sd * vr + qdp[k]
             qdd_total[k] = sdd * vr + qddp[k]
-        total_force(
-            q_total,
-            qd_total,
-            qdd_total,
-            system.element_length,
-            system.section,
-            system.wall,
-            system.gravity_load,
-            system.rho_j_nodal,
-            alpha,
-            gamma,
-            mu,
-            system.borehole_radius,
-            force,
-            normal,
-            scalars,
+        _physical_force(
+            system, q_total, qd_total, qdd_total, alpha, gamma, mu, force, normal, scalars
         )
         project(system, force, reduced)
         for j in range(m):
@@ -765,22 +758,8 @@ def integrate_realisation(
         q_total[k] = system.base0[k] + sched[0] * vr + qp_n[k]
         qd_total[k] = sched[1] * vr + qdp_n[k]
         qdd_total[k] = sched[2] * vr + qddp_n[k]
-    total_force(
-        q_total,
-        qd_total,
-        qdd_total,
-        system.element_length,
-        system.section,
-        system.wall,
-        system.gravity_load,
-        system.rho_j_nodal,
-        alpha,
-        gamma,
-        mu,
-        system.borehole_radius,
-        force_n,
-        normal_n,
-        scalars_n,
+    _physical_force(
+        system, q_total, qd_total, qdd_total, alpha, gamma, mu, force_n, normal_n, scalars_n
     )
     _record(system, q_n, qd_n, qdd_n, sched, force_n, scalars_n, rec_n)
     _rates(rec_n, rates_n)
