@@ -64,25 +64,13 @@ def wait_gone(name: str) -> None:
 
 def bench_submission(count: int) -> dict:
     name = f"bench-{uuid.uuid4().hex[:8]}"
+    # A job that does nothing: what is timed is SLURM's own work.
+    submit_true = ["sbatch", "--parsable", "--job-name", name, "--output", "/dev/null"]
+    submit_true += ["--mem", "10", "-t", "1", "--wrap", "true"]
     submit = []
     for _ in range(count):
         started = time.perf_counter()
-        run(
-            [
-                "sbatch",
-                "--parsable",
-                "--job-name",
-                name,
-                "--output",
-                "/dev/null",
-                "--mem",
-                "10",
-                "-t",
-                "1",
-                "--wrap",
-                "true",
-            ]
-        )
+        run(submit_true)
         submit.append(time.perf_counter() - started)
     query = []
     for _ in range(count):
@@ -93,22 +81,7 @@ def bench_submission(count: int) -> dict:
     latency = []
     for _ in range(3):
         started = time.perf_counter()
-        job = run(
-            [
-                "sbatch",
-                "--parsable",
-                "--job-name",
-                name,
-                "--output",
-                "/dev/null",
-                "--mem",
-                "10",
-                "-t",
-                "1",
-                "--wrap",
-                "true",
-            ]
-        ).stdout.strip()
+        job = run(submit_true).stdout.strip()
         while (
             run(["squeue", "-h", "-j", job, "--states=all", "-o", "%T"]).stdout.strip()
             != "COMPLETED"

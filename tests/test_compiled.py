@@ -102,23 +102,20 @@ def test_edited_callee_is_recompiled_not_loaded_stale(tmp_path):
         "total_force(q, np.zeros(n), np.zeros(n), 0.25, np.ones(6), wall_constants(p), np.zeros(n),"
         " np.zeros(5), 400.0, 0.0, 0.4, 0.095, f, nn, s); print(s[3])"
     )
-    first = subprocess.run(
-        [sys.executable, "-c", probe],
-        env=env,
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=600,
-    ).stdout.split()[-1]
+
+    def contacts_counted():
+        return subprocess.run(
+            [sys.executable, "-c", probe],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=600,
+        ).stdout.split()[-1]
+
+    first = contacts_counted()
     contact = root / "drillsim" / "mechanics" / "contact.py"
     contact.write_text(contact.read_text().replace("n_contacts += 1", "n_contacts += 2"))
-    second = subprocess.run(
-        [sys.executable, "-c", probe],
-        env=env,
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=600,
-    ).stdout.split()[-1]
+    second = contacts_counted()
     assert float(second) == 2 * float(first) > 0
     assert len(list((tmp_path / "cache").iterdir())) == 2
