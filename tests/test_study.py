@@ -11,7 +11,13 @@ import pytest
 import xarray as xr
 import yaml
 
-from drillsim.config import ConfigError, ModelParameters, SimulationSettings
+from drillsim.config import (
+    ConfigError,
+    ModelParameters,
+    SimulationSettings,
+    coerce_numeric_strings,
+    describe_validation_error,
+)
 from drillsim.io import atomic, provenance
 from drillsim.pipeline import aggregation, checks, convergence, grids, jobs, tables
 from drillsim.pipeline.grids import Cell, StudyPlan
@@ -235,7 +241,7 @@ def test_validation_errors_name_the_key(instance, expected):
     error = jsonschema.exceptions.best_match(
         jsonschema.Draft202012Validator(schema).iter_errors(instance)
     )
-    assert checks.describe_validation_error(error).startswith(expected)
+    assert describe_validation_error(error).startswith(expected)
 
 
 @pytest.fixture
@@ -533,7 +539,7 @@ def test_cell_command_rejects_a_block_beyond_the_study(tiny_run):
     ],
 )
 def test_numbers_written_as_strings_follow_the_library_rule(text, number):
-    # The schema side (checks.coerce_numeric_strings) and the library loader
+    # The schema side (drillsim.config.coerce_numeric_strings) and the library loader
     # (drillsim.config) accept the same strings: float() reads them as a finite number.
     schema = yaml.safe_load(SCHEMA.read_text())
     config = {
@@ -541,7 +547,7 @@ def test_numbers_written_as_strings_follow_the_library_rule(text, number):
         "plots": {"time_history_cell": [text, "7"]},
         "model": {"n_elements": "40"},
     }
-    converted = checks.coerce_numeric_strings(config, schema)
+    converted = coerce_numeric_strings(config, schema)
     assert config["model"]["n_elements"] == "40"  # integers are never read from text
     if number is None:
         assert config["simulation"]["time_step"] == text and "simulation.time_step" not in converted

@@ -8,7 +8,7 @@ description: >
   convergence cells on the rop grid) are checked right after, in drillsim.pipeline.checks.check_config.
   YAML 1.1 reads 1e10 or 2e-4 (no dot) as strings: where a number is expected, a string that
   Python's float() reads as a finite number is taken as that number before validation
-  (drillsim.pipeline.checks.coerce_numeric_strings; drillsim.config does the same); integers are never
+  (drillsim.config.coerce_numeric_strings, for the pipeline and the library alike); integers are never
   read from strings. Writing 1.0e+10 avoids the question.
 type: object
 additionalProperties: false

@@ -1,9 +1,7 @@
 """Checks of a merged config beyond the schema, warnings and one-line error exits.
 
 The pipeline's config is checked in two steps, each rule in one place:
-:func:`drillsim.config.validate_config` (the schema: keys, types, ranges, defaults; also
-re-exported here with :func:`coerce_numeric_strings` and :func:`describe_validation_error`),
-then :func:`check_config` (what a schema cannot say: cross-field rules, the grids, the
+:func:`drillsim.config.validate_config` (the schema: keys, types, ranges, defaults), then :func:`check_config` (what a schema cannot say: cross-field rules, the grids, the
 laws, a colormap that matplotlib knows).
 """
 
@@ -19,9 +17,7 @@ from drillsim.config import (
     ConfigError,
     ModelParameters,
     SimulationSettings,
-    coerce_numeric_strings,
     config_section,
-    describe_validation_error,
 )
 from drillsim.pipeline.grids import Cell, StudyPlan
 
@@ -78,10 +74,8 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
 __all__ = [
     "PRACTICE_LIMITS",
     "check_config",
-    "coerce_numeric_strings",
     "config_error_exit",
     "config_warnings",
-    "describe_validation_error",
     "nominal_mismatch",
     "relative_path",
     "speed_warning",
