@@ -46,10 +46,14 @@ def slurm_unavailable() -> str | None:
 REASON = slurm_unavailable()
 if REASON and os.environ.get("DRILLSIM_REQUIRE_SLURM") == "1":
     raise RuntimeError(f"DRILLSIM_REQUIRE_SLURM=1 but no SLURM cluster: {REASON}")
-pytestmark = pytest.mark.skipif(
-    REASON is not None,
-    reason=f"no SLURM cluster ({REASON}); `make cluster-test` brings one up on this machine",
-)
+pytestmark = [
+    # a whole pipeline run through SLURM: `make test-slow` and CI, not `make test`
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        REASON is not None,
+        reason=f"no SLURM cluster ({REASON}); `make cluster-test` brings one up on this machine",
+    ),
+]
 
 
 def test_the_tiny_study_through_slurm_gives_the_local_numbers(completed, tmp_path):
