@@ -286,6 +286,29 @@ def test_energy_growth_guard_rejects_steps(straight_model):
     assert result.step_counts["rejected_energy"][0] > 0
 
 
+def test_energy_rejection_restarts_from_a_consistent_acceleration():
+    # Found by the step-tolerance study (benchmarks/study_step_tolerance.py): realisation 0
+    # of the default laws at step_tolerance 1e-6 failed at t = 0.519 s, "a step created
+    # energy" at a 5e-9 s step. Three nodes near the bit pressed at 0.3-0.6 MN; the Newmark
+    # acceleration of the last accepted step was 0.5 % off the equations of motion, a power
+    # that every smaller retry inherited. After an energy rejection the step now restarts
+    # from the acceleration of the equations of motion, and the run goes through.
+    model = build_model(ModelParameters(initial_state="straight"))
+    result = simulate(
+        model,
+        35 * M_PER_H,
+        60 * RPM,
+        SimulationSettings(t_final=0.6, step_tolerance=1e-6),
+        alpha=[400.6977709279919],
+        gamma=[29815.342268254855],
+        mu=[0.3965232546718427],
+    )
+    assert result.status[0] == STATUS_OK, result.failure_reason[0]
+    assert result.step_counts["n_restarts"][0] > 0
+    assert result.step_counts["rejected_energy"][0] >= result.step_counts["n_restarts"][0]
+    assert abs(result.relative_energy_residual[0]) < 0.01
+
+
 # --------------------------------------------------------------------------------------
 # The static start against the previous release (fixed Δt = 2e-4 s, issue 3).
 

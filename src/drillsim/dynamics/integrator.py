@@ -213,6 +213,7 @@ RUN = (
     "max_step",
     "t_reached",
     "n_factorisations",
+    "n_restarts",
 )
 (
     R_STATUS,
@@ -238,6 +239,7 @@ RUN = (
     R_MAX_STEP,
     R_T_REACHED,
     R_FACTORISATIONS,
+    R_RESTARTS,
 ) = range(len(RUN))
 
 #: Failure codes (run[R_FAILURE]) and their messages.
@@ -451,11 +453,21 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
 
 
 @numba.njit(cache=True)
+def _inverse_diagonal(system, dt, diagonal):
+    """The inverse diagonal 1/(4/Δt² + 2c/Δt + ω²) of the fixed-point iteration matrix."""
+    for i in range(system.omega_squared.size):
+        diagonal[i] = 1.0 / (4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i])
+
+
+#: Step sizes whose S⁻¹ (for the current tangent) are kept.
+N_CACHED = 4
+
+
+@numba.njit(cache=True)
 def _iteration_matrix(system, stiff, damp, dt, newton, inverse, diagonal):
     """S⁻¹ (Newton) or the inverse diagonal (fixed point) for the step dt."""
     m = system.omega_squared.size
-    for i in range(m):
-        diagonal[i] = 1.0 / (4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i])
+    _inverse_diagonal(system, dt, diagonal)
     if newton:
         s = stiff + (2.0 / dt) * damp
         for i in range(m):
@@ -640,8 +652,9 @@ def _on_ladder(dt, max_time_step):
 
 
 @numba.njit(cache=True)
-def initial_acceleration(system, q, qd, alpha, gamma, mu, ramp_time, qdd):
-    """q̈(0) from the equations of motion (three passes for the gyroscopic inertia)."""
+def consistent_acceleration(system, q, qd, t, alpha, gamma, mu, ramp_time, qdd):
+    """q̈(t) of the state (q, q̇) from the equations of motion (three passes for the
+    gyroscopic inertia): the initial acceleration, and the restart after a failed step."""
     n, m = system.n_dofs, q.size
     qp = np.zeros(n)
     qdp = np.zeros(n)
@@ -653,7 +666,7 @@ def initial_acceleration(system, q, qd, alpha, gamma, mu, ramp_time, qdd):
     normal = np.empty(n // DOFS_PER_NODE)
     scalars = np.zeros(N_SCALARS)
     reduced = np.empty(m)
-    s, sd, sdd = drive_schedule(0.0, ramp_time)
+    s, sd, sdd = drive_schedule(t, ramp_time)
     expand(system, q, qp)
     expand(system, qd, qdp)
     qdd[:] = 0.0
@@ -717,7 +730,7 @@ def integrate_realisation(
     q_n = q0.copy()
     qd_n = qd0.copy()
     qdd_n = np.empty(m)
-    initial_acceleration(system, q_n, qd_n, alpha, gamma, mu, control.ramp_time, qdd_n)
+    consistent_acceleration(system, q_n, qd_n, 0.0, alpha, gamma, mu, control.ramp_time, qdd_n)
     qp_n = np.empty(n)
     qdp_n = np.empty(n)
     qddp_n = np.empty(n)
@@ -743,8 +756,14 @@ def integrate_realisation(
     scalars_n = np.zeros(N_SCALARS)
     stiff = np.zeros((m, m))
     damp = np.zeros((m, m))
-    inverse = np.zeros((m, m))
     diagonal = np.empty(m)
+    # S⁻¹ of the current tangent for the last N_CACHED step sizes (the step moves between
+    # a few rungs of the ladder and the output-grid landings between tangent rebuilds).
+    cached_inverse = np.zeros((N_CACHED, m, m))
+    cached_step = np.full(N_CACHED, -1.0)
+    next_slot = 0
+    slot = 0
+    inverse = cached_inverse[0]
     rec_n = np.empty(N_RECORD)
     rec = np.empty(N_RECORD)
     rates_n = np.empty(len(INTEGRALS))
@@ -805,6 +824,7 @@ def integrate_realisation(
     bit_on_n = rec_n[0] > 0.0
     tangent_bit = bit_on_n
     last_iterations = 0
+    restarted = False
     while t < control.t_final - eps_time:
         # Land on the output grid (and, with fixed steps, on the grid of time_step).
         target = min(next_out_time, control.t_final)
@@ -842,11 +862,26 @@ def integrate_realisation(
                 tangent_ok = True
                 steps_since_tangent = 0
                 matrix_dt = -1.0
+                cached_step[:] = -1.0
                 run[R_TANGENTS] += 1
         if step != matrix_dt:
-            _iteration_matrix(system, stiff, damp, step, control.newton, inverse, diagonal)
+            slot = -1
+            for k in range(N_CACHED):
+                if cached_step[k] == step:
+                    slot = k
+                    break
+            if slot < 0:
+                slot = next_slot
+                next_slot = (next_slot + 1) % N_CACHED
+                _iteration_matrix(
+                    system, stiff, damp, step, control.newton, cached_inverse[slot], diagonal
+                )
+                cached_step[slot] = step
+                run[R_FACTORISATIONS] += 1
+            else:
+                _inverse_diagonal(system, step, diagonal)
+            inverse = cached_inverse[slot]
             matrix_dt = step
-            run[R_FACTORISATIONS] += 1
         # Newmark predictor (q̈ₙ₊₁ = q̈ₙ) and iteration.
         for j in range(m):
             q[j] = q_n[j] + step * qd_n[j] + 0.5 * step * step * qdd_n[j]
@@ -929,7 +964,9 @@ def integrate_realisation(
             # Slow Newton: refresh the tangent at the iterate once within the step.
             if control.newton and iteration == 5 and not rebuilt_inside:
                 build_tangent(system, q_total, qd_total, alpha, gamma, mu, stiff, damp)
+                cached_step[:] = -1.0
                 _iteration_matrix(system, stiff, damp, step, True, inverse, diagonal)
+                cached_step[slot] = step
                 run[R_FACTORISATIONS] += 1
                 for nd in range(n_nodes):
                     tangent_contact[nd] = normal[nd] < 0.0
@@ -1012,6 +1049,29 @@ def integrate_realisation(
                 run[R_REJ_ITERATION] += 1
             if reject != 1:
                 tangent_ok = False  # the tangent may be what failed: rebuild it
+            if reject == 3 and not restarted:
+                # Restart from a consistent acceleration. The Newmark q̈ₙ of the last
+                # accepted step satisfies the equations of motion at tₙ only to the
+                # iteration tolerance times 4/Δt²; a retry at a much smaller step inherits
+                # that residual as a power (q̇ᵀ δq̈) that does not shrink with Δt, and the
+                # energy guard would reject every retry down to min_time_step.
+                sched_n = drive_schedule(t, control.ramp_time)
+                consistent_acceleration(
+                    system, q_n, qd_n, t, alpha, gamma, mu, control.ramp_time, qdd_n
+                )
+                expand(system, qdd_n, qddp_n)
+                for k in range(n):
+                    vr = system.rigid_velocity[k]
+                    q_total[k] = system.base0[k] + sched_n[0] * vr + qp_n[k]
+                    qd_total[k] = sched_n[1] * vr + qdp_n[k]
+                    qdd_total[k] = sched_n[2] * vr + qddp_n[k]
+                _physical_force(
+                    system, q_total, qd_total, qdd_total, alpha, gamma, mu, force, normal, scalars
+                )
+                _record(system, q_n, qd_n, qdd_n, sched_n, force, scalars, rec_n)
+                _rates(rec_n, rates_n)
+                restarted = True
+                run[R_RESTARTS] += 1
             if control.adaptive:
                 factor = 0.25 if reject != 1 else max(0.1, 0.9 * err ** (-1.0 / 3.0))
                 dt = _on_ladder(step * factor, control.max_time_step)
@@ -1040,6 +1100,7 @@ def integrate_realisation(
                     break
             continue
         # Accept the step.
+        restarted = False
         run[R_STEPS] += 1
         run[R_MIN_STEP] = min(run[R_MIN_STEP], step)
         run[R_MAX_STEP] = max(run[R_MAX_STEP], step)

@@ -401,6 +401,7 @@ def simulate(
             "n_iterations",
             "n_tangents",
             "n_factorisations",
+            "n_restarts",
             "rejected_contact",
             "rejected_bit",
             "rejected_error",

@@ -329,6 +329,8 @@ _STEP_COUNTS = {
     "n_iterations": "iterations of the step equations",
     "n_tangents": "tangent rebuilds",
     "n_factorisations": "inversions of the iteration matrix (new step size or tangent)",
+    "n_restarts": "accelerations re-derived from the equations of motion after a step "
+    "rejected for creating energy",
     "rejected_contact": "steps rejected by the local error with a change of the contact set",
     "rejected_bit": "steps rejected by the local error with the bit leaving or hitting the rock",
     "rejected_error": "steps rejected by the local error, other",
