@@ -465,14 +465,18 @@ N_CACHED = 4
 
 @numba.njit(cache=True)
 def _iteration_matrix(system, stiff, damp, dt, newton, inverse, diagonal):
-    """S⁻¹ (Newton) or the inverse diagonal (fixed point) for the step dt."""
+    """(S⁻¹)ᵀ (Newton) or the inverse diagonal (fixed point) for the step dt.
+
+    Stored transposed so that the correction S⁻¹r is a sum of columns, vectorised over
+    the rows, each row's sum taken in the same order as a row-by-row dot product.
+    """
     m = system.omega_squared.size
     _inverse_diagonal(system, dt, diagonal)
     if newton:
         s = stiff + (2.0 / dt) * damp
         for i in range(m):
             s[i, i] += 4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i]
-        inverse[:, :] = np.linalg.inv(s)
+        inverse[:, :] = np.linalg.inv(s).T
 
 
 # ----------------------------------------------------------------------------------------
@@ -757,7 +761,7 @@ def integrate_realisation(
     stiff = np.zeros((m, m))
     damp = np.zeros((m, m))
     diagonal = np.empty(m)
-    # S⁻¹ of the current tangent for the last N_CACHED step sizes (the step moves between
+    # (S⁻¹)ᵀ of the current tangent for the last N_CACHED step sizes (the step moves between
     # a few rungs of the ladder and the output-grid landings between tangent rebuilds).
     cached_inverse = np.zeros((N_CACHED, m, m))
     cached_step = np.full(N_CACHED, -1.0)
@@ -928,11 +932,12 @@ def integrate_realisation(
                     - reduced_force[j]
                 )
             if control.newton:
-                for i in range(m):
-                    total = 0.0
-                    for j in range(m):
-                        total += inverse[i, j] * residual[j]
-                    correction[i] = total
+                correction[:] = 0.0
+                for j in range(m):
+                    r_j = residual[j]
+                    column = inverse[j]  # column j of S⁻¹
+                    for i in range(m):
+                        correction[i] += column[i] * r_j
             else:
                 for i in range(m):
                     correction[i] = residual[i] * diagonal[i]
