@@ -507,6 +507,17 @@ def _physical_force(system, q_total, qd_total, qdd_total, alpha, gamma, mu, forc
 
 
 @numba.njit(cache=True)
+def _total_state(system, sched, qp, qdp, qddp, q_total, qd_total, qdd_total):
+    """Q = Q0 + s V_rb + Φq, Q̇ = ṡ V_rb + Φq̇, Q̈ = s̈ V_rb + Φq̈ from the expanded state."""
+    s, sd, sdd = sched
+    for k in range(system.n_dofs):
+        vr = system.rigid_velocity[k]
+        q_total[k] = system.base0[k] + s * vr + qp[k]
+        qd_total[k] = sd * vr + qdp[k]
+        qdd_total[k] = sdd * vr + qddp[k]
+
+
+@numba.njit(cache=True)
 def _evaluate(
     system,
     q,
@@ -676,11 +687,7 @@ def consistent_acceleration(system, q, qd, t, alpha, gamma, mu, ramp_time, qdd):
     qdd[:] = 0.0
     for _ in range(3):
         expand(system, qdd, qddp)
-        for k in range(n):
-            vr = system.rigid_velocity[k]
-            q_total[k] = system.base0[k] + s * vr + qp[k]
-            qd_total[k] = sd * vr + qdp[k]
-            qdd_total[k] = sdd * vr + qddp[k]
+        _total_state(system, (s, sd, sdd), qp, qdp, qddp, q_total, qd_total, qdd_total)
         _physical_force(
             system, q_total, qd_total, qdd_total, alpha, gamma, mu, force, normal, scalars
         )
@@ -776,11 +783,7 @@ def integrate_realisation(
     tangent_contact = np.zeros(n_nodes, dtype=np.bool_)
     # Initial record: the force of the initial state.
     sched = drive_schedule(0.0, control.ramp_time)
-    for k in range(n):
-        vr = system.rigid_velocity[k]
-        q_total[k] = system.base0[k] + sched[0] * vr + qp_n[k]
-        qd_total[k] = sched[1] * vr + qdp_n[k]
-        qdd_total[k] = sched[2] * vr + qddp_n[k]
+    _total_state(system, sched, qp_n, qdp_n, qddp_n, q_total, qd_total, qdd_total)
     _physical_force(
         system, q_total, qd_total, qdd_total, alpha, gamma, mu, force_n, normal_n, scalars_n
     )
@@ -1065,11 +1068,7 @@ def integrate_realisation(
                     system, q_n, qd_n, t, alpha, gamma, mu, control.ramp_time, qdd_n
                 )
                 expand(system, qdd_n, qddp_n)
-                for k in range(n):
-                    vr = system.rigid_velocity[k]
-                    q_total[k] = system.base0[k] + sched_n[0] * vr + qp_n[k]
-                    qd_total[k] = sched_n[1] * vr + qdp_n[k]
-                    qdd_total[k] = sched_n[2] * vr + qddp_n[k]
+                _total_state(system, sched_n, qp_n, qdp_n, qddp_n, q_total, qd_total, qdd_total)
                 _physical_force(
                     system, q_total, qd_total, qdd_total, alpha, gamma, mu, force, normal, scalars
                 )
