@@ -540,11 +540,22 @@ def _evaluate(
     normal,
     scalars,
     reduced_force,
+    predicted=False,
 ):
-    """F at the Newmark state of the iterate q (end of the step) and its projection Φᵀ F."""
+    """F at the Newmark state of the iterate q (end of the step) and its projection Φᵀ F.
+
+    ``predicted``: q is the predictor qₙ + Δt q̇ₙ + ½Δt² q̈ₙ, whose image Φq is formed from
+    the physical state of the step's start (Φqₙ + Δt Φq̇ₙ + ½Δt² Φq̈ₙ, three axpys) instead
+    of a product with Φ (equal up to round-off).
+    """
     s, sd, sdd = sched
     a1, a2, a3 = 2.0 / dt, 4.0 / (dt * dt), 4.0 / dt
-    expand(system, q, qp)
+    if predicted:
+        half_dt2 = 0.5 * dt * dt
+        for k in range(system.n_dofs):
+            qp[k] = qp_n[k] + dt * qdp_n[k] + half_dt2 * qddp_n[k]
+    else:
+        expand(system, q, qp)
     for k in range(system.n_dofs):
         dq = qp[k] - qp_n[k]
         vr = system.rigid_velocity[k]
@@ -923,6 +934,7 @@ def integrate_realisation(
                 normal,
                 scalars,
                 reduced_force,
+                iteration == 0,
             )
             for j in range(m):
                 dq = q[j] - q_n[j]
