@@ -90,6 +90,7 @@ class ReducedSystem(NamedTuple):
     col_ptr: np.ndarray
     data_ptr: np.ndarray
     n_dofs: int
+    rows_partition: bool  # every DOF is a row of exactly one block
     omega_squared: np.ndarray  # Λ diagonal, (m,), rad²/s²
     damping: float  # c, 1/s
     base0: np.ndarray  # Q0, (n,)
@@ -272,17 +273,23 @@ def _block(system, k):
 def expand(system, q, out):
     """out = Φ q (physical vector of a reduced one), shape (n_dofs,).
 
-    One matrix-vector product (BLAS dgemv) per block of Φ.
+    One matrix-vector product (BLAS dgemv) per block of Φ; when the blocks' rows partition
+    the DOFs (the default basis) each entry is written once.
     """
-    out[:] = 0.0
+    if not system.rows_partition:
+        out[:] = 0.0
     for k in range(system.row_ptr.size - 1):
         rows, cols, block = _block(system, k)
         gathered = np.empty(cols.size)
         for j in range(cols.size):
             gathered[j] = q[cols[j]]
         values = np.dot(block, gathered)
-        for i in range(rows.size):
-            out[rows[i]] += values[i]
+        if system.rows_partition:
+            for i in range(rows.size):
+                out[rows[i]] = values[i]
+        else:
+            for i in range(rows.size):
+                out[rows[i]] += values[i]
 
 
 @numba.njit(cache=True)

@@ -136,9 +136,16 @@ def reduced_system(
         tuple(k for k in range(DOFS_PER_NODE) if np.any(phi[k::DOFS_PER_NODE, j] != 0.0))
         for j in range(m)
     ]
+    # A column whose fields are a subset of a wider group's joins that group (the axial and
+    # torsional modes join the static corrections on (u, θx)): fewer, wider blocks.
+    groups = []
+    for signature in sorted(set(nonzero_fields), key=lambda f: (-len(f), f)):
+        if not any(set(signature) <= set(group) for group in groups):
+            groups.append(signature)
+    group_of = [next(g for g in groups if set(f) <= set(g)) for f in nonzero_fields]
     rows, cols, data = [], [], []
-    for signature in sorted(set(nonzero_fields)):
-        columns = np.array([j for j in range(m) if nonzero_fields[j] == signature])
+    for signature in sorted(groups):
+        columns = np.array([j for j in range(m) if group_of[j] == signature])
         dofs = np.sort(np.concatenate([np.arange(k, n, DOFS_PER_NODE) for k in signature]))
         rows.append(dofs)
         cols.append(columns)
@@ -166,6 +173,7 @@ def reduced_system(
         col_ptr=pointer(cols),
         data_ptr=pointer(data),
         n_dofs=n,
+        rows_partition=bool(np.array_equal(np.sort(np.concatenate(rows)), np.arange(n))),
         omega_squared=np.ascontiguousarray(model.basis.omega_squared, dtype=float),
         damping=float(p.damping),
         base0=base0,
