@@ -149,7 +149,7 @@ def reduced_system(
         dofs = np.sort(np.concatenate([np.arange(k, n, DOFS_PER_NODE) for k in signature]))
         rows.append(dofs)
         cols.append(columns)
-        data.append(np.ascontiguousarray(phi[np.ix_(dofs, columns)]).ravel())
+        data.append(np.ascontiguousarray(phi[np.ix_(dofs, columns)].T).ravel())
 
     def pointer(parts):
         return np.concatenate([[0], np.cumsum([a.size for a in parts])]).astype(np.int64)  # noqa: E731
