@@ -200,17 +200,12 @@ def straight_model():
 
 
 @pytest.fixture(scope="module")
-def straight_runs(straight_model):
-    settings = SimulationSettings(t_final=1.0, output_stride=5)
-    finer = dataclasses.replace(settings, step_tolerance=settings.step_tolerance / 2)
-    return (
-        simulate(straight_model, V0, OMEGA, settings),
-        simulate(straight_model, V0, OMEGA, finer),
-    )
+def straight_run(straight_model):
+    return simulate(straight_model, V0, OMEGA, SimulationSettings(t_final=1.0, output_stride=5))
 
 
-def test_straight_start_reaches_the_impact_regime(straight_runs):
-    run, _ = straight_runs
+def test_straight_start_reaches_the_impact_regime(straight_run):
+    run = straight_run
     assert run.status[0] == STATUS_OK
     assert abs(run.relative_energy_residual[0]) < 0.01
     assert run.n_impacts[0] > 0
@@ -223,9 +218,18 @@ def test_straight_start_reaches_the_impact_regime(straight_runs):
     assert run.step_counts["rejected_contact"][0] > 0
 
 
-def test_straight_start_converged_in_step_tolerance(straight_runs):
-    coarse, fine = straight_runs
-    assert fine.status[0] == STATUS_OK
+def test_straight_start_converged_in_step_tolerance(straight_model):
+    # Over the landing and the first bounces (0.5 s) the trajectory is deterministic: a
+    # change of round-off alone (a new layout of Φ) moves rop by 0.2 %. Beyond, trajectories
+    # through impacts diverge from round-off on (2.5 % on rop at 1 s between two codes at the
+    # same tolerance), so longer windows are compared in distribution
+    # (benchmarks/study_step_tolerance.py), not here.
+    settings = SimulationSettings(t_final=0.5, output_stride=5)
+    finer = dataclasses.replace(settings, step_tolerance=settings.step_tolerance / 2)
+    coarse = simulate(straight_model, V0, OMEGA, settings)
+    fine = simulate(straight_model, V0, OMEGA, finer)
+    assert coarse.status[0] == STATUS_OK and fine.status[0] == STATUS_OK
+    assert coarse.n_impacts[0] > 0
     for name in ("rop", "max_contact_force"):
         a, b = getattr(coarse, name)[0], getattr(fine, name)[0]
         assert abs(a - b) < 0.02 * abs(b), name
