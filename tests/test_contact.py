@@ -19,6 +19,7 @@ from drillsim.mechanics.contact import (
     normal_force,
     normal_force_slopes,
     pressed,
+    regularised_sign,
     wall_constants,
     wall_forces,
     wall_friction,
@@ -269,3 +270,19 @@ def test_friction_of_a_pipe_pressed_on_the_wall_and_sliding():
     assert scalars[CONTACT_DISSIPATION] == pytest.approx(
         n * mu * f_n * (slide + p.borehole_radius * spin)
     )
+
+
+def test_regularised_sign_is_tanh_to_two_ulp():
+    # The wall law's sgn, tanh(s/ε), is evaluated by a faster formula above |s/ε| = 0.55.
+    eps = 1e-3
+    x = np.concatenate(
+        [np.linspace(-30.0, 30.0, 120_001), np.geomspace(1e-12, 30.0, 20_001), [0.55, 20.0]]
+    )
+    x = np.concatenate([x, -x])
+    ours = np.array([regularised_sign(v * eps, eps) for v in x])
+    reference = np.tanh(x * eps / eps)
+    ulps = np.abs(ours - reference) / np.spacing(np.abs(reference) + 1e-300)
+    assert ulps.max() <= 2.0
+    assert np.all(ours[np.abs(x) >= 20.0] == np.sign(x[np.abs(x) >= 20.0]))
+    assert regularised_sign(0.0, eps) == 0.0
+    assert np.isnan(regularised_sign(np.nan, eps))

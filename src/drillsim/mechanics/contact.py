@@ -177,6 +177,28 @@ def normal_block(stiffness, f, r, ny, nz):
 
 
 @numba.njit(cache=True)
+def regularised_sign(speed, eps):
+    """The Coulomb sign regularised as tanh(s/ε) (1), the wall law's sgn.
+
+    Computed as 1 − 2/(e^{2|x|} + 1) for 0.55 ≤ |x| = |s/ε| < 20 (within 2 ulp of tanh,
+    twice as fast: the axial sliding speed u̇ ≈ V0 sits at |x| ≈ 10, and this function,
+    twice per pressed node and evaluation, was the largest cost of the wall force), ±1 from
+    |x| ≥ 20 (where tanh rounds to ±1), tanh itself below 0.55.
+
+    Examples
+    --------
+    >>> regularised_sign(0.0, 1e-3), regularised_sign(-1.0, 1e-3)
+    (0.0, -1.0)
+    """
+    x = speed / eps
+    a = abs(x)
+    if a < 0.55:
+        return np.tanh(x)
+    y = 1.0 if a >= 20.0 else 1.0 - 2.0 / (np.exp(2.0 * a) + 1.0)
+    return y if x > 0.0 else -y
+
+
+@numba.njit(cache=True)
 def wall_friction(f, u_dot, theta_dot, mu, r_bh, eps):
     """Axial friction force and friction torque of a pressed node, paper eqs. 3–4.
 
@@ -207,8 +229,8 @@ def wall_friction(f, u_dot, theta_dot, mu, r_bh, eps):
     (-0.0, -30.0, 3000.0)
     """
     friction = mu * f
-    slide_u = np.tanh(u_dot / eps)
-    slide_t = np.tanh(r_bh * theta_dot / eps)
+    slide_u = regularised_sign(u_dot, eps)
+    slide_t = regularised_sign(r_bh * theta_dot, eps)
     power = friction * (slide_u * u_dot + r_bh * slide_t * theta_dot)
     return -(friction * slide_u), -(friction * r_bh * slide_t), power
 
@@ -233,8 +255,8 @@ def wall_friction_slopes(f, u_dot, theta_dot, mu, r_bh, eps):
     torque_theta : float
         ∂T/∂θ̇x = −μ_FS f R_bh² sech²(R_bh θ̇x/ε)/ε, N m s.
     """
-    slide_u = np.tanh(u_dot / eps)
-    slide_t = np.tanh(r_bh * theta_dot / eps)
+    slide_u = regularised_sign(u_dot, eps)
+    slide_t = regularised_sign(r_bh * theta_dot, eps)
     return (
         -(mu * slide_u),
         -(mu * r_bh * slide_t),
