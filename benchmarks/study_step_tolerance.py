@@ -38,7 +38,7 @@ IMPACT_POINT = (35, 60)  # straight start
 OBSERVABLES = ("rop_m_per_h", "efficiency", "max_von_mises_MPa")
 
 
-def observables(result, wall):
+def observables(result):
     """Per-realisation observables and the cost of a run (JSON-friendly)."""
     steps = int(result.step_counts["n_steps"].sum())
     return {
@@ -47,7 +47,7 @@ def observables(result, wall):
         "max_von_mises_MPa": [float(x / MPA) for x in result.max_von_mises],
         "steps_per_s": steps / result.t_final / result.rop.size,
         "iterations_per_step": int(result.step_counts["n_iterations"].sum()) / steps,
-        "wall_per_s": wall / result.t_final / result.rop.size,
+        "wall_per_s": result.wall_time / result.t_final / result.rop.size,
         "status": [int(x) for x in result.status],
     }
 
@@ -57,7 +57,7 @@ def run(model, point, tolerance, tf, parameters=None):
     result = simulate(
         model, point[0] * M_PER_H, point[1] * RPM, settings, progress=False, **(parameters or {})
     )
-    return observables(result, result.wall_time)
+    return observables(result)
 
 
 def main() -> None:

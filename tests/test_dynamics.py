@@ -21,7 +21,9 @@ from drillsim.dynamics.integrator import (
     SERIES,
     STATION_SCALARS,
     STATION_SERIES,
+    expand,
     integrate_realisation,
+    project,
 )
 from drillsim.dynamics.simulate import (
     STATUS_FAILED,
@@ -368,3 +370,26 @@ def test_bad_bit_rock_parameters_are_clear_errors(small_model, alpha, gamma, mu,
             gamma=gamma,
             mu=mu,
         )
+
+
+@pytest.mark.parametrize(
+    ("basis", "n_blocks", "covers"),
+    [
+        ({}, 3, True),  # axial and torsional modes share the (u, θx) corrections' block
+        ({"static_corrections": []}, 4, True),  # the paper's basis: pure modes
+        ({"n_modes": 2, "static_corrections": []}, 2, False),  # no u, θx column at all
+    ],
+)
+def test_block_products_equal_the_dense_basis(basis, n_blocks, covers):
+    model = build_model(ModelParameters.from_dict({"n_elements": 20, "reduced_basis": basis}))
+    system = reduced_system(model, 20 * M_PER_H, 60 * RPM, SimulationSettings())
+    phi = model.basis.vectors
+    rng = np.random.default_rng(3)
+    q, force = rng.standard_normal(phi.shape[1]), rng.standard_normal(phi.shape[0])
+    physical = np.full(phi.shape[0], np.nan)  # every entry must be written
+    reduced = np.full(phi.shape[1], np.nan)
+    expand(system, q, physical)
+    project(system, force, reduced)
+    assert system.row_ptr.size - 1 == n_blocks and system.rows_cover_dofs == covers
+    np.testing.assert_allclose(physical, phi @ q, rtol=0, atol=1e-14 * np.abs(phi @ q).max())
+    np.testing.assert_allclose(reduced, phi.T @ force, rtol=0, atol=1e-13)

@@ -91,7 +91,7 @@ class ReducedSystem(NamedTuple):
     col_ptr: np.ndarray
     data_ptr: np.ndarray
     n_dofs: int
-    rows_partition: bool  # every DOF is a row of exactly one block
+    rows_cover_dofs: bool  # the blocks' rows (disjoint) hold every DOF
     omega_squared: np.ndarray  # Λ diagonal, (m,), rad²/s²
     damping: float  # c, 1/s
     base0: np.ndarray  # Q0, (n,)
@@ -275,10 +275,10 @@ def _block(system, k):
 def expand(system, q, out):
     """out = Φ q (physical vector of a reduced one), shape (n_dofs,).
 
-    One matrix-vector product (BLAS dgemv) per block of Φ; when the blocks' rows partition
-    the DOFs (the default basis) each entry is written once.
+    One matrix-vector product (BLAS dgemv) per block of Φ; the blocks' rows are disjoint,
+    so each entry is written once (DOFs in no block, if any, are zero).
     """
-    if not system.rows_partition:
+    if not system.rows_cover_dofs:
         out[:] = 0.0
     for k in range(system.row_ptr.size - 1):
         rows, cols, block = _block(system, k)
@@ -286,12 +286,8 @@ def expand(system, q, out):
         for j in range(cols.size):
             gathered[j] = q[cols[j]]
         values = np.dot(block, gathered)
-        if system.rows_partition:
-            for i in range(rows.size):
-                out[rows[i]] = values[i]
-        else:
-            for i in range(rows.size):
-                out[rows[i]] += values[i]
+        for i in range(rows.size):
+            out[rows[i]] = values[i]
 
 
 @numba.njit(cache=True)
@@ -462,10 +458,16 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
 
 
 @numba.njit(cache=True)
+def _linear_diagonal(system, dt, i):
+    """Entry i of the linear part of S: 4/Δt² + 2c/Δt + ω²ᵢ."""
+    return 4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i]
+
+
+@numba.njit(cache=True)
 def _inverse_diagonal(system, dt, diagonal):
     """The inverse diagonal 1/(4/Δt² + 2c/Δt + ω²) of the fixed-point iteration matrix."""
     for i in range(system.omega_squared.size):
-        diagonal[i] = 1.0 / (4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i])
+        diagonal[i] = 1.0 / _linear_diagonal(system, dt, i)
 
 
 #: Step sizes whose S⁻¹ (for the current tangent) are kept.
@@ -484,7 +486,7 @@ def _iteration_matrix(system, stiff, damp, dt, newton, inverse, diagonal):
     if newton:
         s = stiff + (2.0 / dt) * damp
         for i in range(m):
-            s[i, i] += 4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i]
+            s[i, i] += _linear_diagonal(system, dt, i)
         inverse[:, :] = np.linalg.inv(s).T
 
 
@@ -957,11 +959,10 @@ def integrate_realisation(
                 )
             if control.newton:
                 correction[:] = 0.0
-                for j in range(m):
+                for j in range(m):  # column j of S⁻¹ times r_j
                     r_j = residual[j]
-                    column = inverse[j]  # column j of S⁻¹
                     for i in range(m):
-                        correction[i] += column[i] * r_j
+                        correction[i] += inverse[j, i] * r_j
             else:
                 for i in range(m):
                     correction[i] = residual[i] * diagonal[i]

@@ -136,12 +136,14 @@ def reduced_system(
         tuple(k for k in range(DOFS_PER_NODE) if np.any(phi[k::DOFS_PER_NODE, j] != 0.0))
         for j in range(m)
     ]
-    # A column whose fields are a subset of a wider group's joins that group (the axial and
-    # torsional modes join the static corrections on (u, θx)): fewer, wider blocks.
+    # Columns whose fields overlap share a block over the union of their fields (the axial
+    # and torsional modes join the static corrections on (u, θx)): the blocks' rows are
+    # disjoint, so Φq writes each DOF once.
     groups = []
-    for signature in sorted(set(nonzero_fields), key=lambda f: (-len(f), f)):
-        if not any(set(signature) <= set(group) for group in groups):
-            groups.append(signature)
+    for fields in map(set, nonzero_fields):
+        overlapping = [g for g in groups if g & fields]
+        groups = [g for g in groups if not g & fields] + [fields.union(*overlapping)]
+    groups = [tuple(sorted(g)) for g in groups]
     group_of = [next(g for g in groups if set(f) <= set(g)) for f in nonzero_fields]
     rows, cols, data = [], [], []
     for signature in sorted(groups):
@@ -173,7 +175,7 @@ def reduced_system(
         col_ptr=pointer(cols),
         data_ptr=pointer(data),
         n_dofs=n,
-        rows_partition=bool(np.array_equal(np.sort(np.concatenate(rows)), np.arange(n))),
+        rows_cover_dofs=bool(np.concatenate(rows).size == n),
         omega_squared=np.ascontiguousarray(model.basis.omega_squared, dtype=float),
         damping=float(p.damping),
         base0=base0,
