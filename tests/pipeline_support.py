@@ -114,8 +114,13 @@ def planned_jobs(workdir: Path, config: str = "config/tiny.yaml") -> dict[str, i
 
 
 def result_files(workdir: Path) -> list[str]:
-    """Every NetCDF file under results/ (cells, model, maps, convergence), relative, sorted."""
-    return sorted(str(p.relative_to(workdir)) for p in (workdir / "results").rglob("*.nc"))
+    """Every NetCDF file under results/ (cells, model, maps, convergence), relative, sorted;
+    the writers' hidden temporary files left out."""
+    return sorted(
+        str(p.relative_to(workdir))
+        for p in (workdir / "results").rglob("*.nc")
+        if not p.name.startswith(".")
+    )
 
 
 def assert_same_numbers(expected: Path, actual: Path) -> int:
@@ -142,7 +147,7 @@ def assert_every_netcdf_opens(workdir: Path) -> None:
     for name in result_files(workdir):
         with xr.open_dataset(workdir / name) as ds:
             ds.load()
-    leftovers = [str(p) for p in (workdir / "results").rglob("*.tmp")]
+    leftovers = [str(p) for p in (workdir / "results").rglob(".*.tmp.*")]
     assert not leftovers, leftovers
 
 

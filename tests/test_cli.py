@@ -198,6 +198,17 @@ def test_atomic_write_leaves_no_file_on_error(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["out.nc"]
 
 
+def test_atomic_write_removes_what_a_killed_writer_left(tmp_path):
+    # A writer killed outright (SIGKILL) leaves its hidden temporary file; the next write of
+    # the same destination removes it, and leaves other files' temporaries alone.
+    stale = tmp_path / f".out.{'0' * 32}.tmp.nc"
+    other = tmp_path / f".out.b.{'1' * 32}.tmp.nc"
+    stale.write_bytes(b"half a file")
+    other.write_bytes(b"another writer's")
+    write_dataset_atomic(xr.Dataset({"a": ("t", [1.0])}), tmp_path / "out.nc")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out.nc", other.name])
+
+
 def test_pipeline_with_a_missing_configfile_is_one_line(tmp_path):
     result = run_cli("pipeline", "-n", "all", "--configfile", "config/nope.yaml", cwd=tmp_path)
     assert result.returncode == 2

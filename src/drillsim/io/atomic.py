@@ -4,7 +4,9 @@ Every file drillsim writes (NetCDF datasets, CSV tables, JSON, text, figures) go
 through :func:`atomic_output`: the writer fills a hidden temporary file in the
 destination directory, which then replaces the destination in one :func:`os.replace`
 (atomic on POSIX, same file system). On any error, or an interrupt, the temporary file
-is removed and an existing destination is left untouched.
+is removed and an existing destination is left untouched. A process killed outright
+(SIGKILL, a lost node) cannot remove its temporary file; the next write of the same
+destination does (Snakemake never runs two jobs for one output at once).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import uuid
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -38,12 +41,22 @@ def atomic_output(path: str | os.PathLike) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    for stale in _stale_temporaries(path):
+        stale.unlink(missing_ok=True)  # left by a writer killed outright
     temporary = path.with_name(f".{path.stem}.{uuid.uuid4().hex}.tmp{path.suffix}")
     try:
         yield temporary
         os.replace(temporary, path)
     finally:
         temporary.unlink(missing_ok=True)
+
+
+def _stale_temporaries(path: Path) -> list[Path]:
+    """Temporary files of :func:`atomic_output` for ``path`` (exactly its name pattern)."""
+    pattern = re.compile(
+        re.escape(f".{path.stem}.") + "[0-9a-f]{32}" + re.escape(f".tmp{path.suffix}")
+    )
+    return [p for p in path.parent.iterdir() if pattern.fullmatch(p.name)]
 
 
 def write_dataset_atomic(dataset, path: str | os.PathLike) -> Path:
