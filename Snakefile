@@ -21,6 +21,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/optimize.smk"
 include: "workflow/rules/convergence.smk"
+include: "workflow/rules/verification.smk"
 include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/plots.smk"
 include: "workflow/rules/report.smk"
@@ -36,6 +37,7 @@ rule all:
         rules.aggregate.output,
         rules.optimize.output,
         rules.convergence.output,
+        rules.verification.output if VERIFY_LEVELS else [],
         rules.sensitivity.output,
         rules.plots.input,
         rules.summary.output,

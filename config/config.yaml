@@ -14,7 +14,10 @@ model:
   poisson_ratio: 0.3             # nu (G = E / (2 (1 + nu)) = 78.08 GPa)
   shear_factor: 0.8571428571428571  # kappa_s = 6/7, Timoshenko shear correction
   gravity: 9.81                  # g, m/s^2, along -z [choice: direction]
-  damping: 0.01                  # c, 1/s: [C] = c [M]
+  damping: 0.01                  # c, 1/s: mass-proportional part of [C] = c [M] + beta [K] [paper]
+  damping_stiffness: 5.0e-4      # beta, s [choice]: zeta = c/(2 omega) + beta omega/2, 1.2 % in the
+                                 # first torsional mode; > 4.3e-4 s, so only that mode can be
+                                 # destabilised by the bit torque (docs/model.md, "Damping"); 0 = paper
   ultimate_tensile_strength: 650.0e+6  # UTS, Pa
   # --- discretisation [paper] ---
   n_elements: 500                # two-node Timoshenko elements, 6 DOF per node (3006 DOF)
@@ -38,6 +41,9 @@ model:
   reduced_basis:
     n_modes: 49                  # lowest normal modes kept [paper]
     cutoff_hz: null              # Hz; if set, keep every mode below it instead of n_modes
+    # [choice] also every axial and torsional mode below this (Hz): the modes the bit force
+    # and torque drive; with them the torsional dynamics are basis-converged (docs/model.md)
+    axial_torsional_cutoff_hz: 160.0
     # [choice] static responses to a unit bit force / torque and to a unit axial load /
     # torque per length (the wall friction) appended to the modes (modes alone converge
     # slowly for these loads, docs/model.md); [] = the paper's basis
@@ -49,7 +55,10 @@ model:
 # few minutes on 2 cores (README.md, "Pipeline"); config/paper.yaml is the paper's study.
 
 simulation:
-  t_final: 2.0                   # t_f, s (the paper: 10 s; see config/paper.yaml)
+  t_final: 4.0                   # t_f, s (the paper: 10 s; see config/paper.yaml)
+  t_start: 2.0                   # s: observables over [t_start, t_final], the start-up transient
+                                 # left out (rop within 0.06 % of V0 from 1.5 s at 10 m/h;
+                                 # docs/model.md, "Analysis window"); the paper's configs: 0
   time_step: 2.0e-4              # first Newmark step (adaptive) or the step (fixed), s
   step_control: adaptive         # adaptive | fixed (time_step, halved where a step fails)
   max_time_step: 1.0e-3          # s
@@ -64,6 +73,7 @@ simulation:
   output_stride: 25              # time series every 25 x time_step (5 ms, 200 Hz)
   initial_velocity: rigid        # rigid (moving with the drive) | rest (drive ramped over drive_ramp_time)
   drive_ramp_time: 0.0           # s (> 0 with rest)
+  stress_points: recovered       # max von Mises at element centres and (recovered) nodes | centres
   stations: [0.25, 0.5, 0.75]    # x/L of the recorded lateral displacement and contact force
 
 study:
@@ -104,6 +114,17 @@ sensitivity:
   # Sobol' indices from a polynomial chaos expansion on the realisations (docs/results.md)
   max_degree: 4                  # highest total degree tried (needs fewer terms than realisations)
   loo_tolerance: 0.05            # relative leave-one-out error of an "ok" fit
+
+verification:
+  # Solution verification at study.convergence_cells (docs/model.md, "Solution verification"):
+  # the nominal run and realisations 0..n-1 rerun at finer levels of each discretisation choice
+  enabled: true
+  n_realizations: 3              # realisations rerun per level (<= monte_carlo.n_realizations)
+  step_tolerance_factors: [0.25, 0.0625]  # tol/4 and the reference tol/16
+  basis_factor: 2.0              # the richer basis: twice the modes and cut-offs
+  mesh_factors: [0.5, 2.0]       # n_elements halved and doubled (the reference)
+  rel_tol: 0.01                  # accuracy rule: error <= 1 % of the value ...
+  half_width_fraction: 0.5       # ... and <= half the 95 % Monte Carlo half-width of the mean
 
 plots:
   dpi: 150

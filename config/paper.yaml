@@ -11,12 +11,15 @@ model:
   # strain energy).
   strain_measure: literal
   initial_state: straight
+  damping_stiffness: 0.0         # the paper's [C] = c [M] alone (config.yaml adds beta [K])
   reduced_basis:
     n_modes: 49                  # the paper's 49 modes
+    axial_torsional_cutoff_hz: null  # no further axial and torsional modes
     static_corrections: []       # without the static corrections of config.yaml
 
 simulation:
   t_final: 10.0                  # the paper's analysis window, s
+  t_start: 0.0                   # the paper's whole window, from t = 0
   time_step: 2.0e-4              # first step of the adaptive control, unit of the output grid
   output_stride: 25              # 5 ms (200 Hz: the stick-slip and its harmonics)
 

@@ -4,9 +4,11 @@
 model:                           # as config/paper.yaml (docs/reproduction.md)
   strain_measure: literal
   initial_state: straight
-  reduced_basis: {static_corrections: []}
+  damping_stiffness: 0.0
+  reduced_basis: {static_corrections: [], axial_torsional_cutoff_hz: null}
 simulation:
   t_final: 10.0
+  t_start: 0.0
 study:
   efficiency_window: {V0_m_per_h: [10.0, 30.0], Omega_rpm: [45.0, 60.0], n_V0: 3, n_Omega: 3}
   rop_window: {V0_m_per_h: [10.0, 40.0], Omega_rpm: [45.0, 70.0], n_V0: 4, n_Omega: 3}
@@ -14,3 +16,4 @@ study:
 monte_carlo:
   n_realizations: 2
   block_size: 2
+verification: {n_realizations: 2}

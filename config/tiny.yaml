@@ -9,6 +9,7 @@ model:
 
 simulation:
   t_final: 0.04
+  t_start: 0.0                   # the whole (short) window
   time_step: 2.0e-4
   output_stride: 10
 

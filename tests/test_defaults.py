@@ -101,9 +101,15 @@ def test_every_schema_key_has_a_default_except_the_window_and_law_entries():
 def test_config_yaml_writes_out_the_schema_defaults():
     written = flatten(load_config(REPO / "config" / "config.yaml"))
     defaults = flatten(schema_defaults())
-    # config.yaml may leave a key out (the schema fills it in) but never differs; the one
-    # value it sets on purpose is the example convergence cell of the default study.
-    on_purpose = {"study.convergence_cells": [[25.0, 57.5]]}
+    # config.yaml may leave a key out (the schema fills it in) but never differs; the
+    # values it sets on purpose are the example convergence cell of the default study and
+    # its analysis window [2, 4] s (the library's default window is the whole simulation,
+    # [0, 2] s: docs/model.md, "Analysis window").
+    on_purpose = {
+        "study.convergence_cells": [[25.0, 57.5]],
+        "simulation.t_start": 2.0,
+        "simulation.t_final": 4.0,
+    }
     differ = {
         key: (value, defaults.get(key))
         for key, value in written.items()

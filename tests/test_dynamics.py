@@ -11,7 +11,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drillsim.config import ModelParameters, SimulationSettings
+from drillsim.config import ConfigError, ModelParameters, SimulationSettings
 from drillsim.dynamics.integrator import (
     INTEGRALS,
     R_FIRST_ENERGY,
@@ -71,10 +71,15 @@ def conservative_model():
         {
             "n_elements": 40,
             "damping": 0.0,
+            "damping_stiffness": 0.0,
             "gravity": 0.0,
             "initial_state": "straight",
             "wall": {"stiffness_linear": 0.0, "stiffness_cubic": 0.0, "damping": 0.0},
-            "reduced_basis": {"n_modes": 40, "static_corrections": []},
+            "reduced_basis": {
+                "n_modes": 40,
+                "static_corrections": [],
+                "axial_torsional_cutoff_hz": None,
+            },
         }
     )
     return build_model(parameters)
@@ -112,6 +117,7 @@ def _outputs(system, control):
         np.full((len(SERIES), control.n_out), np.nan),
         np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
         np.zeros((len(STATION_SCALARS), n_st)),
+        np.zeros(len(INTEGRALS)),
         np.zeros(len(INTEGRALS)),
         np.zeros(len(RUN)),
     )
@@ -211,10 +217,10 @@ def test_whole_window_lag_is_the_elastic_shortening(run_2s, paper_model):
     assert lag == pytest.approx(shortening, rel=0.25)
 
 
-def test_bit_leaves_the_rock_and_force_vanishes_off_it(run_2s):
-    assert run_2s.off_rock_fraction[0] > 0
+def test_bit_force_vanishes_exactly_off_the_rock(run_2s):
+    # With the default damping the resting start does not lift the bit (the bit bounce of
+    # the paper's damping: tests/test_impacts.py); F_BR < 0 wherever the bit drills.
     off = run_2s.series["bit_velocity"][0] <= 0
-    assert off.any()
     assert np.all(run_2s.series["bit_force"][0, off] == 0.0)
     assert np.all(run_2s.series["bit_force"][0, ~off] < 0.0)
 
@@ -254,8 +260,15 @@ def test_bit_rock_law_values():
 
 @pytest.fixture(scope="module")
 def small_model():
+    # Without the axial and torsional modes up to 160 Hz: the paper's fixed point, which
+    # some tests use at a fixed 2e-4 s step, does not contract with them (docs/model.md).
     return build_model(
-        ModelParameters.from_dict({"n_elements": 60, "reduced_basis": {"n_modes": 16}})
+        ModelParameters.from_dict(
+            {
+                "n_elements": 60,
+                "reduced_basis": {"n_modes": 16, "axial_torsional_cutoff_hz": None},
+            }
+        )
     )
 
 
@@ -377,7 +390,11 @@ def test_bad_bit_rock_parameters_are_clear_errors(small_model, alpha, gamma, mu,
     [
         ({}, 3, True),  # axial and torsional modes share the (u, θx) corrections' block
         ({"static_corrections": []}, 4, True),  # the paper's basis: pure modes
-        ({"n_modes": 2, "static_corrections": []}, 2, False),  # no u, θx column at all
+        (  # no u, θx column at all
+            {"n_modes": 2, "static_corrections": [], "axial_torsional_cutoff_hz": None},
+            2,
+            False,
+        ),
     ],
 )
 def test_block_products_equal_the_dense_basis(basis, n_blocks, covers):
@@ -393,3 +410,34 @@ def test_block_products_equal_the_dense_basis(basis, n_blocks, covers):
     assert system.row_ptr.size - 1 == n_blocks and system.rows_cover_dofs == covers
     np.testing.assert_allclose(physical, phi @ q, rtol=0, atol=1e-14 * np.abs(phi @ q).max())
     np.testing.assert_allclose(reduced, phi.T @ force, rtol=0, atol=1e-13)
+
+
+# --------------------------------------------------------------------------------------
+# The analysis window [t_start, t_f] (issue 18).
+
+
+def test_window_observables_add_up_over_adjacent_windows(small_model):
+    # t_start lies on the output grid, so the three runs take the same steps over their
+    # common times: ∫ over [0, 0.05] = ∫ over [0, 0.02] + ∫ over [0.02, 0.05].
+    common = {"output_stride": 10}
+    whole = simulate(small_model, V0, OMEGA, SimulationSettings(t_final=0.05, **common))
+    head = simulate(small_model, V0, OMEGA, SimulationSettings(t_final=0.02, **common))
+    tail = simulate(
+        small_model, V0, OMEGA, SimulationSettings(t_final=0.05, t_start=0.02, **common)
+    )
+    for name in ("rop", "mean_bit_velocity", "mean_wall_force"):
+        total = getattr(whole, name)[0] * 0.05
+        parts = getattr(head, name)[0] * 0.02 + getattr(tail, name)[0] * 0.03
+        assert parts == pytest.approx(total, rel=1e-12), name
+    assert whole.max_von_mises[0] == max(head.max_von_mises[0], tail.max_von_mises[0])
+    assert tail.max_von_mises_time[0] >= 0.02
+    # The energy audit covers the whole simulation in both.
+    assert tail.work_input[0] == whole.work_input[0]
+    np.testing.assert_array_equal(tail.series["bit_speed"], whole.series["bit_speed"])
+
+
+def test_window_start_must_lie_before_its_end(small_model):
+    with pytest.raises(ValueError, match="^t_start: must be in"):
+        simulate(small_model, V0, OMEGA, SimulationSettings(t_final=0.05, t_start=0.05))
+    with pytest.raises(ConfigError, match="^simulation.t_start: must be below"):
+        SimulationSettings.from_dict({"t_final": 1.0, "t_start": 2.0})

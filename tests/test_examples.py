@@ -3,8 +3,6 @@
 import importlib.util
 from pathlib import Path
 
-import pytest
-
 EXAMPLES = Path(__file__).resolve().parents[1] / "docs" / "examples"
 
 
@@ -23,5 +21,5 @@ def test_nominal_point_example(capsys):
     assert abs(summary["energy_residual"]) < 1e-3
     # The start transient: the string shortens before the bit drills at V0 = 20 m/h.
     assert 0.0 < summary["rop_m_per_h"] < 20.0
-    assert summary["max_von_mises_x_m"] == pytest.approx(0.1)  # the drive clamp
+    assert summary["max_von_mises_x_m"] == 0.0  # the drive clamp (a recovered nodal stress)
     assert summary["max_von_mises_mpa"] < 650.0

@@ -32,6 +32,9 @@ QUANTITIES = (
     "relative_energy_residual",
     "n_impacts",
     "max_contact_force",
+    "max_line_load",
+    "max_wall_force",
+    "mean_wall_force",
     "work_input",
 )
 #: Relative tolerances: the static start is smooth; the bouncing one amplifies round-off.

@@ -51,6 +51,7 @@ def drop_model():
             "n_elements": 10,
             "gravity": 0.0,
             "damping": 0.0,
+            "damping_stiffness": 0.0,
             "initial_state": "straight",
             "wall": {"friction": 0.0},
             "reduced_basis": {"n_modes": 12, "static_corrections": []},
@@ -142,6 +143,7 @@ def drop_run(drop_model):
         np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
         np.zeros((len(STATION_SCALARS), n_st)),
         np.zeros(len(INTEGRALS)),
+        np.zeros(len(INTEGRALS)),
         np.zeros(len(RUN)),
     )
     q0 = np.zeros(drop_model.basis.size)
@@ -152,7 +154,7 @@ def drop_run(drop_model):
     return {
         "times": times,
         "w_mid": outputs[1][ST_W, :, 0],
-        "run": outputs[4],
+        "run": outputs[5],
         "contact_time": outputs[2][SS_CONTACT_TIME, 0],
     }
 
@@ -209,7 +211,6 @@ def test_straight_start_reaches_the_impact_regime(straight_run):
     assert run.status[0] == STATUS_OK
     assert abs(run.relative_energy_residual[0]) < 0.01
     assert run.n_impacts[0] > 0
-    assert np.nanmin(run.series["bit_velocity"][0]) < 0.0  # bit bounce
     assert run.max_contact_force[0] > 1e3
     lateral = run.station_series["lateral_displacement"][0]
     assert np.nanmax(lateral) > 0.015  # on the wall at times
@@ -219,20 +220,39 @@ def test_straight_start_reaches_the_impact_regime(straight_run):
 
 
 def test_straight_start_converged_in_step_tolerance(straight_model):
-    # Over the landing and the first bounces (0.5 s) the trajectory is deterministic: a
-    # change of round-off alone (a new layout of Φ) moves rop by 0.2 %. Beyond, trajectories
-    # through impacts diverge from round-off on (2.5 % on rop at 1 s between two codes at the
-    # same tolerance), so longer windows are compared in distribution
-    # (benchmarks/study_step_tolerance.py), not here.
-    settings = SimulationSettings(t_final=0.5, output_stride=5)
+    # Over the landing (0.2 s) the trajectory is deterministic; from 0.5 s on, trajectories
+    # through impacts diverge (rop over [0, 0.5] s moves 1-4 % between tolerances 1e-7 ...
+    # 1e-8 with no trend), so longer windows are compared in distribution (the
+    # pipeline's verification rules, benchmarks/study_step_tolerance.py), not here. The
+    # total wall force is a mesh- and step-converged measure of the landing (0.05 %
+    # across those tolerances); the largest force of one node is a force per node.
+    settings = SimulationSettings(t_final=0.2, output_stride=5)
     finer = dataclasses.replace(settings, step_tolerance=settings.step_tolerance / 2)
     coarse = simulate(straight_model, V0, OMEGA, settings)
     fine = simulate(straight_model, V0, OMEGA, finer)
     assert coarse.status[0] == STATUS_OK and fine.status[0] == STATUS_OK
     assert coarse.n_impacts[0] > 0
-    for name in ("rop", "max_contact_force"):
+    for name, tolerance in (("rop", 0.02), ("max_wall_force", 0.002), ("max_line_load", 0.01)):
         a, b = getattr(coarse, name)[0], getattr(fine, name)[0]
-        assert abs(a - b) < 0.02 * abs(b), name
+        assert abs(a - b) < tolerance * abs(b), name
+
+
+def test_paper_damping_reaches_bit_bounce():
+    # With the paper's mass-proportional damping alone, the straight start at 10 m/h lifts
+    # the bit off the rock (0.27 % of the first second); F_BR = 0 exactly while it is off.
+    # The default stiffness damping removes it (docs/model.md, "Damping").
+    model = build_model(
+        ModelParameters.from_dict(
+            {"initial_state": "straight", "n_elements": 100, "damping_stiffness": 0.0}
+        )
+    )
+    run = simulate(model, 10 * M_PER_H, OMEGA, SimulationSettings(t_final=1.0, output_stride=5))
+    assert run.status[0] == STATUS_OK
+    assert run.off_rock_fraction[0] > 1e-3
+    off = run.series["bit_velocity"][0] <= 0
+    assert off.any()
+    assert np.all(run.series["bit_force"][0, off] == 0.0)
+    assert np.all(run.series["bit_force"][0, ~off] < 0.0)
 
 
 def test_bit_identical_alone_and_in_a_batch_in_the_impact_regime(straight_model):
@@ -275,9 +295,90 @@ def test_diverging_case_is_reported_failed(straight_model):
     result = simulate(straight_model, V0, OMEGA, settings)
     assert result.status[0] == STATUS_FAILED
     assert result.failure_reason[0]
-    assert np.isnan(result.rop[0]) and np.isnan(result.energy_residual[0])
     finite = np.isfinite(result.series["bit_velocity"][0])
     assert np.abs(result.series["bit_velocity"][0, finite]).max() < 1.0  # nothing exploded was kept
+    # The failed realisation keeps what it computed up to its failure (issue 18): the
+    # observables over [0, t_reached], the failure time in its reason.
+    t_reached = result.t_reached[0]
+    assert 0.0 < t_reached < settings.t_final
+    assert f"t = {t_reached:.6g} s" in result.failure_reason[0]
+    assert np.isfinite(result.rop[0]) and result.rop[0] > 0.0
+    assert np.isfinite(result.max_von_mises[0]) and result.max_von_mises[0] > 0.0
+    assert result.max_von_mises_time[0] <= t_reached
+    # The last output before the failure holds a state; the outputs after it none.
+    last = int(np.flatnonzero(finite)[-1])
+    assert last * 5 * settings.time_step <= t_reached + 1e-12
+    assert not finite[last + 1 :].any()
+
+
+@pytest.fixture(scope="module")
+def conservative_straight():
+    """A pipe with no damping of any kind and no friction, released straight onto the wall."""
+    return build_model(
+        ModelParameters.from_dict(
+            {
+                "n_elements": 40,
+                "initial_state": "straight",
+                "damping": 0.0,
+                "damping_stiffness": 0.0,
+                "wall": {"damping": 0.0, "friction": 0.0},
+                "reduced_basis": {"n_modes": 24},
+            }
+        )
+    )
+
+
+def _integrate(system, control, model):
+    n_st = system.station_nodes.size
+    outputs = (
+        np.full((len(SERIES), control.n_out), np.nan),
+        np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
+        np.zeros((len(STATION_SCALARS), n_st)),
+        np.zeros(len(INTEGRALS)),
+        np.zeros(len(INTEGRALS)),
+        np.zeros(len(RUN)),
+    )
+    q0 = np.zeros(model.basis.size)
+    integrate_realisation(system, control, 400.0, 30e3, 0.4, q0, q0, *outputs)
+    return outputs
+
+
+def test_step_acceptance_does_not_depend_on_the_energy_datum(conservative_straight):
+    # Issue 18: the guard's floor was 1e-9 |E|, so a run whose energy starts at zero (this
+    # pipe, with a vanishing drive) and the same run with a constant added to its potential
+    # energy took different steps. The floor is now from a datum-free scale: adding 1e6 J
+    # to the gravity potential changes the recorded energies only.
+    settings = SimulationSettings(t_final=0.3, output_stride=5)
+    system = reduced_system(conservative_straight, 1e-9, 1e-9, settings)
+    control = step_control(settings)
+    plain = _integrate(system, control, conservative_straight)
+    shifted = _integrate(
+        system._replace(gravity_base=system.gravity_base - 1e6), control, conservative_straight
+    )
+    run, run_shifted = plain[-1], shifted[-1]
+    assert run[RUN.index("status")] == 0 and run[RUN.index("n_impacts")] > 0
+    assert run_shifted[RUN.index("first_energy")] == pytest.approx(
+        run[RUN.index("first_energy")] + 1e6
+    )
+    for name in ("n_steps", "rejected_energy", "rejected_error", "n_impacts", "max_von_mises"):
+        assert run_shifted[RUN.index(name)] == run[RUN.index(name)], name
+    np.testing.assert_array_equal(shifted[0], plain[0])  # the same time series
+
+
+@pytest.mark.parametrize("tolerance, bound", [(1e-7, 0.02), (1e-8, 0.005)])
+def test_numerical_dissipation_through_impacts_is_bounded(conservative_straight, tolerance, bound):
+    # The conservative pipe bounces on the wall for 0.3 s (tens of impacts): all the energy
+    # the audit misses is the time scheme's (energy_residual). Per second, it stays below
+    # `bound` of ρAgL·gap (the energy of a gap-sized drop) and falls with the tolerance.
+    p = conservative_straight.parameters
+    settings = SimulationSettings(t_final=0.3, output_stride=5, step_tolerance=tolerance)
+    result = simulate(conservative_straight, 1e-9, 1e-9, settings, progress=False)
+    assert result.status[0] == STATUS_OK
+    assert result.n_impacts[0] > 10
+    assert result.damping_dissipation[0] == 0.0 and result.contact_dissipation[0] == 0.0
+    scale = p.density * p.area * p.gravity * p.length * p.gap
+    rate = abs(result.energy_residual[0]) / result.t_final / scale
+    assert rate < bound
 
 
 def test_energy_growth_guard_rejects_steps(straight_model):
@@ -318,14 +419,19 @@ def test_energy_rejection_restarts_from_a_consistent_acceleration():
 
 
 def test_static_start_matches_the_fixed_step_release():
+    # The reference was computed with the paper's damping and the 49 + 4 basis.
     reference = json.loads((DATA / "static_start_fixed_step.json").read_text())
-    model = build_model(ModelParameters())
+    model = build_model(
+        ModelParameters.from_dict(
+            {"damping_stiffness": 0.0, "reduced_basis": {"axial_torsional_cutoff_hz": None}}
+        )
+    )
     for case in reference["cases"]:
         result = simulate(
             model,
             case["V0_m_per_h"] * M_PER_H,
             case["Omega_rpm"] * RPM,
-            SimulationSettings(t_final=case["t_final"], output_stride=25),
+            SimulationSettings(t_final=case["t_final"], output_stride=25, stress_points="centres"),
         )
         assert result.status[0] == STATUS_OK
         for name in ("rop", "efficiency", "max_von_mises"):

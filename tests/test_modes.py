@@ -138,7 +138,10 @@ def assert_orthonormal(fe, basis):
     assert np.all(np.diff(modes) > -1e-9 * modes[1:])  # ascending, up to y/z pair ties
 
 
-PAPER_BASIS = ReducedBasisSettings(n_modes=49, static_corrections=())  # the paper's 49 modes
+# The paper's 49 modes.
+PAPER_BASIS = ReducedBasisSettings(
+    n_modes=49, static_corrections=(), axial_torsional_cutoff_hz=None
+)
 
 
 def test_paper_basis_has_49_orthonormal_modes(paper_model):
@@ -153,9 +156,10 @@ def test_paper_basis_has_49_orthonormal_modes(paper_model):
     assert 22.0 < basis.frequencies_hz[-1] < 23.5
 
 
-def test_default_basis_is_49_modes_and_4_static_corrections(paper_model):
+def test_default_basis_is_49_modes_the_bit_modes_and_4_static_corrections(paper_model):
     default = ModelParameters().reduced_basis
     assert default.n_modes == 49
+    assert default.axial_torsional_cutoff_hz == 160.0
     assert default.static_corrections == (
         "bit_force",
         "bit_torque",
@@ -163,16 +167,26 @@ def test_default_basis_is_49_modes_and_4_static_corrections(paper_model):
         "uniform_torque",
     )
     basis = reduced_basis(paper_model, default)
-    assert basis.size == 53
+    # 49 lowest + the axial (12.67 (2n - 1) Hz) and torsional (7.86 (2n - 1) Hz) modes below
+    # 160 Hz not among them (6 - 1 axial, 10 - 1 torsional) + 4 corrections.
+    assert basis.size == 49 + 5 + 9 + 4 == 67
+    assert basis.kinds.count("axial") == 6 and basis.kinds.count("torsional") == 10
+    modes = np.array([k != "static-correction" for k in basis.kinds])
+    assert np.all(np.diff(basis.frequencies_hz[modes]) > -1e-9)  # modes in spectral order
     np.testing.assert_array_equal(
         basis.vectors[:, :49], reduced_basis(paper_model, PAPER_BASIS).vectors
     )
-    assert basis.kinds[49:] == ("static-correction",) * 4
+    extra = basis.frequencies_hz[49:63]
+    assert np.all((extra > 22.0) & (extra < 160.0))
+    assert basis.kinds[63:] == ("static-correction",) * 4
 
 
 def test_static_corrections_are_orthonormal_and_span_their_loads(paper_model):
     names = ("bit_force", "bit_torque", "uniform_axial", "uniform_torque")
-    basis = reduced_basis(paper_model, ReducedBasisSettings(static_corrections=names))
+    basis = reduced_basis(
+        paper_model,
+        ReducedBasisSettings(static_corrections=names, axial_torsional_cutoff_hz=None),
+    )
     assert basis.size == 53
     assert_orthonormal(paper_model, basis)
     assert np.all(basis.vectors[paper_model.fixed_dofs] == 0.0)
@@ -203,14 +217,15 @@ def test_uniform_axial_correction_is_the_bar_under_uniform_load(paper_model):
 def test_cutoff_selects_every_mode_below_it(paper_model):
     # Below 23 Hz: 48 bending (24 complete y/z pairs), the 1st torsional and the 1st axial.
     # (n_modes = 49 therefore keeps only one mode of the 22.09 Hz pair.)
-    basis = reduced_basis(paper_model, ReducedBasisSettings(cutoff_hz=23.0, static_corrections=()))
+    only = {"static_corrections": (), "axial_torsional_cutoff_hz": None}
+    basis = reduced_basis(paper_model, ReducedBasisSettings(cutoff_hz=23.0, **only))
     assert np.all(basis.frequencies_hz < 23.0)
     assert basis.size == 50
     assert basis.kinds.count("bending") == 48
     bending = basis.frequencies_hz[np.array(basis.kinds) == "bending"]
     np.testing.assert_allclose(bending[0::2], bending[1::2], rtol=1e-8)
     # Just above the 2nd torsional mode (23.58 Hz) and below the next bending pair (23.95 Hz).
-    above = reduced_basis(paper_model, ReducedBasisSettings(cutoff_hz=23.7, static_corrections=()))
+    above = reduced_basis(paper_model, ReducedBasisSettings(cutoff_hz=23.7, **only))
     assert above.size == 51 and above.kinds.count("torsional") == 2
 
 

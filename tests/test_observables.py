@@ -43,9 +43,9 @@ def test_maximum_matches_a_dense_sweep_of_the_section():
             q[field::6] = rng.normal(0.0, scale, n_nodes)
         q[3::6] = np.cumsum(q[3::6])
         stress = np.zeros(n_nodes - 1)
-        value, element = max_von_mises(q, 0.2, E, G, RADII, stress)
+        value, point = max_von_mises(q, 0.2, E, G, RADII, stress)
         assert value == pytest.approx(dense_maximum(q, 0.2), rel=1e-7)
-        assert stress[element] == value
+        assert point % 2 == 1 and stress[(point - 1) // 2] == value  # an element centre
 
 
 def test_pure_cases_against_beam_formulas():
@@ -74,15 +74,49 @@ def test_powers_take_positive_parts():
     assert input_power(0.01, 6.0, 5e4, -10.0) == pytest.approx(0.01 * 5e4)
 
 
-def test_running_maximum_of_the_integrator_is_the_verified_section_maximum():
-    # The step loop uses running_max_von_mises (elements skipped by the bound); from zero it
-    # must give max_von_mises's value and element, and it must skip nothing that matters.
+@pytest.mark.parametrize("recovered", [False, True])
+def test_running_maximum_of_the_integrator_is_the_verified_section_maximum(recovered):
+    # The step loop uses running_max_von_mises (points skipped by the bound); from zero it
+    # must give max_von_mises's value and point, and it must skip nothing that matters.
     rng = np.random.default_rng(7)
     n_nodes = 41
     q = 1e-3 * rng.standard_normal(6 * n_nodes)
     q[3::6] = np.cumsum(2e-3 * rng.standard_normal(n_nodes))
-    value, element = max_von_mises(q, 0.2, E, G, RADII, np.zeros(n_nodes - 1))
-    running, where = running_max_von_mises(q, 0.2, E, G, RADII, 0.0)
-    assert (running, where) == (value, element)
-    assert running_max_von_mises(q, 0.2, E, G, RADII, 0.999 * value) == (value, element)
-    assert running_max_von_mises(q, 0.2, E, G, RADII, 1.001 * value)[0] <= 1.001 * value
+    args = (q, 0.2, E, G, RADII)
+    value, point = max_von_mises(*args, np.zeros(n_nodes - 1), False, recovered)
+    running, where = running_max_von_mises(*args, 0.0, False, recovered)
+    assert (running, where) == (value, point)
+    assert running_max_von_mises(*args, 0.999 * value, False, recovered) == (value, point)
+    assert running_max_von_mises(*args, 1.001 * value, False, recovered)[0] <= 1.001 * value
+
+
+def _clamped_bending(n_elements, length=2.0):
+    """A cantilever's bending under a uniform load: curvature θy' = c (L − x)², w' = −θy."""
+    h = length / n_elements
+    x = h * np.arange(n_elements + 1)
+    q = np.zeros(6 * (n_elements + 1))
+    c = 1e-4
+    q[4::6] = -c * ((length - x) ** 3 - length**3) / 3.0  # θy with θy(0) = 0
+    # w' = −θy at every element midpoint (no shear): integrate the midpoint values.
+    mid = 0.5 * (q[4::6][1:] + q[4::6][:-1])
+    q[2::6] = np.concatenate([[0.0], -np.cumsum(mid) * h])
+    return q, h, c * length**2  # the clamp's curvature
+
+
+def test_recovered_nodes_hold_the_clamp_stress_to_second_order():
+    # The largest bending stress of a cantilever is at the clamp (a node): element centres
+    # see it at x = h/2, first order in h; the recovered nodal strains, second order.
+    errors = {False: [], True: []}
+    for n in (8, 16, 32, 64):
+        q, h, curvature = _clamped_bending(n)
+        exact = E * 0.08 * curvature
+        for recovered in (False, True):
+            value, point = max_von_mises(q, h, E, G, RADII, np.zeros(n), False, recovered)
+            errors[recovered].append(abs(value / exact - 1.0))
+            if recovered:
+                assert point == 0  # the clamp
+    centres = np.log2(np.array(errors[False][:-1]) / np.array(errors[False][1:]))
+    nodes = np.log2(np.array(errors[True][:-1]) / np.array(errors[True][1:]))
+    assert np.all(np.abs(centres - 1.0) < 0.1)  # first order
+    assert np.all(nodes > 1.9)  # second order
+    assert errors[True][-1] < 1e-3 < errors[False][-1]

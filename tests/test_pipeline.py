@@ -35,7 +35,20 @@ from pipeline_support import (
 )
 
 PLOT_RULES = {"plot_maps", "plot_time_histories", "plot_convergence", "plot_sensitivity"}
-DOWNSTREAM = {"aggregate", "optimize", "convergence", "sensitivity", "summary", *PLOT_RULES, "all"}
+DOWNSTREAM = {
+    "aggregate",
+    "optimize",
+    "convergence",
+    "sensitivity",
+    "verification",
+    "summary",
+    *PLOT_RULES,
+    "all",
+}
+#: The verification jobs of the tiny config (its one convergence cell, 5 levels: tol/4,
+#: tol/16, a richer basis, a halved and a doubled mesh; 3 of them with a model of their own).
+VERIFY_RUNS = {"verification_nominal": 5, "verification_realizations": 5}
+VERIFY_MODELS = {"verification_model": 3}
 TINY_CELLS = {"nominal": 7, "stochastic": 4, "blocks_per_cell": 2}
 
 #: Snakemake's own info line whenever --configfile is given (not an error line).
@@ -337,6 +350,8 @@ def test_changing_a_model_parameter_reruns_the_model_and_every_cell(completed):
         "model": 1,
         "simulate_nominal": 7,
         "simulate_block": 8,
+        **VERIFY_MODELS,
+        **VERIFY_RUNS,
         **{rule: 1 for rule in DOWNSTREAM},
     }
 
@@ -345,7 +360,12 @@ def test_changing_a_simulation_setting_reruns_every_cell_but_not_the_model(compl
     workdir = completed
     config = write_variant(workdir, "tolerance", lambda c: c["simulation"].update(tolerance=1.0e-7))
     jobs = planned_jobs(workdir, config)
-    assert jobs == {"simulate_nominal": 7, "simulate_block": 8, **{rule: 1 for rule in DOWNSTREAM}}
+    assert jobs == {
+        "simulate_nominal": 7,
+        "simulate_block": 8,
+        **VERIFY_RUNS,
+        **{rule: 1 for rule in DOWNSTREAM},
+    }
 
 
 def test_changing_a_plot_option_reruns_only_the_plots(completed):
@@ -373,6 +393,8 @@ def test_editing_the_physics_source_reruns_the_model_and_every_cell(completed):
         "model": 1,
         "simulate_nominal": 7,
         "simulate_block": 8,
+        **VERIFY_MODELS,
+        **VERIFY_RUNS,
         **{rule: 1 for rule in DOWNSTREAM},
     }
     assert planned_jobs(workdir) == {}

@@ -209,7 +209,14 @@ def _configure_simulate(parser: argparse.ArgumentParser) -> None:
         help="imposed rotation speed: rad/s, or with a unit (60rpm, 6.28rad/s)",
     )
     parser.add_argument(
-        "--tf", metavar="S", help="end of the analysis window, s (default: simulation.t_final)"
+        "--tf",
+        metavar="S",
+        help="end of the simulation and of the analysis window, s (default: simulation.t_final)",
+    )
+    parser.add_argument(
+        "--t-start",
+        metavar="S",
+        help="start of the analysis window, s (default: simulation.t_start)",
     )
     parser.add_argument(
         "--model",
@@ -224,18 +231,27 @@ def _configure_simulate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the scalar observables as JSON")
 
 
-def read_simulation_settings(path: str, t_final: str | None = None) -> SimulationSettings:
-    """The ``simulation:`` section of a config, with an optional ``--tf`` override."""
+def read_simulation_settings(
+    path: str, t_final: str | None = None, t_start: str | None = None
+) -> SimulationSettings:
+    """The ``simulation:`` section of a config, with optional ``--tf``, ``--t-start``."""
     section = dict(load_config(path).get("simulation") or {})
-    if t_final is not None:
+    for flag, key, text, positive in (
+        ("--tf", "t_final", t_final, True),
+        ("--t-start", "t_start", t_start, False),
+    ):
+        if text is None:
+            continue
         try:
-            value = float(t_final)
+            value = float(text)
         except ValueError:
-            raise ValueError(f"--tf: must be a number of seconds, got {t_final!r}") from None
-        if not np.isfinite(value) or value <= 0:
-            raise ValueError(f"--tf: must be a finite number > 0, got {t_final!r}")
-        section["t_final"] = value
-    return SimulationSettings.from_dict(section, prefix="simulation")
+            raise ValueError(f"{flag}: must be a number of seconds, got {text!r}") from None
+        if not np.isfinite(value) or value < 0 or (positive and value == 0):
+            bound = "> 0" if positive else ">= 0"
+            raise ValueError(f"{flag}: must be a finite number {bound}, got {text!r}")
+        section[key] = value
+    settings = SimulationSettings.from_dict(section, prefix="simulation")
+    return settings
 
 
 def _run_simulate(args: argparse.Namespace) -> int:
@@ -248,7 +264,12 @@ def _run_simulate(args: argparse.Namespace) -> int:
 
     drive_velocity = parse_speed(args.V0, "V0")
     drive_speed = parse_speed(args.Omega, "Omega")
-    settings = read_simulation_settings(args.config, args.tf)
+    try:
+        settings = read_simulation_settings(args.config, args.tf, args.t_start)
+    except ConfigError as error:
+        if "t_start" in str(error) and args.tf is not None:
+            raise ConfigError(f"{error} (set --t-start with --tf)") from None
+        raise
     parameters = read_model_parameters(args.config)
     _check_model_file(args.model)
     _warn_far_speeds(drive_velocity, drive_speed)
@@ -277,6 +298,12 @@ def _run_simulate(args: argparse.Namespace) -> int:
         "energy_residual_relative": float(result.relative_energy_residual[0]),
         "n_impacts": float(result.n_impacts[0]),
         "max_contact_force_n": float(result.max_contact_force[0]),
+        "max_line_load_n_per_m": float(result.max_line_load[0]),
+        "max_wall_force_n": float(result.max_wall_force[0]),
+        "mean_wall_force_n": float(result.mean_wall_force[0]),
+        "t_start_s": result.t_start,
+        "t_final_s": result.t_final,
+        "t_reached_s": float(result.t_reached[0]),
         "n_steps": int(result.step_counts["n_steps"][0]),
         "min_step_s": float(result.min_step[0]),
         "max_step_s": float(result.max_step[0]),
@@ -292,7 +319,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
     else:
         print(
             f"V0 = {drive_velocity / M_PER_H:.4g} m/h, Omega = {drive_speed / RPM:.4g} rpm, "
-            f"t_f = {result.t_final:g} s, "
+            f"window [{result.t_start:g}, {result.t_final:g}] s, "
             f"{'ok' if scalars['status'] == 0 else 'FAILED: ' + scalars['failure_reason']}"
         )
         print(
@@ -308,8 +335,11 @@ def _run_simulate(args: argparse.Namespace) -> int:
             f"  energy audit         residual {scalars['energy_residual_relative']:.2e} of the input work"
         )
         print(
-            f"  wall impacts         {scalars['n_impacts']:.0f}, largest contact force "
-            f"{scalars['max_contact_force_n'] / KN:.1f} kN"
+            f"  wall impacts         {scalars['n_impacts']:.0f}; largest line load "
+            f"{scalars['max_line_load_n_per_m'] / KN:.2f} kN/m (one node: "
+            f"{scalars['max_contact_force_n'] / KN:.1f} kN); total wall force mean "
+            f"{scalars['mean_wall_force_n'] / KN:.1f} kN, largest "
+            f"{scalars['max_wall_force_n'] / KN:.1f} kN"
         )
         rejected = ", ".join(
             f"{k.removeprefix('rejected_')} {v}" for k, v in scalars["rejected_steps"].items()

@@ -163,6 +163,9 @@ class ReducedBasisSettings:
         Number of normal modes kept (the paper's 49), used when ``cutoff_hz`` is None.
     cutoff_hz : float or None
         If set, keep every mode with natural frequency below this value, Hz.
+    axial_torsional_cutoff_hz : float or None
+        If set, also keep every axial and torsional mode below this value, Hz (the modes
+        the bit force and torque drive), beyond ``n_modes`` or ``cutoff_hz``.
     static_corrections : tuple of str
         Static correction vectors appended to the modes and M-orthonormalised against
         them: any of ``"bit_force"`` (static response to a unit axial force at the bit),
@@ -177,6 +180,9 @@ class ReducedBasisSettings:
 
     n_modes: int = schema_default("model.reduced_basis.n_modes")
     cutoff_hz: float | None = schema_default("model.reduced_basis.cutoff_hz")
+    axial_torsional_cutoff_hz: float | None = schema_default(
+        "model.reduced_basis.axial_torsional_cutoff_hz"
+    )
     static_corrections: tuple[str, ...] = schema_default("model.reduced_basis.static_corrections")
 
 
@@ -205,7 +211,10 @@ class ModelParameters:
     gravity : float
         g, m/s², acting along −z.
     damping : float
-        c, 1/s: [C] = c [M].
+        c, 1/s: the mass-proportional part of [C] = c [M] + β [K].
+    damping_stiffness : float
+        β, s: the stiffness-proportional part of [C]; modal damping ratio
+        ζ(ω) = c/(2ω) + βω/2 (docs/model.md, "Damping").
     n_elements : int
         Number of two-node beam elements (6 DOF per node).
     ultimate_tensile_strength : float
@@ -232,6 +241,7 @@ class ModelParameters:
     shear_factor: float = schema_default("model.shear_factor")
     gravity: float = schema_default("model.gravity")
     damping: float = schema_default("model.damping")
+    damping_stiffness: float = schema_default("model.damping_stiffness")
     n_elements: int = schema_default("model.n_elements")
     ultimate_tensile_strength: float = schema_default("model.ultimate_tensile_strength")
     initial_state: str = schema_default("model.initial_state")
@@ -308,8 +318,14 @@ class SimulationSettings:
     Attributes
     ----------
     t_final : float
-        End of the analysis window t_f, s (the window starts at t_0 = 0). The default,
-        2 s, is the pipeline's default study's; the paper's 10 s is config/paper.yaml's.
+        End of the simulation and of the analysis window t_f, s (the simulation starts at
+        t = 0). The default, 2 s, is the pipeline's default study's; the paper's 10 s is
+        config/paper.yaml's.
+    t_start : float
+        Start of the analysis window, s (0 ≤ t_start < t_f): rop, efficiency, the largest
+        stress and contact forces, impacts and the drilling indices are taken over
+        [t_start, t_f], leaving the start-up transient out (docs/model.md, "Analysis
+        window"); the energy audit covers the whole simulation.
     time_step : float
         Newmark time step Δt, s: the step of ``step_control: fixed``, the first step of
         ``adaptive``; the output grid is ``output_stride`` × ``time_step`` in both.
@@ -344,6 +360,11 @@ class SimulationSettings:
         Time series every ``output_stride`` × ``time_step`` seconds.
     stations : tuple of float
         Positions x/L (0–1) where lateral displacement and contact force are recorded.
+    stress_points : str
+        Where the largest von Mises stress is sought: ``"recovered"`` (element centres and
+        nodes, nodal strains recovered from the centres: second-order in the mesh at the
+        clamped drive, where the stress peaks) or ``"centres"`` (element centres only, the
+        first waves': first-order there). docs/model.md, "Observables".
     initial_velocity : str
         ``"rigid"``: the string starts moving rigidly with the drive (u̇ = V0, θ̇x = Ω);
         ``"rest"``: it starts at rest and the drive speeds up over ``drive_ramp_time``.
@@ -353,6 +374,7 @@ class SimulationSettings:
     """
 
     t_final: float = schema_default("simulation.t_final")
+    t_start: float = schema_default("simulation.t_start")
     time_step: float = schema_default("simulation.time_step")
     step_control: str = schema_default("simulation.step_control")
     max_time_step: float = schema_default("simulation.max_time_step")
@@ -366,6 +388,7 @@ class SimulationSettings:
     tangent_refresh: int = schema_default("simulation.tangent_refresh")
     output_stride: int = schema_default("simulation.output_stride")
     stations: tuple[float, ...] = schema_default("simulation.stations")
+    stress_points: str = schema_default("simulation.stress_points")
     initial_velocity: str = schema_default("simulation.initial_velocity")
     drive_ramp_time: float = schema_default("simulation.drive_ramp_time")
 
@@ -394,6 +417,11 @@ class SimulationSettings:
             raise ConfigError(
                 f"{prefix}.drive_ramp_time: must be 0 with initial_velocity: rigid "
                 f"(the string already moves with the drive), got {settings.drive_ramp_time}"
+            )
+        if settings.t_start >= settings.t_final:
+            raise ConfigError(
+                f"{prefix}.t_start: must be below {prefix}.t_final ({settings.t_final}), "
+                f"got {settings.t_start}"
             )
         if settings.time_step > settings.t_final:
             raise ConfigError(

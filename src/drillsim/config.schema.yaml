@@ -77,7 +77,8 @@ properties:
       poisson_ratio: {description: "nu, in (-1, 0.5)", type: number, exclusiveMinimum: -1, exclusiveMaximum: 0.5, default: 0.3}
       shear_factor: {description: "kappa_s, Timoshenko shear correction", $ref: "#/$defs/positive_number", default: 0.8571428571428571}
       gravity: {description: "g, m/s^2, along -z", $ref: "#/$defs/non_negative_number", default: 9.81}
-      damping: {description: "c, 1/s: [C] = c [M]", $ref: "#/$defs/non_negative_number", default: 0.01}
+      damping: {description: "c, 1/s: mass-proportional damping, [C] = c [M] + beta [K]", $ref: "#/$defs/non_negative_number", default: 0.01}
+      damping_stiffness: {description: "beta, s: stiffness-proportional damping, [C] = c [M] + beta [K]; modal damping ratio c/(2 omega) + beta omega/2 (docs/model.md: only the first torsional mode can be destabilised by the bit when beta > 4.3e-4 s)", $ref: "#/$defs/non_negative_number", default: 5.0e-4}
       ultimate_tensile_strength: {description: "UTS, Pa", $ref: "#/$defs/positive_number", default: 650.0e+6}
       n_elements: {description: "number of two-node Timoshenko elements", type: integer, minimum: 4, default: 500}
       initial_state: {description: "static (resting on the wall) or straight", enum: [static, straight], default: static}
@@ -110,6 +111,7 @@ properties:
         properties:
           n_modes: {description: "number of normal modes kept", type: integer, minimum: 1, default: 49}
           cutoff_hz: {description: "Hz; if set, every mode below it instead of n_modes", type: ["number", "null"], exclusiveMinimum: 0, default: null}
+          axial_torsional_cutoff_hz: {description: "Hz; if set, also every axial and torsional mode below it (the modes the bit drives; docs/model.md: basis convergence)", type: ["number", "null"], exclusiveMinimum: 0, default: 160.0}
           static_corrections:
             description: static correction vectors appended to the modes
             type: array
@@ -125,7 +127,8 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      t_final: {description: "end of the analysis window t_f, s", $ref: "#/$defs/positive_number", default: 2.0}
+      t_final: {description: "end of the simulation and of the analysis window t_f, s", $ref: "#/$defs/positive_number", default: 2.0}
+      t_start: {description: "start of the analysis window, s (< t_final): observables over [t_start, t_final], the start-up transient left out (docs/model.md: analysis window); config/config.yaml sets 2 s", $ref: "#/$defs/non_negative_number", default: 0.0}
       time_step: {description: "Newmark time step of step_control fixed, first step of adaptive, s (<= t_final); the output grid is output_stride x time_step", $ref: "#/$defs/positive_number", default: 2.0e-4}
       step_control: {description: "adaptive (local error of the Newmark displacement) or fixed", enum: [adaptive, fixed], default: adaptive}
       max_time_step: {description: "largest adaptive step, s", $ref: "#/$defs/positive_number", default: 1.0e-3}
@@ -140,6 +143,7 @@ properties:
       output_stride: {description: "time series every output_stride x time_step seconds", type: integer, minimum: 1, default: 25}
       initial_velocity: {description: "rigid (moving with the drive at t = 0) or rest (the drive ramps up over drive_ramp_time)", enum: [rigid, rest], default: rigid}
       drive_ramp_time: {description: "s; with initial_velocity rest the drive speeds follow (1 - cos(pi t / tau)) / 2 up to tau; 0 with rigid", type: number, minimum: 0, default: 0.0}
+      stress_points: {description: "where max von Mises is sought: recovered (element centres and nodes, nodal strains recovered from the centres: second order in the mesh at the clamped drive) or centres (element centres only: first order there)", enum: [recovered, centres], default: recovered}
       stations:
         description: positions x/L in [0, 1] where lateral displacement and contact force are recorded
         type: array
@@ -276,6 +280,62 @@ properties:
         exclusiveMinimum: 0
         exclusiveMaximum: 1
         default: 0.05
+
+  verification:
+    description: >
+      Solution verification (drillsim.pipeline.verification, docs/model.md "Solution
+      verification"): at every study.convergence_cells cell, the nominal run and the first
+      n_realizations realisations are rerun with a finer step tolerance, a richer basis and
+      a coarser and a finer mesh; each observable's discretisation error is estimated as
+      its difference to the finest level of each check and compared with the accuracy rule
+      (<= rel_tol of the value and <= half_width_fraction of the Monte Carlo half-width of
+      the mean). Changing it reruns only the verification jobs and rule.
+    type: object
+    default: {}
+    additionalProperties: false
+    properties:
+      enabled: {description: "run the verification rules with `all`", type: boolean, default: true}
+      n_realizations:
+        description: >
+          realisations 0 ... n-1 of the study rerun at every level beside the nominal run
+          (<= monte_carlo.n_realizations); their paired differences give the error of the
+          Monte Carlo means, with a standard error (chaotic regimes: statistics, not trajectories)
+        type: integer
+        minimum: 0
+        default: 3
+      step_tolerance_factors:
+        description: >
+          finer levels of simulation.step_tolerance, as factors (< 1); the smallest is the
+          reference the error is measured against
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        minItems: 1
+        default: [0.25, 0.0625]
+      basis_factor:
+        description: >
+          the richer basis: model.reduced_basis.n_modes, cutoff_hz and
+          axial_torsional_cutoff_hz times this factor (static corrections kept)
+        type: number
+        exclusiveMinimum: 1
+        default: 2.0
+      mesh_factors:
+        description: >
+          model.n_elements times these factors (rounded); the largest is the reference;
+          factors < 1 show the trend
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        default: [0.5, 2.0]
+      rel_tol:
+        description: accuracy rule, relative part (the discretisation error of an observable <= rel_tol x its value)
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+      half_width_fraction:
+        description: accuracy rule, Monte Carlo part (error <= this x the half-width of the study's interval on the mean)
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
 
   plots:
     description: figure options; changing them reruns only the plot rules

@@ -14,7 +14,7 @@ import sys
 from snakemake.exceptions import WorkflowError
 from snakemake_interface_executor_plugins.settings import DeploymentMethod
 
-from drillsim.pipeline import checks, grids, jobs
+from drillsim.pipeline import checks, grids, jobs, verification
 from drillsim.io import provenance
 from drillsim.uq import montecarlo
 from drillsim.config import ConfigError, validate_config
@@ -151,3 +151,27 @@ def simulation_runtime(seconds):
 def fixed_runtime(kind):
     """runtime (minutes) of a job that does not simulate (model, post-processing), per attempt."""
     return lambda wildcards, attempt: jobs.FIXED_RUNTIME_MINUTES[kind] * attempt
+
+
+# ------------------------------------------------------------------------ verification
+# The levels of the solution verification (drillsim.pipeline.verification) and what each
+# level's jobs run: workflow/rules/verification.smk.
+
+VERIFY_LEVELS = {level.name: level for level in verification.levels(config)}
+VERIFY_MODEL_CONFIG = {
+    name: jobs.job_config_text({"model": verification.model_section(config, level)})
+    for name, level in VERIFY_LEVELS.items() if level.needs_model
+}
+VERIFY_NOMINAL_CONFIG = {
+    name: jobs.job_config_text(verification.nominal_job_config(config, level))
+    for name, level in VERIFY_LEVELS.items()
+}
+VERIFY_BLOCK_CONFIG = {
+    name: jobs.job_config_text(verification.block_job_config(config, level))
+    for name, level in VERIFY_LEVELS.items()
+}
+VERIFY_RANGE = verification.realization_range(config)
+
+
+def verification_model(wildcards):
+    return verification.model_path(VERIFY_LEVELS[wildcards.level])

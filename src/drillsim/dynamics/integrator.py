@@ -93,7 +93,9 @@ class ReducedSystem(NamedTuple):
     n_dofs: int
     rows_cover_dofs: bool  # the blocks' rows (disjoint) hold every DOF
     omega_squared: np.ndarray  # Λ diagonal, (m,), rad²/s²
-    damping: float  # c, 1/s
+    damping: float  # c, 1/s: the mass-proportional part, the only one a rigid motion sees
+    stiffness_damping: float  # β, s: the stiffness-proportional part ([C] = c[M] + β[K])
+    modal_damping: np.ndarray  # c + β ω², (m,), 1/s: ΦᵀCΦ (diagonal)
     base0: np.ndarray  # Q0, (n,)
     rigid_velocity: np.ndarray  # V_rb, (n,)
     rigid_load: np.ndarray  # Φᵀ M V_rb, (m,)
@@ -116,6 +118,8 @@ class ReducedSystem(NamedTuple):
     stress_constants: np.ndarray  # (E, G, R_int, R_ext)
     station_nodes: np.ndarray  # int64
     state_scale: float  # gap √(ρ A L): reduced size of a gap-sized deflection
+    energy_scale: float  # J: ½V_rbᵀMV_rb + ρAgL·gap + ½ω₁²(state_scale)², datum-free
+    node_length: np.ndarray  # tributary length of each node (h, h/2 at the ends), m
 
 
 class StepControl(NamedTuple):
@@ -136,6 +140,8 @@ class StepControl(NamedTuple):
     newton: bool
     tangent_refresh: int
     ramp_time: float
+    t_start: float  # start of the analysis window, s
+    recovered_stress: bool  # also the nodes (recovered strains) for the largest stress
 
 
 # Time series rows (series[k, i_out]).
@@ -177,6 +183,7 @@ INTEGRALS = (
     "bit_velocity",
     "off_rock",
     "contact_nodes",
+    "wall_force",
 )
 (
     I_ROP,
@@ -189,6 +196,7 @@ INTEGRALS = (
     I_BIT_VELOCITY,
     I_OFF_ROCK,
     I_CONTACT_NODES,
+    I_WALL_FORCE,
 ) = range(len(INTEGRALS))
 # Run scalars (run[k]).
 RUN = (
@@ -199,7 +207,7 @@ RUN = (
     "first_energy",
     "last_energy",
     "max_von_mises",
-    "max_von_mises_element",
+    "max_von_mises_point",
     "max_von_mises_time",
     "n_impacts",
     "max_contact_force",
@@ -216,6 +224,9 @@ RUN = (
     "t_reached",
     "n_factorisations",
     "n_restarts",
+    "window_energy",
+    "max_wall_force",
+    "max_line_load",
 )
 (
     R_STATUS,
@@ -225,7 +236,7 @@ RUN = (
     R_FIRST_ENERGY,
     R_LAST_ENERGY,
     R_STRESS,
-    R_STRESS_ELEMENT,
+    R_STRESS_POINT,
     R_STRESS_TIME,
     R_IMPACTS,
     R_MAX_CONTACT_FORCE,
@@ -242,6 +253,9 @@ RUN = (
     R_T_REACHED,
     R_FACTORISATIONS,
     R_RESTARTS,
+    R_WINDOW_ENERGY,
+    R_MAX_WALL_FORCE,
+    R_MAX_LINE_LOAD,
 ) = range(len(RUN))
 
 #: Failure codes (run[R_FAILURE]) and their messages.
@@ -459,8 +473,8 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
 
 @numba.njit(cache=True)
 def _linear_diagonal(system, dt, i):
-    """Entry i of the linear part of S: 4/Δt² + 2c/Δt + ω²ᵢ."""
-    return 4.0 / (dt * dt) + 2.0 * system.damping / dt + system.omega_squared[i]
+    """Entry i of the linear part of S: 4/Δt² + 2dᵢ/Δt + ω²ᵢ, dᵢ = c + βω²ᵢ."""
+    return 4.0 / (dt * dt) + 2.0 * system.modal_damping[i] / dt + system.omega_squared[i]
 
 
 @numba.njit(cache=True)
@@ -597,6 +611,7 @@ def _record(system, q, qd, qdd, sched, force, scalars, rec):
     qdd_u = 0.0
     qdd_t = 0.0
     qd_qd = 0.0
+    qd_k_qd = 0.0
     gravity = system.gravity_base
     for j in range(q.size):
         qd_u += qd[j] * system.lift_u[j]
@@ -604,6 +619,7 @@ def _record(system, q, qd, qdd, sched, force, scalars, rec):
         qdd_u += qdd[j] * system.lift_u[j]
         qdd_t += qdd[j] * system.lift_theta[j]
         qd_qd += qd[j] * qd[j]
+        qd_k_qd += system.omega_squared[j] * qd[j] * qd[j]
         gravity += q[j] * system.gravity_reduced[j]
     # Drive reactions e_uᵀR, e_θᵀR (R = M Q̈ + C Q̇ − F), with Q̈_rb = s̈ V_rb.
     drive_force = qdd_u + sdd * system.mass_u * v0 + c * (sd * system.mass_u * v0 + qd_u) - force_u
@@ -632,7 +648,7 @@ def _record(system, q, qd, qdd, sched, force, scalars, rec):
         - gravity
         + scalars[CONTACT_ENERGY]
     )
-    rec[8] = c * twice_kinetic
+    rec[8] = c * twice_kinetic + system.stiffness_damping * qd_k_qd  # Q̇ᵀ[C]Q̇
     rec[9] = scalars[CONTACT_DISSIPATION]
     rec[10] = sd * v0
     rec[11] = sd * omega
@@ -669,6 +685,19 @@ def _rates(rec, out):
     out[I_BIT_VELOCITY] = u_bit
     out[I_OFF_ROCK] = 1.0 if u_bit <= 0.0 else 0.0
     out[I_CONTACT_NODES] = rec[6]
+
+
+@numba.njit(cache=True)
+def _wall_load(system, normal):
+    """Total wall normal force Σ|F_n| (N) and the largest line load |F_n|/ℓ_n (N/m) of a
+    state: force measures that converge with the mesh, unlike a single node's force."""
+    total = 0.0
+    line = 0.0
+    for nd in range(normal.size):
+        f = -normal[nd]
+        total += f
+        line = max(line, f / system.node_length[nd])
+    return total, line
 
 
 # ----------------------------------------------------------------------------------------
@@ -717,7 +746,7 @@ def consistent_acceleration(system, q, qd, t, alpha, gamma, mu, ramp_time, qdd):
         for j in range(m):
             qdd[j] = (
                 reduced[j]
-                - system.damping * qd[j]
+                - system.modal_damping[j] * qd[j]
                 - (system.damping * sd + sdd) * system.rigid_load[j]
             )
 
@@ -735,6 +764,7 @@ def integrate_realisation(
     station_series,
     station_scalars,
     integrals,
+    window,
     run,
 ):
     """Integrate one realisation over [0, t_f]; fill the output arrays in place.
@@ -752,9 +782,12 @@ def integrate_realisation(
     station_series : ndarray, shape (len(STATION_SERIES), n_out, n_stations)
     station_scalars : ndarray, shape (len(STATION_SCALARS), n_stations)
     integrals : ndarray, shape (len(INTEGRALS),)
-        Trapezoidal integrals over [0, t_reached].
+        Trapezoidal integrals over [0, t_reached] (the energy audit).
+    window : ndarray, shape (len(INTEGRALS),)
+        The same over the analysis window [t_start, t_reached] (the observables).
     run : ndarray, shape (len(RUN),)
-        Status, counters and extremes of the run.
+        Status, counters and extremes of the run; the extremes (stress, contact forces)
+        and the impact counts are taken over the analysis window.
     """
     n, m = system.n_dofs, q0.size
     n_nodes = n // DOFS_PER_NODE
@@ -811,34 +844,44 @@ def integrate_realisation(
     )
     _record(system, q_n, qd_n, qdd_n, sched, force_n, scalars_n, rec_n)
     _rates(rec_n, rates_n)
+    wall_total, line_load = _wall_load(system, normal_n)
+    rates_n[I_WALL_FORCE] = wall_total
     integrals[:] = 0.0
+    window[:] = 0.0
     run[:] = 0.0
     run[R_FIRST_ENERGY] = rec_n[7]
     run[R_MIN_STEP] = np.inf
     for nd in range(n_nodes):
         contact_n[nd] = normal_n[nd] < 0.0
-    stress, element = running_max_von_mises(
-        q_total,
-        system.element_length,
-        system.stress_constants[0],
-        system.stress_constants[1],
-        system.stress_constants[2:4],
-        0.0,
-        system.section[6] != 0.0,
-    )
-    run[R_STRESS] = max(stress, 0.0)
-    run[R_STRESS_ELEMENT] = max(element, 0)
-    max_force = 0.0
-    for nd in range(n_nodes):
-        max_force = max(max_force, -normal_n[nd])
-    run[R_MAX_CONTACT_FORCE] = max_force
+    eps_time = 1e-12 * control.t_final
+    if control.t_start <= eps_time:
+        # The window starts at t = 0: the initial state is in it.
+        run[R_WINDOW_ENERGY] = rec_n[7]
+        stress, element = running_max_von_mises(
+            q_total,
+            system.element_length,
+            system.stress_constants[0],
+            system.stress_constants[1],
+            system.stress_constants[2:4],
+            0.0,
+            system.section[6] != 0.0,
+            control.recovered_stress,
+        )
+        run[R_STRESS] = max(stress, 0.0)
+        run[R_STRESS_POINT] = max(element, 0)
+        max_force = 0.0
+        for nd in range(n_nodes):
+            max_force = max(max_force, -normal_n[nd])
+        run[R_MAX_CONTACT_FORCE] = max_force
+        run[R_MAX_WALL_FORCE] = wall_total
+        run[R_MAX_LINE_LOAD] = line_load
+        for st in range(n_st):
+            if contact_n[system.station_nodes[st]]:
+                station_scalars[SS_MAX_FORCE, st] = -normal_n[system.station_nodes[st]]
 
     # Output 0.
     i_out = 0
     _store(system, series, station_series, 0, rec_n, normal_n, qp_n, np.nan)
-    for st in range(n_st):
-        if contact_n[system.station_nodes[st]]:
-            station_scalars[SS_MAX_FORCE, st] = -normal_n[system.station_nodes[st]]
     t = 0.0
     dt = control.time_step
     if control.adaptive:
@@ -848,7 +891,6 @@ def integrate_realisation(
     matrix_dt = -1.0
     halvings = 0
     interval_min_dt = np.inf
-    eps_time = 1e-12 * control.t_final
     next_out_time = control.output_interval
     bit_on_n = rec_n[0] > 0.0
     tangent_bit = bit_on_n
@@ -857,6 +899,8 @@ def integrate_realisation(
     while t < control.t_final - eps_time:
         # Land on the output grid (and, with fixed steps, on the grid of time_step).
         target = min(next_out_time, control.t_final)
+        if t < control.t_start - eps_time:
+            target = min(target, control.t_start)  # land on the window's start
         if not control.adaptive:
             grid = (np.floor(t / control.time_step + 1e-6) + 1.0) * control.time_step
             target = min(target, grid)
@@ -953,7 +997,7 @@ def integrate_realisation(
                 qdd[j] = a2 * dq - a3 * qd_n[j] - qdd_n[j]
                 residual[j] = (
                     qdd[j]
-                    + system.damping * qd[j]
+                    + system.modal_damping[j] * qd[j]
                     + rigid_coefficient * system.rigid_load[j]
                     - reduced_force[j]
                 )
@@ -1023,6 +1067,8 @@ def integrate_realisation(
             if reject == 0:
                 _record(system, q, qd, qdd, sched, force, scalars, rec)
                 _rates(rec, rates)
+                wall_total, line_load = _wall_load(system, normal)
+                rates[I_WALL_FORCE] = wall_total
                 half = 0.5 * step
                 work_in = half * (rates_n[I_P_IN_FULL] + rates[I_P_IN_FULL])
                 dissipated = half * (
@@ -1043,7 +1089,9 @@ def integrate_realisation(
                     + abs(rec[12] - rec_n[12])
                 )
                 created = change - work_in + dissipated
-                if created > control.energy_tolerance * flow + 1e-9 * abs(rec_n[7]) + 1e-12:
+                # The floor (round-off) is relative to the run's energy scale, not to the
+                # energy itself, whose datum is arbitrary.
+                if created > control.energy_tolerance * flow + 1e-9 * system.energy_scale:
                     reject = 3
                 if reject == 0 and control.adaptive:
                     diff = 0.0
@@ -1096,6 +1144,7 @@ def integrate_realisation(
                 )
                 _record(system, q_n, qd_n, qdd_n, sched_n, force, scalars, rec_n)
                 _rates(rec_n, rates_n)
+                rates_n[I_WALL_FORCE] = _wall_load(system, normal)[0]
                 restarted = True
                 run[R_RESTARTS] += 1
             if control.adaptive:
@@ -1134,41 +1183,15 @@ def integrate_realisation(
         half = 0.5 * step
         for k in range(len(INTEGRALS)):
             integrals[k] += half * (rates_n[k] + rates[k])
-        # Contact events: a contact patch (run of adjacent nodes) that touches no node in
-        # contact before the step is a new impact.
-        impacts = 0
-        nd = 0
-        while nd < n_nodes:
-            if normal[nd] < 0.0:
-                start = nd
-                while nd + 1 < n_nodes and normal[nd + 1] < 0.0:
-                    nd += 1
-                stop = nd
-                fresh = True
-                for k in range(max(start - 1, 0), min(stop + 2, n_nodes)):
-                    if contact_n[k]:
-                        fresh = False
-                        break
-                if fresh:
-                    impacts += 1
-            nd += 1
-        run[R_IMPACTS] += impacts
-        for st in range(n_st):
-            node = system.station_nodes[st]
-            now = normal[node] < 0.0
-            if now and not contact_n[node]:
-                station_scalars[SS_IMPACTS, st] += 1
-            if now or contact_n[node]:
-                # Trapezoid of the contact indicator.
-                station_scalars[SS_CONTACT_TIME, st] += half * (
-                    (1.0 if now else 0.0) + (1.0 if contact_n[node] else 0.0)
-                )
-            station_scalars[SS_MAX_FORCE, st] = max(
-                station_scalars[SS_MAX_FORCE, st], -normal[node]
-            )
+        in_window = t >= control.t_start - eps_time
+        if in_window:
+            for k in range(len(INTEGRALS)):
+                window[k] += half * (rates_n[k] + rates[k])
+            _count_contacts(system, normal, contact_n, half, run, station_scalars)
+            run[R_MAX_WALL_FORCE] = max(run[R_MAX_WALL_FORCE], wall_total)
+            run[R_MAX_LINE_LOAD] = max(run[R_MAX_LINE_LOAD], line_load)
         for nd in range(n_nodes):
             contact_n[nd] = normal[nd] < 0.0
-            run[R_MAX_CONTACT_FORCE] = max(run[R_MAX_CONTACT_FORCE], -normal[nd])
         # Shift the state: Φq of the accepted iterate and the Newmark rates in physical
         # coordinates (the evaluation above saw the iterate before its last correction).
         for j in range(m):
@@ -1189,19 +1212,24 @@ def integrate_realisation(
         bit_on_n = rec[0] > 0.0
         t = t_new
         steps_since_tangent += 1
-        stress, element = running_max_von_mises(
-            q_total,
-            system.element_length,
-            system.stress_constants[0],
-            system.stress_constants[1],
-            system.stress_constants[2:4],
-            run[R_STRESS],
-            system.section[6] != 0.0,
-        )
-        if stress > run[R_STRESS]:
-            run[R_STRESS] = stress
-            run[R_STRESS_ELEMENT] = element
-            run[R_STRESS_TIME] = t
+        if control.t_start > eps_time and abs(t - control.t_start) <= eps_time:
+            t = control.t_start
+            run[R_WINDOW_ENERGY] = rec_n[7]
+        if t >= control.t_start - eps_time:
+            stress, element = running_max_von_mises(
+                q_total,
+                system.element_length,
+                system.stress_constants[0],
+                system.stress_constants[1],
+                system.stress_constants[2:4],
+                run[R_STRESS],
+                system.section[6] != 0.0,
+                control.recovered_stress,
+            )
+            if stress > run[R_STRESS]:
+                run[R_STRESS] = stress
+                run[R_STRESS_POINT] = element
+                run[R_STRESS_TIME] = t
         if abs(t - target) <= eps_time:
             t = target
             if abs(target - next_out_time) <= eps_time or target >= control.t_final:
@@ -1238,6 +1266,48 @@ def integrate_realisation(
         run[R_FAILURE_TIME] = t
         run[R_FAILURE_STEP] = dt
     return 0
+
+
+@numba.njit(cache=True)
+def _count_contacts(system, normal, contact_n, half, run, station_scalars):
+    """Impact and station bookkeeping of an accepted step in the analysis window.
+
+    A contact patch (run of adjacent nodes on the wall) that touches no node in contact
+    before the step is a new impact; at each station, a new contact is an impact, the
+    contact indicator is integrated (trapezoid over the step of length 2·half) and the
+    largest normal force is kept. ``normal`` is the end of the step, ``contact_n`` its
+    start.
+    """
+    n_nodes = normal.size
+    impacts = 0
+    nd = 0
+    while nd < n_nodes:
+        if normal[nd] < 0.0:
+            start = nd
+            while nd + 1 < n_nodes and normal[nd + 1] < 0.0:
+                nd += 1
+            stop = nd
+            fresh = True
+            for k in range(max(start - 1, 0), min(stop + 2, n_nodes)):
+                if contact_n[k]:
+                    fresh = False
+                    break
+            if fresh:
+                impacts += 1
+        nd += 1
+    run[R_IMPACTS] += impacts
+    for st in range(system.station_nodes.size):
+        node = system.station_nodes[st]
+        now = normal[node] < 0.0
+        if now and not contact_n[node]:
+            station_scalars[SS_IMPACTS, st] += 1
+        if now or contact_n[node]:
+            station_scalars[SS_CONTACT_TIME, st] += half * (
+                (1.0 if now else 0.0) + (1.0 if contact_n[node] else 0.0)
+            )
+        station_scalars[SS_MAX_FORCE, st] = max(station_scalars[SS_MAX_FORCE, st], -normal[node])
+    for nd in range(n_nodes):
+        run[R_MAX_CONTACT_FORCE] = max(run[R_MAX_CONTACT_FORCE], -normal[nd])
 
 
 @numba.njit(cache=True)

@@ -41,7 +41,12 @@ class SimulationResult:
     """Observables of a batch of realisations at one operating point (SI units).
 
     Scalars have shape (B,), time series (B, n_times), station series
-    (B, n_times, n_stations).
+    (B, n_times, n_stations). The observables are taken over the analysis window
+    [t_start, t_reached] (t_reached = t_final unless the run failed: a failed realisation
+    keeps what it computed up to its failure, NaN only if it failed before t_start); the
+    energy audit (work, dissipation, energy change, residual) over [0, t_reached].
+    ``energy_residual`` is the energy the time integration removed (its numerical
+    dissipation): work input − energy change − physical dissipation − bit work.
     """
 
     drive_velocity: float
@@ -51,6 +56,7 @@ class SimulationResult:
     mu: np.ndarray
     status: np.ndarray
     failure_reason: list
+    t_reached: np.ndarray
     rop: np.ndarray
     efficiency: np.ndarray
     max_von_mises: np.ndarray
@@ -66,6 +72,9 @@ class SimulationResult:
     energy_residual: np.ndarray
     n_impacts: np.ndarray
     max_contact_force: np.ndarray
+    max_wall_force: np.ndarray
+    max_line_load: np.ndarray
+    mean_wall_force: np.ndarray
     contact_fraction: np.ndarray
     station_impacts: np.ndarray
     station_contact_fraction: np.ndarray
@@ -78,6 +87,7 @@ class SimulationResult:
     series: dict
     station_positions: np.ndarray
     station_series: dict
+    t_start: float
     t_final: float
     time_step: float
     n_steps: int
@@ -167,6 +177,10 @@ def reduced_system(
     station_nodes = np.unique(
         np.rint(np.asarray(settings.stations) * p.n_elements).astype(np.int64)
     )
+    state_scale = float(p.gap * np.sqrt(p.density * p.area * p.length))
+    rigid_kinetic = 0.5 * float(rigid_velocity @ (fe.mass @ rigid_velocity))
+    weight = float(p.density * p.area * p.gravity * p.length)
+    lowest = float(np.min(model.basis.omega_squared))
     return ReducedSystem(
         rows=np.concatenate(rows).astype(np.int64),
         cols=np.concatenate(cols).astype(np.int64),
@@ -178,6 +192,10 @@ def reduced_system(
         rows_cover_dofs=bool(np.concatenate(rows).size == n),
         omega_squared=np.ascontiguousarray(model.basis.omega_squared, dtype=float),
         damping=float(p.damping),
+        stiffness_damping=float(p.damping_stiffness),
+        modal_damping=np.ascontiguousarray(
+            p.damping + p.damping_stiffness * model.basis.omega_squared, dtype=float
+        ),
         base0=base0,
         rigid_velocity=rigid_velocity,
         rigid_load=phi.T @ (fe.mass @ rigid_velocity),
@@ -185,7 +203,7 @@ def reduced_system(
         lift_theta=phi.T @ m_e_theta,
         mass_u=float(e_u @ m_e_u),
         mass_theta=float(e_theta @ m_e_theta),
-        rigid_kinetic=0.5 * float(rigid_velocity @ (fe.mass @ rigid_velocity)),
+        rigid_kinetic=rigid_kinetic,
         gravity_reduced=phi.T @ fe.gravity_load,
         gravity_base=float(fe.gravity_load @ base0),
         element_length=float(fe.element_length),
@@ -201,7 +219,11 @@ def reduced_system(
             [p.young_modulus, p.shear_modulus, p.inner_radius, p.outer_radius]
         ),
         station_nodes=station_nodes,
-        state_scale=float(p.gap * np.sqrt(p.density * p.area * p.length)),
+        state_scale=state_scale,
+        # Datum-free: the drive's kinetic energy, a gap-sized drop of the weight and the
+        # strain energy of a gap-sized deflection in the lowest vector of the basis.
+        energy_scale=rigid_kinetic + weight * p.gap + 0.5 * lowest * state_scale**2,
+        node_length=weights,
     )
 
 
@@ -225,6 +247,8 @@ def step_control(settings: SimulationSettings) -> StepControl:
         newton=settings.iteration == "newton",
         tangent_refresh=int(settings.tangent_refresh),
         ramp_time=float(settings.drive_ramp_time),
+        t_start=float(settings.t_start),
+        recovered_stress=settings.stress_points == "recovered",
     )
 
 
@@ -267,6 +291,10 @@ def _validate_operating_point(drive_velocity, drive_speed, settings):
             raise ValueError(f"{name}: must be a finite number, got {value}")
         if value <= 0:
             raise ValueError(f"{name}: must be > 0, got {value}")
+    if not 0.0 <= settings.t_start < settings.t_final:
+        raise ValueError(
+            f"t_start: must be in [0, t_final = {settings.t_final}), got {settings.t_start}"
+        )
 
 
 def simulate(
@@ -338,6 +366,7 @@ def simulate(
     station_series = np.full((n_batch, len(STATION_SERIES), n_out, n_st), np.nan)
     station_scalars = np.zeros((n_batch, len(STATION_SCALARS), n_st))
     integrals = np.zeros((n_batch, len(INTEGRALS)))
+    window = np.zeros((n_batch, len(INTEGRALS)))
     run = np.zeros((n_batch, len(RUN)))
     q0 = np.zeros(model.basis.size)
     if threads < 1:
@@ -359,6 +388,7 @@ def simulate(
             station_series[b],
             station_scalars[b],
             integrals[b],
+            window[b],
             run[b],
         )
 
@@ -377,20 +407,25 @@ def simulate(
     if bar is not None:
         bar.close()
 
-    duration = settings.t_final
     # The kernel's flat outputs by name (their layouts are RUN, INTEGRALS, ... above).
     runs = {name: run[:, k] for k, name in enumerate(RUN)}
     total = {name: integrals[:, k] for k, name in enumerate(INTEGRALS)}
+    observed = {name: window[:, k] for k, name in enumerate(INTEGRALS)}
     at_stations = {name: station_series[:, k] for k, name in enumerate(STATION_SERIES)}
     per_station = {name: station_scalars[:, k] for k, name in enumerate(STATION_SCALARS)}
     failed = runs["status"] != 0
-    nan_if_failed = lambda a: np.where(failed, np.nan, a)  # noqa: E731
+    # A failed realisation keeps what it computed: its observables over
+    # [t_start, t_reached] (NaN if it failed before t_start), its reason and time.
+    duration = runs["t_reached"] - settings.t_start
+    reached = duration > 0.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        per_time = lambda a: np.where(reached, a / np.where(reached, duration, 1.0), np.nan)  # noqa: E731
+        efficiency = np.where(reached, observed["p_out"] / observed["p_in"], np.nan)
+    in_window = lambda a: np.where(reached, a, np.nan)  # noqa: E731
     energy_change = runs["last_energy"] - runs["first_energy"]
     residual = (
         total["p_in_full"] - energy_change - total["damping"] - total["contact"] - total["p_bit"]
     )
-    with np.errstate(invalid="ignore", divide="ignore"):
-        efficiency = total["p_out"] / total["p_in"]
     fe = model.fe
     lateral_v = at_stations["lateral_v"]
     lateral_w = at_stations["lateral_w"]
@@ -419,7 +454,7 @@ def simulate(
             "rejected_energy",
         )
     }
-    station_values = lambda name: np.where(failed[:, None], np.nan, per_station[name])  # noqa: E731
+    station_values = lambda name: np.where(reached[:, None], per_station[name], np.nan)  # noqa: E731
     return SimulationResult(
         drive_velocity=float(drive_velocity),
         drive_speed=float(drive_speed),
@@ -428,26 +463,29 @@ def simulate(
         mu=mu,
         status=np.where(failed, STATUS_FAILED, STATUS_OK).astype(np.int8),
         failure_reason=reasons,
-        rop=nan_if_failed(total["rop"] / duration),
-        efficiency=nan_if_failed(efficiency),
-        max_von_mises=nan_if_failed(runs["max_von_mises"]),
-        max_von_mises_position=nan_if_failed(
-            fe.x[runs["max_von_mises_element"].astype(int)] + 0.5 * fe.element_length
-        ),
-        max_von_mises_time=nan_if_failed(runs["max_von_mises_time"]),
-        mean_bit_velocity=nan_if_failed(total["bit_velocity"] / duration),
-        off_rock_fraction=nan_if_failed(total["off_rock"] / duration),
-        work_input=nan_if_failed(total["p_in_full"]),
-        work_bit=nan_if_failed(total["p_bit"]),
-        energy_change=nan_if_failed(energy_change),
-        damping_dissipation=nan_if_failed(total["damping"]),
-        contact_dissipation=nan_if_failed(total["contact"]),
-        energy_residual=nan_if_failed(residual),
-        n_impacts=nan_if_failed(runs["n_impacts"]),
-        max_contact_force=nan_if_failed(runs["max_contact_force"]),
-        contact_fraction=nan_if_failed(total["contact_nodes"] / (duration * fe.n_nodes)),
+        t_reached=runs["t_reached"].copy(),
+        rop=per_time(observed["rop"]),
+        efficiency=efficiency,
+        max_von_mises=in_window(runs["max_von_mises"]),
+        max_von_mises_position=in_window(runs["max_von_mises_point"] * 0.5 * fe.element_length),
+        max_von_mises_time=in_window(runs["max_von_mises_time"]),
+        mean_bit_velocity=per_time(observed["bit_velocity"]),
+        off_rock_fraction=per_time(observed["off_rock"]),
+        work_input=total["p_in_full"].copy(),
+        work_bit=total["p_bit"].copy(),
+        energy_change=energy_change,
+        damping_dissipation=total["damping"].copy(),
+        contact_dissipation=total["contact"].copy(),
+        energy_residual=residual,
+        n_impacts=in_window(runs["n_impacts"]),
+        max_contact_force=in_window(runs["max_contact_force"]),
+        max_wall_force=in_window(runs["max_wall_force"]),
+        max_line_load=in_window(runs["max_line_load"]),
+        mean_wall_force=per_time(observed["wall_force"]),
+        contact_fraction=per_time(observed["contact_nodes"] / fe.n_nodes),
         station_impacts=station_values("impacts"),
-        station_contact_fraction=station_values("contact_time") / duration,
+        station_contact_fraction=station_values("contact_time")
+        / np.where(reached, duration, np.nan)[:, None],
         station_max_contact_force=station_values("max_contact_force"),
         min_step=runs["min_step"].copy(),
         max_step=runs["max_step"].copy(),
@@ -457,7 +495,8 @@ def simulate(
         series={name: series[:, k] for k, name in enumerate(SERIES)},
         station_positions=fe.x[system.station_nodes],
         station_series=stations,
-        t_final=duration,
+        t_start=float(settings.t_start),
+        t_final=float(settings.t_final),
         time_step=settings.time_step,
         n_steps=int(step_counts["n_steps"].sum()),
         n_iterations=int(step_counts["n_iterations"].sum()),

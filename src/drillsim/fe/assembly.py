@@ -148,7 +148,7 @@ def build_finite_element_model(parameters: ModelParameters) -> FiniteElementMode
         x=np.linspace(0.0, parameters.length, parameters.n_nodes),
         mass=mass,
         stiffness=stiffness,
-        damping=parameters.damping * mass,
+        damping=parameters.damping * mass + parameters.damping_stiffness * stiffness,
         gravity_load=gravity_load(parameters),
         fixed_dofs=fixed,
         free_dofs=free,

@@ -116,7 +116,12 @@ def _spectral_order(values, rtol: float = 1e-8) -> list[int]:
     return order
 
 
-def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None = None):
+def natural_modes(
+    model: FiniteElementModel,
+    count: int,
+    cutoff_hz: float | None = None,
+    axial_torsional_cutoff_hz: float | None = None,
+):
     """Lowest natural modes of the constrained model (sparse shift-invert Lanczos).
 
     Each field group (axial, torsion, bending in x–y, bending in x–z) is solved on its
@@ -131,6 +136,10 @@ def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None
         Number of modes when ``cutoff_hz`` is None, else the initial request size.
     cutoff_hz : float, optional
         Return every mode below this frequency (Hz) instead.
+    axial_torsional_cutoff_hz : float, optional
+        Also return every axial and torsional mode below this frequency (Hz), beyond the
+        ``count`` lowest modes or the cut-off (the modes the bit excites, docs/model.md
+        "Damping and the torsional modes").
 
     Returns
     -------
@@ -140,10 +149,18 @@ def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None
         M-normalised mode shapes, zero on the constrained DOFs.
     """
     cutoff_w2 = None if cutoff_hz is None else (2.0 * np.pi * cutoff_hz) ** 2
+    family_w2 = (
+        None
+        if axial_torsional_cutoff_hz is None
+        else (2.0 * np.pi * axial_torsional_cutoff_hz) ** 2
+    )
     values, columns = [], []
-    for rank, fields in enumerate(FIELD_GROUPS.values()):
+    for rank, (group, fields) in enumerate(FIELD_GROUPS.items()):
         dofs = _group_dofs(model, fields)
-        group_values, group_vectors = _group_modes(model, dofs, count, cutoff_w2)
+        group_cutoff = cutoff_w2
+        if family_w2 is not None and group in ("axial", "torsional"):
+            group_cutoff = family_w2 if cutoff_w2 is None else max(cutoff_w2, family_w2)
+        group_values, group_vectors = _group_modes(model, dofs, count, group_cutoff)
         for j in range(group_values.size):
             shape = np.zeros(model.n_dofs)
             shape[dofs] = group_vectors[:, j]
@@ -153,7 +170,15 @@ def natural_modes(model: FiniteElementModel, count: int, cutoff_hz: float | None
             columns.append(shape)
     order = _spectral_order(values)
     if cutoff_hz is None:
-        order = order[:count]
+        lowest = order[:count]
+        extra = [
+            i
+            for i in order[count:]
+            if family_w2 is not None and values[i][1] < 2 and values[i][0] < family_w2
+        ]
+        order = sorted(lowest + extra, key=order.index)
+    elif family_w2 is not None:
+        order = [i for i in order if values[i][0] < cutoff_w2 or values[i][0] < family_w2]
     if not order:
         raise ValueError(f"model.reduced_basis.cutoff_hz: no natural mode below {cutoff_hz} Hz")
     omega2 = np.array([values[i][0] for i in order])
@@ -200,7 +225,9 @@ def reduced_basis(model: FiniteElementModel, settings: ReducedBasisSettings) -> 
     Static corrections are M-orthogonalised against the modes and each other (twice, for
     round-off), M-normalised, and the added subspace is rotated so that ΦᵀKΦ stays diagonal.
     """
-    omega2, shapes = natural_modes(model, settings.n_modes, settings.cutoff_hz)
+    omega2, shapes = natural_modes(
+        model, settings.n_modes, settings.cutoff_hz, settings.axial_torsional_cutoff_hz
+    )
     kinds = [mode_kind(model, shapes[:, j]) for j in range(shapes.shape[1])]
     if settings.static_corrections:
         extra = np.column_stack([static_correction(model, n) for n in settings.static_corrections])

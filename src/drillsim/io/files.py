@@ -281,6 +281,11 @@ _SCALARS = {
     "alpha_br": ("alpha", "s m-1", "bit-rock rate of change of force alpha_BR"),
     "gamma_br": ("gamma", "N", "bit-rock limit force Gamma_BR"),
     "mu_br": ("mu", "1", "bit-rock friction coefficient mu_BR"),
+    "t_reached": (
+        "t_reached",
+        "s",
+        "end of the integrated time (t_final, or the failure time of a failed run)",
+    ),
     "rop": ("rop", "m s-1", "rate of penetration, time mean of the positive bit velocity (eq. 23)"),
     "efficiency": ("efficiency", "1", "drilling efficiency, output over input work (eq. 12)"),
     "max_von_mises": ("max_von_mises", "Pa", "maximum von Mises stress over x and t (eq. 24)"),
@@ -308,14 +313,36 @@ _SCALARS = {
     "energy_residual": (
         "energy_residual",
         "J",
-        "energy audit residual: input minus change, dissipation and bit work",
+        "energy removed by the time integration (numerical dissipation): work input minus "
+        "energy change, physical dissipation and bit work, over [0, t_reached]",
     ),
     "n_impacts": (
         "n_impacts",
         "1",
         "number of wall impacts (new contact patches along the string)",
     ),
-    "max_contact_force": ("max_contact_force", "N", "largest wall normal force over x and t"),
+    "max_contact_force": (
+        "max_contact_force",
+        "N",
+        "largest wall normal force of one node over x and t (a force per node: "
+        "mesh-dependent, see max_line_load)",
+    ),
+    "max_line_load": (
+        "max_line_load",
+        "N m-1",
+        "largest wall normal force per unit length over x and t (nodal force over its "
+        "tributary length)",
+    ),
+    "max_wall_force": (
+        "max_wall_force",
+        "N",
+        "largest total wall normal force (sum over the string) over t",
+    ),
+    "mean_wall_force": (
+        "mean_wall_force",
+        "N",
+        "time mean of the total wall normal force (sum over the string)",
+    ),
     "contact_fraction": (
         "contact_fraction",
         "1",
@@ -459,7 +486,10 @@ def simulation_dataset(
     ds.attrs.update(
         {
             "title": "drillsim simulation of one operating point",
+            "t_start_s": result.t_start,
             "t_final_s": result.t_final,
+            "analysis_window": f"[{result.t_start:g}, {result.t_final:g}] s: observables; "
+            "energy audit over [0, t_final]",
             "time_step_s": result.time_step,
             "gap_m": result.gap,
             "n_steps": result.n_steps,

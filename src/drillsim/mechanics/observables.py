@@ -8,7 +8,16 @@
 - Von Mises stress (eq. 24, model.md §7): σ_VM = √(σ_xx² + 3(τ_xy² + τ_xz²)) with
   σ_xx = E ε_xx and τ = G γ from the strain set of model.md §3, maximised over the section
   (inner and outer radius; 16 angles plus the two where bending peaks, refined by a
-  golden-section search near the maximum) at every element.
+  golden-section search near the maximum) at the *stress points* of the mesh: the centre
+  of every element, where its constant strains are second-order accurate, and, with
+  ``recovered`` (the default of the study), every node, with strains recovered from the
+  element centres (the mean of the two neighbours inside, linear extrapolation from the
+  last two elements at the ends). The peak stress sits at the clamped drive, a node: an
+  element-centre value there is first-order in h (2.6 % low at 500 elements, measured by
+  the pipeline's mesh check), the recovered one second-order.
+
+Stress point k of a mesh of n elements (k = 0 … 2n) lies at x = k h/2: even k is node
+k/2, odd k the centre of element (k − 1)/2.
 """
 
 from __future__ import annotations
@@ -29,6 +38,40 @@ def element_strain_measures(q, e, h, literal=False):
     """Strain measures of element e for the stress: a, κ, θy', θz', γy, γz."""
     _, _, _, kappa, dthy, dthz, gam_y, gam_z, stretch = element_strains(q, e, h, literal)
     return stretch, kappa, dthy, dthz, gam_y, gam_z
+
+
+@numba.njit(cache=True)
+def point_strain_measures(q, k, h, literal=False):
+    """Strain measures at stress point k (see the module docstring): an element centre's
+    own, or a node's recovered from the neighbouring element centres."""
+    n_el = q.size // DOFS_PER_NODE - 1
+    if k % 2 == 1:
+        return element_strain_measures(q, (k - 1) // 2, h, literal)
+    node = k // 2
+    if n_el == 1:
+        return element_strain_measures(q, 0, h, literal)
+    if node == 0 or node == n_el:
+        near, far = (0, 1) if node == 0 else (n_el - 1, n_el - 2)
+        a = element_strain_measures(q, near, h, literal)
+        b = element_strain_measures(q, far, h, literal)
+        return (
+            1.5 * a[0] - 0.5 * b[0],
+            1.5 * a[1] - 0.5 * b[1],
+            1.5 * a[2] - 0.5 * b[2],
+            1.5 * a[3] - 0.5 * b[3],
+            1.5 * a[4] - 0.5 * b[4],
+            1.5 * a[5] - 0.5 * b[5],
+        )
+    a = element_strain_measures(q, node - 1, h, literal)
+    b = element_strain_measures(q, node, h, literal)
+    return (
+        0.5 * (a[0] + b[0]),
+        0.5 * (a[1] + b[1]),
+        0.5 * (a[2] + b[2]),
+        0.5 * (a[3] + b[3]),
+        0.5 * (a[4] + b[4]),
+        0.5 * (a[5] + b[5]),
+    )
 
 
 @numba.njit(cache=True)
@@ -109,8 +152,10 @@ def refined_section_max(strains, best, phi, radius, e2, g2):
 
 
 @numba.njit(cache=True)
-def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress, literal=False):
-    """Maximum von Mises stress over every element section (Pa).
+def max_von_mises(
+    q, h, young_modulus, shear_modulus, radii, element_stress, literal=False, recovered=False
+):
+    """Maximum von Mises stress over every stress point (Pa).
 
     Each section is sampled at the inner and outer radius (the stress is largest on the
     surfaces), N_ANGLES angles and the two angles where the bending strain peaks; the
@@ -131,68 +176,82 @@ def max_von_mises(q, h, young_modulus, shear_modulus, radii, element_stress, lit
     radii : ndarray
         Section radii where the stress is evaluated (R_int, R_ext), m.
     element_stress : ndarray, shape (n_elements,)
-        Output: the section maximum of each element, Pa.
+        Output: the section maximum at each element centre, Pa.
+    literal : bool
+        The literal shear strains of eq. 1 (model.md §3).
+    recovered : bool
+        Also the nodes, with recovered strains (module docstring).
 
     Returns
     -------
     (float, int)
-        The maximum over the mesh and the element where it occurs.
+        The maximum over the stress points and the stress point k where it occurs
+        (x = k h / 2).
     """
     n_el = q.shape[0] // 6 - 1
+    n_points = 2 * n_el + 1
     e2 = young_modulus * young_modulus
     g2 = 3.0 * shear_modulus * shear_modulus
     cosines = np.cos(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
     sines = np.sin(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
     sampled_best = 0.0
-    angles = np.empty(n_el)
-    radius_of = np.empty(n_el)
-    for e in range(n_el):
-        value, angles[e], radius_of[e] = sampled_section_max(
-            element_strain_measures(q, e, h, literal), radii, e2, g2, cosines, sines
+    values = np.zeros(n_points)
+    angles = np.empty(n_points)
+    radius_of = np.empty(n_points)
+    for k in range(n_points):
+        if not recovered and k % 2 == 0:
+            continue
+        values[k], angles[k], radius_of[k] = sampled_section_max(
+            point_strain_measures(q, k, h, literal), radii, e2, g2, cosines, sines
         )
-        element_stress[e] = value
-        sampled_best = max(sampled_best, value)
+        sampled_best = max(sampled_best, values[k])
     threshold = (REFINE_WITHIN**2) * sampled_best
     best = 0.0
-    where = 0
-    for e in range(n_el):
-        value = element_stress[e]
+    where = 1
+    for k in range(n_points):
+        if not recovered and k % 2 == 0:
+            continue
+        value = values[k]
         if value >= threshold:
             value = refined_section_max(
-                element_strain_measures(q, e, h, literal), value, angles[e], radius_of[e], e2, g2
+                point_strain_measures(q, k, h, literal), value, angles[k], radius_of[k], e2, g2
             )
         value = np.sqrt(value)
-        element_stress[e] = value
+        if k % 2 == 1:
+            element_stress[(k - 1) // 2] = value
         if value > best:
             best = value
-            where = e
+            where = k
     return best, where
 
 
 @numba.njit(cache=True)
-def running_max_von_mises(q, h, young, shear, radii, running, literal=False):
-    """Largest section von Mises stress over the elements that can beat ``running`` (Pa).
+def running_max_von_mises(q, h, young, shear, radii, running, literal=False, recovered=False):
+    """Largest section von Mises stress over the stress points that can beat ``running`` (Pa).
 
-    Elements whose upper bound (:func:`section_stress_bound`) is
+    Points whose upper bound (:func:`section_stress_bound`) is
     below ``running`` are skipped; the others are evaluated as
     :func:`max_von_mises` does (sampled, and refined within 2 % of the
-    best sample), so the running maximum over time is the same. Returns (σ, element), σ ≤ 0
-    when no element can beat ``running``.
+    best sample), so the running maximum over time is the same. Returns (σ, point k),
+    σ ≤ 0 when no point can beat ``running``.
     """
     n_el = q.size // DOFS_PER_NODE - 1
+    n_points = 2 * n_el + 1
     e2 = young * young
     g2 = 3.0 * shear * shear
     cosines = np.cos(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
     sines = np.sin(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
     running2 = running * running
     best_sampled = 0.0
-    candidates = np.empty(n_el, dtype=np.int64)
-    sampled = np.empty(n_el)
-    angle = np.empty(n_el)
-    radius = np.empty(n_el)
+    candidates = np.empty(n_points, dtype=np.int64)
+    sampled = np.empty(n_points)
+    angle = np.empty(n_points)
+    radius = np.empty(n_points)
     n_cand = 0
-    for e in range(n_el):
-        strains = element_strain_measures(q, e, h, literal)
+    for e in range(n_points):
+        if not recovered and e % 2 == 0:
+            continue
+        strains = point_strain_measures(q, e, h, literal)
         if section_stress_bound(strains, radii[1], young, shear) ** 2 < running2:
             continue
         value, phi, rad = sampled_section_max(strains, radii, e2, g2, cosines, sines)
@@ -212,7 +271,7 @@ def running_max_von_mises(q, h, young, shear, radii, running, literal=False):
         e = candidates[k]
         value = np.sqrt(
             refined_section_max(
-                element_strain_measures(q, e, h, literal), value, angle[k], radius[k], e2, g2
+                point_strain_measures(q, e, h, literal), value, angle[k], radius[k], e2, g2
             )
         )
         if value > best:

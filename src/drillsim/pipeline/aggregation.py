@@ -42,6 +42,23 @@ SCALAR_VARIABLES: tuple[str, ...] = (
     "mu_br",
     "energy_residual",
     "work_input",
+    "n_impacts",
+    "max_contact_force",
+    "max_line_load",
+    "max_wall_force",
+    "mean_wall_force",
+    "t_reached",
+)
+
+#: Variables of a cell file that describe the run rather than observe the drilling: kept
+#: as they are for a failed realisation, whose observables the maps set to NaN.
+RUN_VARIABLES: tuple[str, ...] = (
+    "status",
+    "failure_reason",
+    "alpha_br",
+    "gamma_br",
+    "mu_br",
+    "t_reached",
 )
 
 
@@ -146,9 +163,18 @@ def check_cell_files(plan: StudyPlan, root: str = CELLS_DIR) -> list[tuple[str, 
 
 
 def cell_scalars(dataset) -> xr.Dataset:
-    """The per-realisation scalars of a cell file, with V0 and Omega as length-1 dims."""
+    """The per-realisation scalars of a cell file, with V0 and Omega as length-1 dims.
+
+    A failed realisation's file keeps what it computed up to the failure; here its
+    observables become NaN, so that the statistics exclude it and count it as failed
+    (:mod:`drillsim.analysis.statistics`).
+    """
     names = [name for name in SCALAR_VARIABLES if name in dataset.data_vars]
-    scalars = dataset[names]
+    scalars = dataset[names].copy()
+    failed = scalars["status"] != 0
+    for name in names:
+        if name not in RUN_VARIABLES:
+            scalars[name] = scalars[name].where(~failed)
     scalars = scalars.drop_vars(
         [c for c in scalars.coords if c not in ("V0", "Omega", "realization")]
     )

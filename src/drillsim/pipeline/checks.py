@@ -68,6 +68,23 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
 
     if plots["colormap"] not in matplotlib.colormaps:
         raise ConfigError(f"plots.colormap: unknown matplotlib colormap {plots['colormap']!r}")
+    verification = config_section(config, "verification")
+    if verification["n_realizations"] > plan.n_realizations:
+        raise ConfigError(
+            f"verification.n_realizations: must not exceed monte_carlo.n_realizations "
+            f"({plan.n_realizations}): the base values are the study's realisations, got "
+            f"{verification['n_realizations']}"
+        )
+    if verification["enabled"]:
+        from drillsim.pipeline.verification import levels, model_section
+
+        for level in levels(config):
+            if level.needs_model:
+                key = "mesh_factors" if level.check == "mesh" else "basis_factor"
+                try:
+                    model_section(config, level)
+                except ConfigError as exc:
+                    raise ConfigError(f"verification.{key}: level {level.name}: {exc}") from None
     return plan
 
 

@@ -1,0 +1,105 @@
+# Solution verification at the convergence cells (drillsim.pipeline.verification): the
+# nominal run and realisations 0..K-1 rerun at a finer step tolerance, a richer basis and
+# a coarser and a finer mesh, compared with the study's own runs by rule `verification`.
+# The levels' jobs are `drillsim model` and `drillsim cell` like the study's; each gets as
+# params exactly the config it runs (a change reruns only that level).
+
+wildcard_constraints:
+    level=r"(step|basis|mesh)~[0-9.e+-]+",
+
+
+rule verification_model:
+    output:
+        "results/verification/{level}/model.nc",
+    params:
+        config=lambda wildcards: VERIFY_MODEL_CONFIG[wildcards.level],
+        source=PHYSICS_SOURCE,
+    log:
+        "logs/verification/{level}/model.log",
+    benchmark:
+        "results/benchmarks/verification/{level}/model.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("model"),
+        runtime=fixed_runtime("model"),
+    conda:
+        CONDA_ENV
+    shell:
+        "echo {params.config:q} | drillsim model /dev/stdin --out {output} > {log} 2>&1"
+
+
+rule verification_nominal:
+    input:
+        model=verification_model,
+    output:
+        f"results/verification/{{level}}/{CELL}/nominal.nc",
+    params:
+        config=lambda wildcards: VERIFY_NOMINAL_CONFIG[wildcards.level],
+        source=PHYSICS_SOURCE,
+    log:
+        f"logs/verification/{{level}}/{CELL}/nominal.log",
+    benchmark:
+        f"results/benchmarks/verification/{{level}}/{CELL}/nominal.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("cell"),
+        runtime=simulation_runtime(4 * NOMINAL_SECONDS),
+    conda:
+        CONDA_ENV
+    shell:
+        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
+        " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm --out {output} > {log} 2>&1"
+
+
+rule verification_realizations:
+    input:
+        model=verification_model,
+    output:
+        f"results/verification/{{level}}/{CELL}/realizations.nc",
+    params:
+        config=lambda wildcards: VERIFY_BLOCK_CONFIG[wildcards.level],
+        realizations=VERIFY_RANGE,
+        source=PHYSICS_SOURCE,
+    log:
+        f"logs/verification/{{level}}/{CELL}/realizations.log",
+    benchmark:
+        f"results/benchmarks/verification/{{level}}/{CELL}/realizations.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("cell"),
+        runtime=simulation_runtime(4 * NOMINAL_SECONDS * max(1, verification.settings(config)["n_realizations"])),
+    conda:
+        CONDA_ENV
+    shell:
+        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
+        " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
+        " --realizations {params.realizations} --out {output} > {log} 2>&1"
+
+
+rule verification:
+    input:
+        runs=verification.run_files(config, PLAN),
+        nominal=nominal_files(PLAN.convergence_cells),
+        stochastic=rules.aggregate.output.stochastic,
+    output:
+        dataset="results/verification/verification.nc",
+        table="results/verification/verification.csv",
+        levels="results/verification/levels.csv",
+        markdown="results/verification/verification.md",
+    params:
+        verification=provenance.canonical_json(verification.settings(config)),
+        cells=provenance.canonical_json([[c.V0_m_per_h, c.Omega_rpm] for c in PLAN.convergence_cells]),
+        confidence=PLAN.confidence,
+        source=script_source("verification.py"),
+    log:
+        "logs/verification.log",
+    benchmark:
+        "results/benchmarks/verification.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/verification.py"

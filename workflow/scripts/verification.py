@@ -1,0 +1,26 @@
+"""Snakemake script of rule `verification`: discretisation error estimates and verdicts at
+the convergence cells (drillsim.pipeline.verification, drillsim.analysis.verification)."""
+
+import xarray as xr
+
+from drillsim.io.atomic import write_dataset_atomic, write_text_atomic
+from drillsim.pipeline import grids, jobs, tables, verification
+
+with jobs.job_log(snakemake.log[0]):
+    plan = grids.StudyPlan.from_config(snakemake.config)
+    with xr.open_dataset(snakemake.input.stochastic) as stochastic:
+        stochastic = stochastic.load()
+    rows, level_rows = verification.verification_study(snakemake.config, plan, stochastic)
+    dataset = verification.verification_dataset(rows, {"confidence": plan.confidence})
+    write_dataset_atomic(dataset, snakemake.output.dataset)
+    tables.write_table(rows, verification.FIELDS, snakemake.output.table)
+    tables.write_table(level_rows, verification.LEVEL_FIELDS, snakemake.output.levels)
+    write_text_atomic(
+        verification.verification_markdown(rows, snakemake.config), snakemake.output.markdown
+    )
+    for row in rows:
+        if row["ruled"] and row["check"] == "total":
+            print(
+                f"{row['cell']} {row['sample']} {row['observable']}: error/threshold "
+                f"{row['ratio']:.3g}, {row['verdict']}"
+            )
