@@ -39,11 +39,12 @@ model:
     mu: 0.4                      # mu_BR, bit-rock friction coefficient
   # --- reduced basis, paper section 2.5 ---
   reduced_basis:
-    n_modes: 49                  # lowest normal modes kept [paper]
+    n_modes: 98                  # lowest normal modes kept (the paper: 49; 98 meets the accuracy
+                                 # rule on the stress, docs/model.md "The accuracy decision")
     cutoff_hz: null              # Hz; if set, keep every mode below it instead of n_modes
     # [choice] also every axial and torsional mode below this (Hz): the modes the bit force
     # and torque drive; with them the torsional dynamics are basis-converged (docs/model.md)
-    axial_torsional_cutoff_hz: 160.0
+    axial_torsional_cutoff_hz: 320.0
     # [choice] static responses to a unit bit force / torque and to a unit axial load /
     # torque per length (the wall friction) appended to the modes (modes alone converge
     # slowly for these loads, docs/model.md); [] = the paper's basis
@@ -63,7 +64,8 @@ simulation:
   step_control: adaptive         # adaptive | fixed (time_step, halved where a step fails)
   max_time_step: 1.0e-3          # s
   min_time_step: 1.0e-8          # s; a step that must go below fails the run
-  step_tolerance: 1.0e-7         # local displacement error per step / (gap sqrt(rho A L))
+  step_tolerance: 2.5e-8         # local displacement error per step / (gap sqrt(rho A L)); 2.5e-8
+                                 # meets the accuracy rule on rop (docs/model.md)
   energy_tolerance: 0.05         # a step may not create more than 5 % of the energy flowing in it
   iteration: newton              # newton | fixed_point (the paper's)
   tolerance: 1.0e-6              # iteration: correction / step increment

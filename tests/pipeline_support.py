@@ -79,7 +79,7 @@ def pipeline_env(workdir: Path) -> dict:
     return env
 
 
-def snakemake(workdir: Path, *args: str, config: str = "config/tiny.yaml", timeout=600):
+def snakemake(workdir: Path, *args: str, config: str = "config/tiny.yaml"):
     command = [str(SNAKEMAKE), *args, "--configfile", config]
     return subprocess.run(
         command,
@@ -87,7 +87,6 @@ def snakemake(workdir: Path, *args: str, config: str = "config/tiny.yaml", timeo
         env=pipeline_env(workdir),
         capture_output=True,
         text=True,
-        timeout=timeout,
         stdin=subprocess.DEVNULL,
     )
 

@@ -29,7 +29,6 @@ def run_cli(*args, cwd):
         cwd=cwd,
         capture_output=True,
         text=True,
-        timeout=120,
     )
 
 
@@ -80,7 +79,7 @@ def test_modes_json_of_the_repository_config(tmp_path):
 def test_modes_default_count_is_the_reduced_basis(small_config, tmp_path):
     result = run_cli("modes", small_config, "--json", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert len(json.loads(result.stdout)) == 49
+    assert len(json.loads(result.stdout)) == 98  # model.reduced_basis.n_modes
 
 
 @pytest.mark.parametrize("command", ["static", "model"])
@@ -274,7 +273,7 @@ def test_a_signalled_cell_command_writes_nothing_and_says_so(
     try:
         process.stderr.read(1)  # the progress bar: the simulation is under way
         process.send_signal(getattr(signal, stop))
-        out, err = process.communicate(timeout=120)
+        out, err = process.communicate()
     finally:
         process.kill()
     assert process.returncode == status

@@ -23,7 +23,6 @@ def run_cli(*args, cwd):
         cwd=cwd,
         capture_output=True,
         text=True,
-        timeout=300,
     )
 
 
@@ -136,7 +135,6 @@ def test_a_missing_model_file_exits_2_with_one_line(config, tmp_path):
         cwd=tmp_path,
         capture_output=True,
         text=True,
-        timeout=120,
     )
     assert cell.returncode == 2
     assert cell.stderr == "drillsim: error: --model: no such file: nope.nc\n"

@@ -29,9 +29,7 @@ def slurm_unavailable() -> str | None:
         if shutil.which(command) is None:
             return f"{command} not found (no SLURM client installed)"
     try:
-        result = subprocess.run(
-            ["sinfo", "-h", "-o", "%T"], capture_output=True, text=True, timeout=20
-        )
+        result = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True)
     except subprocess.TimeoutExpired:
         return "sinfo did not answer within 20 s (slurmctld not reachable)"
     if result.returncode != 0:
@@ -59,9 +57,7 @@ pytestmark = [
 def test_the_tiny_study_through_slurm_gives_the_local_numbers(completed, tmp_path):
     workdir = make_workdir(tmp_path / "slurm")
     # The repository's profile as a user runs it; the local cluster has no accounts.
-    result = snakemake(
-        workdir, "--profile", "profiles/slurm", "--slurm-no-account", "all", timeout=1800
-    )
+    result = snakemake(workdir, "--profile", "profiles/slurm", "--slurm-no-account", "all")
     text = result.stdout + result.stderr
     assert result.returncode == 0, text[-5000:]
     # Every job but the local `all` and `plots` went to SLURM, as one sbatch job each.

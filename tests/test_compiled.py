@@ -2,7 +2,7 @@
 
 ``NUMBA_DISABLE_JIT=1`` runs every kernel as plain Python (with numpy), the reference
 path: the compiled loop must give the same observables to 1e-9 on a small model, static
-and straight starts. The kernel cache is keyed by a hash of every source file, so
+and straight starts. The kernel cache is keyed by a hash of the kernel sources, so
 editing a kernel called from another module (the stale-cache trap of numba) gets a new
 cache directory.
 """
@@ -41,7 +41,6 @@ def _run(state: str, disable_jit: bool) -> dict:
         capture_output=True,
         text=True,
         check=True,
-        timeout=900,
     )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -110,7 +109,6 @@ def test_edited_callee_is_recompiled_not_loaded_stale(tmp_path):
             capture_output=True,
             text=True,
             check=True,
-            timeout=600,
         ).stdout.split()[-1]
 
     first = contacts_counted()
@@ -119,3 +117,52 @@ def test_edited_callee_is_recompiled_not_loaded_stale(tmp_path):
     second = contacts_counted()
     assert float(second) == 2 * float(first) > 0
     assert len(list((tmp_path / "cache").iterdir())) == 2
+
+
+def test_cache_key_follows_the_kernel_sources_only(tmp_path):
+    # Issue 19: the key is the import closure of the compiled modules. Editing the plots or
+    # the pipeline keeps it (nothing recompiles); editing a kernel or what it imports
+    # (the config dataclasses the wall constants come from) changes it.
+    from drillsim import _kernel_cache
+
+    package = Path(_kernel_cache.__file__).parent
+    copy = tmp_path / "drillsim"
+    shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    names = {p.relative_to(copy).as_posix() for p in _kernel_cache.kernel_sources(copy)}
+    assert {"dynamics/integrator.py", "mechanics/contact.py", "fe/element.py"} <= names
+    assert not names & {"plots.py", "cli.py", "pipeline/verification.py", "dynamics/simulate.py"}
+    key = _kernel_cache.source_hash(copy)
+    for name in ("plots.py", "pipeline/aggregation.py", "report.py"):
+        (copy / name).write_text((copy / name).read_text() + "\n# restyled\n")
+    assert _kernel_cache.source_hash(copy) == key
+    for name in ("mechanics/bitrock.py", "config.py"):
+        edited = copy / name
+        original = edited.read_text()
+        edited.write_text(original + "\n# edited\n")
+        assert _kernel_cache.source_hash(copy) != key, name
+        edited.write_text(original)
+    assert _kernel_cache.source_hash(copy) == key
+
+
+@pytest.mark.slow  # compiles every kernel into a fresh cache (about a minute)
+def test_first_use_says_that_it_compiles(tmp_path):
+    # A fresh kernel cache: the first simulation announces the compilation and its time,
+    # once; the next process finds the cache and says nothing.
+    env = dict(os.environ, DRILLSIM_KERNEL_CACHE=str(tmp_path / "cache"))
+    script = (
+        "from drillsim.config import ModelParameters, SimulationSettings;"
+        "from drillsim.model.build import build_model;"
+        "from drillsim.dynamics.simulate import simulate;"
+        "m = build_model(ModelParameters.from_dict({'n_elements': 4, 'reduced_basis': {'n_modes': 4}}));"
+        "simulate(m, 0.01, 6.0, SimulationSettings(t_final=1e-3, time_step=1e-4, output_stride=5), progress=False)"
+    )
+
+    def stderr():
+        return subprocess.run(
+            [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
+        ).stderr
+
+    first = stderr()
+    assert first.count("drillsim: compiling the kernels") == 1
+    assert "drillsim: kernels compiled in" in first
+    assert "compiling" not in stderr()

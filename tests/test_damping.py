@@ -21,7 +21,7 @@ V0, OMEGA = 25.0 * M_PER_H, 57.5 * RPM  # the default study's convergence cell
 
 @pytest.fixture(scope="module")
 def models():
-    """The paper's damping and the default one, each with every torsional mode < 160 Hz."""
+    """The paper's damping and the default one, each with every torsional mode < 320 Hz."""
     return {
         beta: build_model(ModelParameters.from_dict({"damping_stiffness": beta}))
         for beta in (0.0, 5.0e-4)
@@ -34,19 +34,20 @@ def test_every_torsional_mode_has_the_same_bit_amplitude(models):
     rho_j = p.density * p.polar_moment
     bit = 6 * (p.n_nodes - 1) + 3
     torsional = [j for j, kind in enumerate(model.basis.kinds) if kind == "torsional"]
-    assert len(torsional) == 10  # 7.86 (2n - 1) Hz below 160 Hz
+    assert len(torsional) == 20  # 7.86 (2n - 1) Hz below 320 Hz
     amplitude = model.basis.vectors[bit, torsional] ** 2
-    np.testing.assert_allclose(amplitude, 2.0 / (rho_j * p.length), rtol=2e-3)
+    # Exact for the continuous bar; the 300 Hz modes (wavelength 40 h) are 0.25 % off.
+    np.testing.assert_allclose(amplitude, 2.0 / (rho_j * p.length), rtol=3e-3)
 
 
 def test_mass_proportional_damping_lets_every_torsional_mode_grow_alike(models):
     stability = torsional_stability(models[0.0], V0, OMEGA)
     assert stability.bit_damping < 0.0  # the falling branch of ξ
-    modes = stability.frequency_hz < 160.0
+    modes = stability.frequency_hz < 310.0
     rates = stability.growth_rate[modes]
-    assert rates.size >= 10
-    # Equal growth rates −(c + d φ_L²)/2 from 7.86 Hz to 149 Hz.
-    np.testing.assert_allclose(rates, rates[0], rtol=2e-3)
+    assert rates.size >= 20
+    # Equal growth rates −(c + d φ_L²)/2 from 7.86 Hz to 306 Hz.
+    np.testing.assert_allclose(rates, rates[0], rtol=3e-3)
     p = models[0.0].parameters
     phi2 = 2.0 / (p.density * p.polar_moment * p.length)
     np.testing.assert_allclose(rates[0], -(p.damping + stability.bit_damping * phi2) / 2, rtol=2e-3)
@@ -83,12 +84,13 @@ def test_reduced_damping_is_the_projection_of_the_assembled_one(models):
 def test_default_torsional_dynamics_are_basis_converged():
     # Issue 18: with c[M] alone the efficiency moved ±6 % and the bit speed ±25 % with the
     # basis. With the default damping and basis, a basis with every mode below 200 Hz
-    # changes rop, efficiency and the stress by less than 0.1 % at the convergence cell.
+    # twice as rich changes rop, efficiency and the stress by less than 0.1 % at the
+    # convergence cell.
     settings = SimulationSettings(t_final=4.0, t_start=2.0, output_stride=5)
     results = {}
     for name, basis in (
         ("default", {}),
-        ("rich", {"cutoff_hz": 200.0}),
+        ("rich", {"n_modes": 196, "axial_torsional_cutoff_hz": 640.0}),
     ):
         model = build_model(ModelParameters.from_dict({"reduced_basis": basis}))
         results[name] = simulate(model, V0, OMEGA, settings, progress=False)

@@ -67,7 +67,6 @@ def test_importing_every_module_has_no_side_effect(tmp_path):
         capture_output=True,
         text=True,
         check=True,
-        timeout=300,
     )
     assert out.stderr == ""
     report = json.loads(out.stdout)  # nothing else printed

@@ -388,7 +388,11 @@ def test_bad_bit_rock_parameters_are_clear_errors(small_model, alpha, gamma, mu,
 @pytest.mark.parametrize(
     ("basis", "n_blocks", "covers"),
     [
-        ({}, 3, True),  # axial and torsional modes share the (u, θx) corrections' block
+        (  # axial and torsional modes share the (u, θx) corrections' block
+            {"n_modes": 49, "axial_torsional_cutoff_hz": 160.0},
+            3,
+            True,
+        ),
         ({"static_corrections": []}, 4, True),  # the paper's basis: pure modes
         (  # no u, θx column at all
             {"n_modes": 2, "static_corrections": [], "axial_torsional_cutoff_hz": None},

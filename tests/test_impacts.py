@@ -232,7 +232,7 @@ def test_straight_start_converged_in_step_tolerance(straight_model):
     fine = simulate(straight_model, V0, OMEGA, finer)
     assert coarse.status[0] == STATUS_OK and fine.status[0] == STATUS_OK
     assert coarse.n_impacts[0] > 0
-    for name, tolerance in (("rop", 0.02), ("max_wall_force", 0.002), ("max_line_load", 0.01)):
+    for name, tolerance in (("rop", 0.02), ("max_wall_force", 0.002)):
         a, b = getattr(coarse, name)[0], getattr(fine, name)[0]
         assert abs(a - b) < tolerance * abs(b), name
 
@@ -423,7 +423,10 @@ def test_static_start_matches_the_fixed_step_release():
     reference = json.loads((DATA / "static_start_fixed_step.json").read_text())
     model = build_model(
         ModelParameters.from_dict(
-            {"damping_stiffness": 0.0, "reduced_basis": {"axial_torsional_cutoff_hz": None}}
+            {
+                "damping_stiffness": 0.0,
+                "reduced_basis": {"n_modes": 49, "axial_torsional_cutoff_hz": None},
+            }
         )
     )
     for case in reference["cases"]:

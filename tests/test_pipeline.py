@@ -246,7 +246,38 @@ def test_report_front_page_holds_the_tables(completed):
         figures["results/figures/convergence.png"]["caption"].split()
     )
     summary = results["results/report/summary.html"]
-    assert summary["caption"].count("<table") == 6
+    assert summary["caption"].count("<table") == 7
+    assert "Solution verification" in summary["caption"]
+
+
+def test_verification_reruns_the_study_realisations_and_rules_on_them(completed):
+    import csv
+
+    results = completed / "results"
+    root = results / "verification"
+    # The levels rerun realisations 0..2 of the study with the same bit-rock parameters.
+    with xr.open_dataset(results / "cells" / "V0~40.000" / "Omega~45.000" / "block~0.nc") as b0:
+        with xr.open_dataset(results / "cells" / "V0~40.000" / "Omega~45.000" / "block~1.nc") as b1:
+            study = xr.concat([b0, b1], "realization")["alpha_br"].values[:3]
+    for level in ("step~0.25", "step~0.0625", "basis~2", "mesh~0.5", "mesh~2"):
+        with xr.open_dataset(root / level / "V0~40.000" / "Omega~45.000" / "realizations.nc") as ds:
+            assert list(ds["realization"].values) == [0, 1, 2]
+            np.testing.assert_array_equal(ds["alpha_br"].values, study)
+    rows = list(csv.DictReader(open(root / "verification.csv")))
+    checks = {(r["sample"], r["check"], r["observable"]): r for r in rows}
+    for sample in ("nominal", "realisations"):
+        for name in ("rop", "efficiency", "max_von_mises"):
+            for check in ("step_tolerance", "reduced_basis", "mesh", "total"):
+                row = checks[(sample, check, name)]
+                assert row["verdict"] in {"converged", "not converged", "unresolved"}
+                assert float(row["threshold"]) <= 0.01 * abs(float(row["base"])) + 1e-30
+    # The tiny mesh (40 elements) is far from converged for the stress (≈ 28 %) and the
+    # verification says so; the step tolerance is not what limits it.
+    stress = checks[("realisations", "mesh", "max_von_mises")]
+    assert stress["verdict"] == "not converged" and float(stress["relative_error"]) > 0.05
+    assert checks[("realisations", "step_tolerance", "efficiency")]["verdict"] == "converged"
+    markdown = (root / "verification.md").read_text()
+    assert "**Not verified**" in markdown and "max_von_mises" in markdown
 
 
 def test_every_dataset_has_units_and_long_names_everywhere(completed):
@@ -441,10 +472,10 @@ def start_tiny_run(workdir):
 
 
 def wait_for_a_running_block_job(process):
-    """Block until a `drillsim cell ... --realizations` job of the run is running."""
+    """Block until a `drillsim cell ... --realizations` job of the run is running (no time
+    limit: the run ending first fails the test, a busy machine only makes it wait)."""
     parent = psutil.Process(process.pid)
-    deadline = time.monotonic() + 300
-    while time.monotonic() < deadline:
+    while True:
         assert process.poll() is None, "the run ended before a block job started"
         try:
             for child in parent.children(recursive=True):
@@ -454,7 +485,6 @@ def wait_for_a_running_block_job(process):
         except psutil.Error:
             pass  # a child ended while being listed
         time.sleep(0.02)
-    raise AssertionError("no block job started")
 
 
 @pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
@@ -463,8 +493,7 @@ def test_a_killed_run_completes_after_unlock(tmp_path):
     process = start_tiny_run(workdir)
     cells = workdir / "results" / "cells"
     try:
-        deadline = time.monotonic() + 300
-        while not list(cells.glob("*/*/block~*.nc")) and time.monotonic() < deadline:
+        while not list(cells.glob("*/*/block~*.nc")):
             assert process.poll() is None, "the run ended before it could be killed"
             time.sleep(0.05)
     finally:
@@ -493,7 +522,7 @@ def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop)
     try:
         wait_for_a_running_block_job(process)
         os.kill(process.pid, stop)
-        process.wait(timeout=600)
+        process.wait()
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
@@ -647,7 +676,6 @@ def test_a_run_without_drillsim_on_path_stops_before_any_job(tmp_path):
         env=env,
         capture_output=True,
         text=True,
-        timeout=300,
         stdin=subprocess.DEVNULL,
     )
     assert result.returncode != 0

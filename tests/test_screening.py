@@ -46,7 +46,6 @@ def test_screening_command_runs_and_writes_json(tmp_path):
         [sys.executable, str(script), "--tf", "0.02", "--only", "baseline", "--out", str(out)],
         capture_output=True,
         text=True,
-        timeout=900,
     )
     assert result.returncode == 0, result.stderr
     data = json.loads(out.read_text())

@@ -70,6 +70,6 @@ def test_levels_and_their_models():
     assert reference("mesh", found) == Level("mesh", 2.0)
     richer = model_section(config, Level("reduced_basis", 2.0))
     assert richer["reduced_basis"]["n_modes"] == 24
-    assert richer["reduced_basis"]["axial_torsional_cutoff_hz"] == 320.0
+    assert richer["reduced_basis"]["axial_torsional_cutoff_hz"] == 640.0
     assert model_section(config, Level("mesh", 0.5))["n_elements"] == 20
     assert levels({"verification": {"enabled": False}}) == []

@@ -109,9 +109,9 @@ properties:
         default: {}
         additionalProperties: false
         properties:
-          n_modes: {description: "number of normal modes kept", type: integer, minimum: 1, default: 49}
+          n_modes: {description: "number of lowest normal modes kept (the paper: 49; docs/model.md: the accuracy decision)", type: integer, minimum: 1, default: 98}
           cutoff_hz: {description: "Hz; if set, every mode below it instead of n_modes", type: ["number", "null"], exclusiveMinimum: 0, default: null}
-          axial_torsional_cutoff_hz: {description: "Hz; if set, also every axial and torsional mode below it (the modes the bit drives; docs/model.md: basis convergence)", type: ["number", "null"], exclusiveMinimum: 0, default: 160.0}
+          axial_torsional_cutoff_hz: {description: "Hz; if set, also every axial and torsional mode below it (the modes the bit drives; docs/model.md: basis convergence)", type: ["number", "null"], exclusiveMinimum: 0, default: 320.0}
           static_corrections:
             description: static correction vectors appended to the modes
             type: array
@@ -133,7 +133,7 @@ properties:
       step_control: {description: "adaptive (local error of the Newmark displacement) or fixed", enum: [adaptive, fixed], default: adaptive}
       max_time_step: {description: "largest adaptive step, s", $ref: "#/$defs/positive_number", default: 1.0e-3}
       min_time_step: {description: "smallest adaptive step, s; below it the run fails", $ref: "#/$defs/positive_number", default: 1.0e-8}
-      step_tolerance: {description: "adaptive control: local displacement error per step over the state scale gap sqrt(rho A L)", $ref: "#/$defs/positive_number", default: 1.0e-7}
+      step_tolerance: {description: "adaptive control: local displacement error per step over the state scale gap sqrt(rho A L) (docs/model.md: the accuracy decision)", $ref: "#/$defs/positive_number", default: 2.5e-8}
       energy_tolerance: {description: "a step creating more energy than this fraction of the energy that flowed in it is rejected", $ref: "#/$defs/positive_number", default: 0.05}
       iteration: {description: "newton (consistent wall, friction and bit tangent) or fixed_point (the paper's)", enum: [newton, fixed_point], default: newton}
       tolerance: {description: "convergence of the iteration, relative to the step increment", $ref: "#/$defs/positive_number", default: 1.0e-6}

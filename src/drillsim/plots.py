@@ -63,12 +63,22 @@ class PlotOptions:
         )
 
 
-def _save(figure, path: str, options: PlotOptions) -> None:
+def _save(figure, path: str, options: PlotOptions, note: str | None = None) -> None:
+    if note:
+        figure.text(0.01, 0.005, note, fontsize=7, color="0.35", ha="left", va="bottom")
     try:
         with atomic_output(path) as temporary:
             figure.savefig(temporary, dpi=options.dpi, bbox_inches="tight")
     finally:
         plt.close(figure)
+
+
+def window_note(ds) -> str | None:
+    """ "observables over [t_start, t_f] s" from a dataset's provenance, None if unknown."""
+    start, end = ds.attrs.get("t_start_s"), ds.attrs.get("t_final_s")
+    if start is None or end is None:
+        return None
+    return f"observables over the analysis window [{float(start):g}, {float(end):g}] s"
 
 
 def _axes_values(ds) -> tuple[np.ndarray, np.ndarray]:
@@ -244,6 +254,7 @@ def map_figures(
     """
     efficiency = window_map(deterministic, plan.efficiency_window.cells)
     rop = window_map(deterministic, plan.rop_window.cells)
+    note = window_note(deterministic)
     det_opt = _optimum(optima, "deterministic_rop_optimum")
     eff_opt = _optimum(optima, "efficiency_optimum")
     rob_opt = _optimum(optima, "robust_rop_optimum")
@@ -253,7 +264,7 @@ def map_figures(
     _mark_failed(ax, efficiency, efficiency["status"].values == 1)
     _mark(ax, eff_opt, "efficiency optimum")
     ax.set_title("Drilling efficiency, nominal parameters")
-    _save(figure, outputs["efficiency"], options)
+    _save(figure, outputs["efficiency"], options, note)
 
     figure, ax = plt.subplots(figsize=(6, 4.5))
     margin = rop["stress_margin"].values / MPA
@@ -273,7 +284,7 @@ def map_figures(
         ax.contour(grid_v0, grid_omega, margin, levels=[0.0], colors="black", linewidths=1.5)
     _mark_failed(ax, rop, rop["status"].values == 1)
     ax.set_title(f"Stress margin (UTS = {plan.uts / MPA:.0f} MPa); hatched: UTS exceeded")
-    _save(figure, outputs["stress_margin"], options)
+    _save(figure, outputs["stress_margin"], options, note)
 
     rop_values = rop["rop"].values / M_PER_H
     mean_rop = statistics["mean_rop"].transpose("V0", "Omega").values / M_PER_H
@@ -285,7 +296,7 @@ def map_figures(
     _mark_failed(ax, rop, rop["status"].values == 1)
     _mark(ax, det_opt, "deterministic optimum")
     ax.set_title("Rate of penetration, nominal parameters")
-    _save(figure, outputs["rop"], options)
+    _save(figure, outputs["rop"], options, note)
 
     figure, ax = plt.subplots(figsize=(6, 4.5))
     draw_map(ax, statistics, mean_rop, options, "E[ROP] (m/h)")
@@ -293,7 +304,7 @@ def map_figures(
     ax.set_title(
         f"Expected rate of penetration E[ROP], {plan.n_realizations} realisations per cell"
     )
-    _save(figure, outputs["mean_rop"], options)
+    _save(figure, outputs["mean_rop"], options, note)
 
     figure, ax = plt.subplots(figsize=(6, 4.5))
     probability = statistics["p_constraint"].transpose("V0", "Omega").values
@@ -313,7 +324,7 @@ def map_figures(
         )
     _mark(ax, rob_opt, "robust optimum", color="orange", marker="o", size=14)
     ax.set_title(f"Probability of meeting the stress limit (P_risk = {plan.p_risk:g})")
-    _save(figure, outputs["p_constraint"], options)
+    _save(figure, outputs["p_constraint"], options, note)
 
     figure, (left, right) = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
     draw_map(left, rop, rop_values, options, "rop (m/h)", *common)
@@ -324,7 +335,7 @@ def map_figures(
     if det_opt:
         _mark(right, det_opt, "deterministic optimum")
     right.set_title(f"Robust: max E[ROP] s.t. P ≥ {1 - plan.p_risk:g}")
-    _save(figure, outputs["optima"], options)
+    _save(figure, outputs["optima"], options, note)
 
 
 def time_history_cell(options: PlotOptions, optima: Mapping[str, Any]) -> Cell:
@@ -378,13 +389,25 @@ def time_history_figure(path: str, cell: Cell, options: PlotOptions, out: str) -
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
+    start = float(ds.attrs.get("t_start_s", 0.0))
+    if start > 0.0:
+        for ax in axes:
+            ax.axvspan(time[0], start, color="0.9", zorder=0)
+        axes[0].text(
+            start,
+            1.0,
+            " analysis window →",
+            transform=axes[0].get_xaxis_transform(),
+            fontsize=8,
+            va="bottom",
+        )
     rop = float(ds["rop"].values) / M_PER_H
     status = "ok" if int(ds["status"].values) == 0 else f"failed: {ds['failure_reason'].values}"
     figure.suptitle(
         f"Nominal dynamics at V0 = {cell.V0_m_per_h:g} m/h, "
         f"Ω = {cell.Omega_rpm:g} rpm (rop = {rop:.3g} m/h, {status})"
     )
-    _save(figure, out, options)
+    _save(figure, out, options, window_note(ds))
 
 
 def _orbit_panels(figure, grid, ds, n_rows: int) -> None:

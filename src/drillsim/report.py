@@ -190,6 +190,53 @@ def convergence_table(verdicts: Sequence[Mapping[str, Any]], confidence: float) 
     )
 
 
+def verification_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Solution verification (``results/verification/verification.csv``): per convergence
+    cell and ruled observable (rop, efficiency, max σ_VM), the error estimate of each check
+    and their total against the accuracy rule, for the mean over the realisations (or the
+    nominal run when none are rerun)."""
+    if not rows:
+        return "*Solution verification disabled (verification.enabled: false).*\n"
+    samples = {r["sample"] for r in rows}
+    sample = "realisations" if "realisations" in samples else "nominal"
+    units = {"rop": (M_PER_H, "m/h"), "efficiency": (1.0, ""), "max_von_mises": (MPA, "MPa")}
+    body = []
+    for r in rows:
+        if r["sample"] != sample or r["observable"] not in units:
+            continue
+        factor, unit = units[r["observable"]]
+        base, error = _float(r["base"]), _float(r["error"])
+        body.append(
+            [
+                r["cell"],
+                r["observable"],
+                r["check"],
+                f"{_number(base / factor)} {unit}".strip(),
+                f"{_number(error / factor, 3)} ± {_number(_float(r['error_se']) / factor, 2)}",
+                f"{100 * _float(r['relative_error']):.3g} %",
+                _number(_float(r["threshold"]) / factor, 3),
+                _number(_float(r["ratio"]), 3),
+                r["verdict"],
+            ]
+        )
+    return list_table(
+        f"Solution verification ({sample}): discretisation error against the accuracy "
+        "rule (error ≤ 1 % and ≤ half the Monte Carlo half-width of the mean)",
+        [
+            "cell",
+            "observable",
+            "check",
+            "value",
+            "error ± se",
+            "relative",
+            "threshold",
+            "error/threshold",
+            "verdict",
+        ],
+        body,
+    )
+
+
 def sensitivity_tables(rows: Sequence[Mapping[str, Any]], optima: Mapping[str, Any]) -> str:
     """The Sobol' indices at the robust optimum and the dominant parameter over the grid."""
     if not rows:
@@ -292,10 +339,19 @@ def provenance_rst(config: Mapping[str, Any], provenance: Mapping[str, Any]) -> 
     )
     return (
         f"*Config:* {_escape(provenance.get('config files', 'config/config.yaml'))} "
-        f"(merged config sha256 {fingerprint[:12]}…): t_f = {simulation['t_final']} s, "
+        f"(merged config sha256 {fingerprint[:12]}…): simulated 0–{simulation['t_final']} s, "
+        f"observables over the analysis window [{simulation['t_start']}, "
+        f"{simulation['t_final']}] s, "
         f"Δt = {simulation['time_step']} s, {model['n_elements']} elements, "
-        f"{basis['n_modes']} modes + {len(basis['static_corrections'])} static "
-        f"corrections; rate-of-penetration window {window('rop_window')}, efficiency window "
+        f"{basis['n_modes']} modes"
+        + (
+            f" + every axial and torsional mode below {basis['axial_torsional_cutoff_hz']:g} Hz"
+            if basis["axial_torsional_cutoff_hz"]
+            else ""
+        )
+        + f" + {len(basis['static_corrections'])} static "
+        f"corrections, damping c = {model['damping']} 1/s, β = {model['damping_stiffness']} s; "
+        f"rate-of-penetration window {window('rop_window')}, efficiency window "
         f"{window('efficiency_window')}; {monte_carlo['n_realizations']} realisations per "
         f"cell (design {uncertainty['design']}, seed {uncertainty['seed']}), "
         f"dispersions {dispersions}; confidence level "
@@ -316,6 +372,7 @@ def summary_rst(
     verdicts: Sequence[Mapping[str, Any]],
     sensitivity: Sequence[Mapping[str, Any]],
     provenance: Mapping[str, Any],
+    verification: Sequence[Mapping[str, Any]] = (),
 ) -> str:
     """The front page's tables as one reStructuredText fragment (no document title)."""
     confidence = optima.get("settings", {}).get("confidence", 0.95)
@@ -323,6 +380,7 @@ def summary_rst(
         optima_table(optima),
         comparison_table(comparison),
         convergence_table(verdicts, confidence),
+        verification_table(verification),
         sensitivity_tables(sensitivity, optima),
         provenance_table(provenance),
     ]

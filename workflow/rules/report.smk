@@ -27,6 +27,7 @@ rule summary:
         verdicts=rules.convergence.output.verdict_json,
         sensitivity=rules.sensitivity.output.table,
         stochastic=rules.aggregate.output.stochastic,
+        verification=rules.verification.output.table if VERIFY_LEVELS else [],
     output:
         rst="results/report/summary.rst",
         # Included by every figure's caption (workflow/report/*.rst): the config it came from.

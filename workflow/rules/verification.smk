@@ -9,6 +9,10 @@ wildcard_constraints:
 
 
 rule verification_model:
+    input:
+        # The study's model job compiles the kernels; the levels' models load them (two
+        # model jobs side by side would both compile, ≈ 1 min each).
+        study_model=rules.model.output[0],
     output:
         "results/verification/{level}/model.nc",
     params:

@@ -19,6 +19,10 @@ with jobs.job_log(snakemake.log[0]):
         verdicts = json.load(handle)["cells"]
     with open(snakemake.input.sensitivity, newline="") as handle:
         sensitivity = list(csv.DictReader(handle))
+    verification = []
+    if snakemake.input.verification:
+        with open(snakemake.input.verification, newline="") as handle:
+            verification = list(csv.DictReader(handle))
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         attrs = dict(stochastic.attrs)
     run = snakemake.config["_report"]
@@ -31,7 +35,7 @@ with jobs.job_log(snakemake.log[0]):
         ),
         "physics source fingerprint": attrs.get("source_fingerprint", "unknown"),
     }
-    text = report.summary_rst(optima, comparison, verdicts, sensitivity, provenance)
+    text = report.summary_rst(optima, comparison, verdicts, sensitivity, provenance, verification)
     atomic.write_text_atomic(
         report.provenance_rst(snakemake.config, provenance), snakemake.output.provenance
     )

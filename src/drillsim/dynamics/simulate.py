@@ -252,6 +252,31 @@ def step_control(settings: SimulationSettings) -> StepControl:
     )
 
 
+_COMPILATION_ANNOUNCED = False
+
+
+def compile_kernels_once() -> None:
+    """If the kernel cache of these sources is empty, compile it now, saying so on stderr.
+
+    The first use of a fresh install (or of edited kernel sources) compiles for about a
+    minute; every later process loads the cache (≈ 0.4 s). Called by :func:`simulate`.
+    """
+    global _COMPILATION_ANNOUNCED
+    from drillsim import KERNEL_CACHE_DIR
+    from drillsim._kernel_cache import is_compiled
+
+    if _COMPILATION_ANNOUNCED or is_compiled(KERNEL_CACHE_DIR):
+        return
+    _COMPILATION_ANNOUNCED = True
+    print(
+        "drillsim: compiling the kernels, once for these sources (about 1 min; cache "
+        f"{KERNEL_CACHE_DIR or 'unwritable: in memory'}) ...",
+        file=sys.stderr,
+        flush=True,
+    )
+    print(f"drillsim: kernels compiled in {warm_up():.0f} s", file=sys.stderr, flush=True)
+
+
 def warm_up() -> float:
     """Compile (or load from the kernel cache) the integrator on a 4-element model; s taken.
 
@@ -337,6 +362,7 @@ def simulate(
     SimulationResult
     """
     _validate_operating_point(drive_velocity, drive_speed, settings)
+    compile_kernels_once()
     nominal = model.parameters.bit_rock
     alpha = np.atleast_1d(nominal.alpha if alpha is None else np.asarray(alpha, float))
     gamma = np.atleast_1d(nominal.gamma if gamma is None else np.asarray(gamma, float))

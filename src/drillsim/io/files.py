@@ -331,7 +331,8 @@ _SCALARS = {
         "max_line_load",
         "N m-1",
         "largest wall normal force per unit length over x and t (nodal force over its "
-        "tributary length)",
+        "tributary length; mesh-converged only where the contact is distributed, not at "
+        "a lift-off edge)",
     ),
     "max_wall_force": (
         "max_wall_force",

@@ -316,6 +316,9 @@ def _provenance(attrs: Mapping[str, Any]) -> dict:
         "simulation_settings",
         "source_fingerprint",
         "uncertainty",
+        "t_start_s",
+        "t_final_s",
+        "analysis_window",
     )
     return {key: attrs[key] for key in keys if key in attrs}
 
