@@ -92,6 +92,12 @@ rule plot_sensitivity:
         source=script_source("plot_sensitivity.py"),
     log:
         "logs/plots/sensitivity.log",
+    benchmark:
+        "results/benchmarks/plots/sensitivity.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
     conda:
         CONDA_ENV
     script:

@@ -37,6 +37,12 @@ rule summary:
         source=script_source("summary.py"),
     log:
         "logs/summary.log",
+    benchmark:
+        "results/benchmarks/summary.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
     conda:
         CONDA_ENV
     script:

@@ -18,6 +18,12 @@ rule sensitivity:
         source=script_source("sensitivity.py"),
     log:
         "logs/sensitivity.log",
+    benchmark:
+        "results/benchmarks/sensitivity.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
     conda:
         CONDA_ENV
     script:
