@@ -9,6 +9,16 @@
 # drillsim (drillsim.pipeline, analysis, plots, report; `drillsim cell` for the cells;
 # docs/architecture.md). README.md, "Pipeline".
 
+from snakemake.utils import min_version
+
+# The oldest Snakemake that runs this workflow. 8.0 for the plugin interfaces common.smk
+# uses (DeploymentMethod, workflow.deployment_settings; --sdm conda); 8.4.9 because 8.0.1
+# to 8.4.8 stop even a dry run on the rules' callable runtime resources ("Cannot parse
+# runtime value into minutes for setting runtime resource: <TBD>"). Measured: 8.4.8 fails
+# `snakemake -n --configfile config/tiny.yaml`, 8.4.9 runs the tiny study to the end.
+# pyproject.toml and environment.yml require the same version.
+min_version("8.4.9")
+
 configfile: "config/config.yaml"
 
 

@@ -16,7 +16,7 @@ dependencies:
   - chaospy>=4.3
   - matplotlib>=3.8
   - pyyaml>=6
-  - snakemake>=8
+  - snakemake>=8.4.9
   - pytest>=7
   - pip:
       - -e .
