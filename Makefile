@@ -26,7 +26,7 @@ install: $(STAMP)
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -e '.[test,cluster]'
+	$(BIN)/python -m pip install -e '.[test,workflow,cluster]'
 	touch $@
 
 # The fast suite (a few minutes): everything but the tests marked slow.

@@ -1,10 +1,11 @@
-# Conda environment for drillsim. pyproject.toml is the source of truth for the
-# dependencies; keep this list in step with it.
+# Conda environment for drillsim: the library's dependencies, Snakemake (the workflow extra)
+# and pytest, with their bounds in pyproject.toml, the one source of them
+# (tests/test_dependencies.py fails when this list differs from it). Snakemake comes from
+# PyPI (conda's is bioconda's), so that conda-forge is the only channel.
 #   conda env create -f environment.yml && conda activate drillsim
 name: drillsim
 channels:
   - conda-forge
-  - bioconda
 dependencies:
   - python=3.11
   - pip
@@ -16,7 +17,7 @@ dependencies:
   - chaospy>=4.3
   - matplotlib>=3.8
   - pyyaml>=6
-  - snakemake>=8.4.9
   - pytest>=7
   - pip:
+      - snakemake>=8.4.9
       - -e .

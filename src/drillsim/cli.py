@@ -10,6 +10,7 @@ Commands (each one function, registered in :data:`COMMANDS`)::
     drillsim cell CONFIG --model MODEL.nc --V0 25m/h --Omega 50rpm [--block K | --realizations A:B] --out FILE.nc
                                                  one grid cell, nominal or realisations
     drillsim pipeline SNAKEMAKE_ARGS...          snakemake, after checking its --configfile files
+                                                 (needs the workflow extra: drillsim[workflow])
 
 CONFIG is a YAML file; its ``model:`` section is read by
 :meth:`drillsim.config.ModelParameters.from_dict` (missing keys take the defaults). A bad
@@ -470,15 +471,24 @@ def check_configfiles(args: Sequence[str]) -> None:
             raise ConfigError(f"--configfile: {exc}") from None
 
 
+#: The one line ``drillsim pipeline`` prints (exit status 1) where Snakemake is not installed:
+#: it is the ``workflow`` extra, not a dependency of the library (pyproject.toml).
+NEEDS_SNAKEMAKE = "the pipeline needs Snakemake: pip install 'drillsim[workflow]'"
+
+
 def _run_pipeline(args: argparse.Namespace) -> int:
     """``snakemake ARGS`` after checking the config files it is given.
 
     Snakemake reads ``--configfile`` before the Snakefile runs and reports a missing
     file with a traceback; this checks the files first (one line, exit 2) and then
     replaces itself with ``python -m snakemake ARGS`` (same interpreter and environment).
+    Without Snakemake in that environment it prints :data:`NEEDS_SNAKEMAKE` (exit 1).
     """
+    import importlib.util
     import os
 
+    if importlib.util.find_spec("snakemake") is None:
+        return _error(NEEDS_SNAKEMAKE, 1)
     snakemake_args = list(args.snakemake_args)
     check_configfiles(snakemake_args)
     sys.stdout.flush()

@@ -1,9 +1,11 @@
 # Conda environment of every pipeline job (`conda:` on the rules), used with
 #   snakemake --sdm conda --cores 2 all
-# It holds drillsim's dependencies (pyproject.toml is the source of truth: keep in step);
-# drillsim itself is installed from this checkout by drillsim.post-deploy.sh (editable,
-# so the jobs run the sources whose fingerprint the pipeline records). Snakemake itself is
-# not needed in it: the jobs only run `drillsim ...` and Python scripts.
+# It holds drillsim's dependencies and setuptools (the build backend), with their bounds in
+# pyproject.toml, the one source of them (tests/test_dependencies.py fails when this list
+# differs from it); drillsim itself is installed from this checkout by
+# drillsim.post-deploy.sh (editable, so the jobs run the sources whose fingerprint the
+# pipeline records). Snakemake (the workflow extra) is not needed in it: the jobs only run
+# `drillsim ...` and Python scripts.
 channels:
   - conda-forge
   - nodefaults
