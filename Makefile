@@ -41,10 +41,12 @@ test-slow: install
 test-all: install
 	$(BIN)/pytest -q
 
-# ruff (lint and format) and Snakemake's linter; each fails on any finding.
+# ruff (lint and format), snakefmt (the Snakefiles' format, settings in pyproject.toml) and
+# Snakemake's linter; each fails on any finding.
 lint: install
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/snakefmt --check Snakefile workflow/rules
 	$(BIN)/snakemake --lint --configfile config/tiny.yaml
 
 # What CI runs (.ci/run, which also brings up SLURM for the cluster test): every test once.

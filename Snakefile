@@ -19,6 +19,7 @@ from snakemake.utils import min_version
 # pyproject.toml and environment.yml require the same version.
 min_version("8.4.9")
 
+
 configfile: "config/config.yaml"
 
 
@@ -37,7 +38,9 @@ include: "workflow/rules/plots.smk"
 include: "workflow/rules/report.smk"
 
 
-localrules: all, plots
+localrules:
+    all,
+    plots,
 
 
 rule all:

@@ -36,7 +36,9 @@ for _warning in checks.config_warnings(config):
 
 # Single-threaded BLAS/numba in every job: parallelism comes from running jobs side by
 # side (BENCHMARKS.md: threaded OpenBLAS is 7-10x slower on 2 shared cores).
-shell.prefix("export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 NUMBA_NUM_THREADS=1; ")
+shell.prefix(
+    "export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 NUMBA_NUM_THREADS=1; "
+)
 for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
 
@@ -51,9 +53,11 @@ USES_CONDA = DeploymentMethod.CONDA in workflow.deployment_settings.deployment_m
 onstart:
     # Before the first job of a real run (not a dry run, not inside a job).
     if not USES_CONDA and shutil.which("drillsim") is None:
-        raise WorkflowError("drillsim: command not found on PATH: activate the environment "
-                            "drillsim is installed in (e.g. `. .venv/bin/activate`, or run "
-                            "through make) or use --sdm conda")
+        raise WorkflowError(
+            "drillsim: command not found on PATH: activate the environment "
+            "drillsim is installed in (e.g. `. .venv/bin/activate`, or run "
+            "through make) or use --sdm conda"
+        )
 
 
 # The conda environment's post-deploy script installs drillsim from this checkout.
@@ -70,7 +74,9 @@ PHYSICS_SOURCE = provenance.source_fingerprint()
 
 def script_source(name):
     """Fingerprint of the library sources imported by workflow/scripts/<name>."""
-    return provenance.script_fingerprint(os.path.join(workflow.basedir, "workflow", "scripts", name))
+    return provenance.script_fingerprint(
+        os.path.join(workflow.basedir, "workflow", "scripts", name)
+    )
 
 
 # What each kind of job depends on, as one-line YAML (also its params: a change reruns it).
@@ -81,6 +87,7 @@ BLOCK_CONFIG = jobs.job_config_text(jobs.block_job_config(config))
 NOMINAL_CELLS = PLAN.nominal_cells
 STOCHASTIC_CELLS = PLAN.stochastic_cells
 CELL = "V0~{V0}/Omega~{Omega}"
+
 
 wildcard_constraints:
     V0=r"\d+\.\d{3}",
@@ -115,17 +122,32 @@ def block_range(wildcards):
 
 def analysis_params():
     """Post-processing settings shared by aggregate, optimize and convergence."""
-    return provenance.canonical_json({
-        "uts_pa": PLAN.uts, "p_risk": PLAN.p_risk, "confidence": PLAN.confidence,
-        "efficiency_stress_limit": PLAN.efficiency_stress_limit,
-        "efficiency_window": [PLAN.efficiency_window.V0_m_per_h, PLAN.efficiency_window.Omega_rpm],
-        "rop_window": [PLAN.rop_window.V0_m_per_h, PLAN.rop_window.Omega_rpm],
-        "n_realizations": PLAN.n_realizations,
-    })
+    return provenance.canonical_json(
+        {
+            "uts_pa": PLAN.uts,
+            "p_risk": PLAN.p_risk,
+            "confidence": PLAN.confidence,
+            "efficiency_stress_limit": PLAN.efficiency_stress_limit,
+            "efficiency_window": [
+                PLAN.efficiency_window.V0_m_per_h,
+                PLAN.efficiency_window.Omega_rpm,
+            ],
+            "rop_window": [PLAN.rop_window.V0_m_per_h, PLAN.rop_window.Omega_rpm],
+            "n_realizations": PLAN.n_realizations,
+        }
+    )
 
 
-FIGURES = ["efficiency", "stress_margin", "rop", "mean_rop", "p_constraint", "optima",
-           "time_histories", "convergence"]
+FIGURES = [
+    "efficiency",
+    "stress_margin",
+    "rop",
+    "mean_rop",
+    "p_constraint",
+    "optima",
+    "time_histories",
+    "convergence",
+]
 
 
 # ------------------------------------------------------------------------ resources
@@ -160,7 +182,8 @@ def fixed_runtime(kind):
 VERIFY_LEVELS = {level.name: level for level in verification.levels(config)}
 VERIFY_MODEL_CONFIG = {
     name: jobs.job_config_text({"model": verification.model_section(config, level)})
-    for name, level in VERIFY_LEVELS.items() if level.needs_model
+    for name, level in VERIFY_LEVELS.items()
+    if level.needs_model
 }
 VERIFY_NOMINAL_CONFIG = {
     name: jobs.job_config_text(verification.nominal_job_config(config, level))

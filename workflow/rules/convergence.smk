@@ -12,7 +12,9 @@ rule convergence:
         verdict_json="results/convergence/verdict.json",
     params:
         analysis=analysis_params(),
-        cells=provenance.canonical_json([[c.V0_m_per_h, c.Omega_rpm] for c in PLAN.convergence_cells]),
+        cells=provenance.canonical_json(
+            [[c.V0_m_per_h, c.Omega_rpm] for c in PLAN.convergence_cells]
+        ),
         rel_tol=PLAN.convergence_rel_tol,
         source=script_source("convergence.py"),
     log:

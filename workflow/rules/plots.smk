@@ -11,12 +11,32 @@ rule plot_maps:
         statistics=rules.aggregate.output.statistics,
         optima=rules.optimize.output.json,
     output:
-        efficiency=report("results/figures/efficiency.png", caption="../report/efficiency.rst", category="Deterministic maps"),
-        stress_margin=report("results/figures/stress_margin.png", caption="../report/stress_margin.rst", category="Deterministic maps"),
-        rop=report("results/figures/rop.png", caption="../report/rop.rst", category="Deterministic maps"),
-        mean_rop=report("results/figures/mean_rop.png", caption="../report/mean_rop.rst", category="Stochastic maps"),
-        p_constraint=report("results/figures/p_constraint.png", caption="../report/p_constraint.rst", category="Stochastic maps"),
-        optima=report("results/figures/optima.png", caption="../report/optima.rst", category="Optima"),
+        efficiency=report(
+            "results/figures/efficiency.png",
+            caption="../report/efficiency.rst",
+            category="Deterministic maps",
+        ),
+        stress_margin=report(
+            "results/figures/stress_margin.png",
+            caption="../report/stress_margin.rst",
+            category="Deterministic maps",
+        ),
+        rop=report(
+            "results/figures/rop.png", caption="../report/rop.rst", category="Deterministic maps"
+        ),
+        mean_rop=report(
+            "results/figures/mean_rop.png",
+            caption="../report/mean_rop.rst",
+            category="Stochastic maps",
+        ),
+        p_constraint=report(
+            "results/figures/p_constraint.png",
+            caption="../report/p_constraint.rst",
+            category="Stochastic maps",
+        ),
+        optima=report(
+            "results/figures/optima.png", caption="../report/optima.rst", category="Optima"
+        ),
     params:
         plots=PLOTS_PARAMS,
         analysis=analysis_params(),
@@ -40,7 +60,11 @@ rule plot_time_histories:
         cells=time_history_inputs,
         optima=rules.optimize.output.json,
     output:
-        report("results/figures/time_histories.png", caption="../report/time_histories.rst", category="Dynamics"),
+        report(
+            "results/figures/time_histories.png",
+            caption="../report/time_histories.rst",
+            category="Dynamics",
+        ),
     params:
         plots=PLOTS_PARAMS,
         source=script_source("plot_time_histories.py"),
@@ -63,7 +87,11 @@ rule plot_convergence:
         dataset=rules.convergence.output.dataset,
         verdict=rules.convergence.output.verdict_json,
     output:
-        report("results/figures/convergence.png", caption="../report/convergence.rst", category="Monte Carlo convergence"),
+        report(
+            "results/figures/convergence.png",
+            caption="../report/convergence.rst",
+            category="Monte Carlo convergence",
+        ),
     params:
         plots=PLOTS_PARAMS,
         source=script_source("plot_convergence.py"),
@@ -86,7 +114,11 @@ rule plot_sensitivity:
         dataset=rules.sensitivity.output.dataset,
         optima=rules.optimize.output.json,
     output:
-        report("results/figures/sensitivity.png", caption="../report/sensitivity.rst", category="Global sensitivity"),
+        report(
+            "results/figures/sensitivity.png",
+            caption="../report/sensitivity.rst",
+            category="Global sensitivity",
+        ),
     params:
         plots=PLOTS_PARAMS,
         source=script_source("plot_sensitivity.py"),

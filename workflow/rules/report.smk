@@ -11,11 +11,13 @@
 # the fingerprint of the merged, validated config without its plots section (figure
 # options rerun the plot rules only).
 REPORT_FINGERPRINT = provenance.fingerprint(
-    {key: value for key, value in config.items() if key not in ("plots", "_report")})
+    {key: value for key, value in config.items() if key not in ("plots", "_report")}
+)
 config["_report"] = {
-    "config_files": ", ".join(["config/config.yaml"]
-                              + [f"overlaid by {checks.relative_path(path)}"
-                                 for path in workflow.overwrite_configfiles]),
+    "config_files": ", ".join(
+        ["config/config.yaml"]
+        + [f"overlaid by {checks.relative_path(path)}" for path in workflow.overwrite_configfiles]
+    ),
     "fingerprint": REPORT_FINGERPRINT,
 }
 
@@ -31,7 +33,9 @@ rule summary:
         rst="results/report/summary.rst",
         # Included by every figure's caption (workflow/report/*.rst): the config it came from.
         provenance="results/report/provenance.rst",
-        html=report("results/report/summary.html", caption="../report/summary.rst", category="Summary"),
+        html=report(
+            "results/report/summary.html", caption="../report/summary.rst", category="Summary"
+        ),
     params:
         fingerprint=REPORT_FINGERPRINT,
         source=script_source("summary.py"),

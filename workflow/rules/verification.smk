@@ -4,6 +4,7 @@
 # The levels' jobs are `drillsim model` and `drillsim cell` like the study's; each gets as
 # params exactly the config it runs (a change reruns only that level).
 
+
 wildcard_constraints:
     level=r"(step|basis|mesh)~[0-9.e+-]+",
 
@@ -67,7 +68,9 @@ rule verification_realizations:
     threads: 1
     resources:
         mem_mb=memory_mb("cell"),
-        runtime=simulation_runtime(4 * NOMINAL_SECONDS * max(1, verification.settings(config)["n_realizations"])),
+        runtime=simulation_runtime(
+            4 * NOMINAL_SECONDS * max(1, verification.settings(config)["n_realizations"])
+        ),
     conda:
         CONDA_ENV
     shell:
@@ -88,7 +91,9 @@ rule verification:
         markdown="results/verification/verification.md",
     params:
         verification=provenance.canonical_json(verification.settings(config)),
-        cells=provenance.canonical_json([[c.V0_m_per_h, c.Omega_rpm] for c in PLAN.convergence_cells]),
+        cells=provenance.canonical_json(
+            [[c.V0_m_per_h, c.Omega_rpm] for c in PLAN.convergence_cells]
+        ),
         confidence=PLAN.confidence,
         source=script_source("verification.py"),
     log:
