@@ -155,7 +155,7 @@ class BitRock:
 
 @dataclass(frozen=True)
 class ReducedBasisSettings:
-    """How the reduced basis Φ is chosen (paper §2.5; model.md §8).
+    """How the reduced basis Φ is chosen (paper §2.5; model.md §5).
 
     Attributes
     ----------
@@ -172,10 +172,10 @@ class ReducedBasisSettings:
         ``"bit_torque"`` (to a unit torque at the bit), ``"uniform_axial"`` and
         ``"uniform_torque"`` (to a unit axial load or torque per length along the string,
         the shape of the wall friction). Default: all four, because the reduced-basis
-        convergence study (docs/model.md) shows that modes alone converge slowly for the
-        point loads at the bit and for the distributed wall friction (which sets the axial
-        force and torque at the drive, where the stress peaks); ``[]`` gives the paper's
-        pure 49-mode basis.
+        convergence study (docs/model.md#verification-measured-teststest_dynamicspy)
+        shows that modes alone converge slowly for the point loads at the bit and for the
+        distributed wall friction (which sets the axial force and torque at the drive,
+        where the stress peaks); ``[]`` gives the paper's pure 49-mode basis.
     """
 
     n_modes: int = schema_default("model.reduced_basis.n_modes")
@@ -188,7 +188,7 @@ class ReducedBasisSettings:
 
 @dataclass(frozen=True)
 class ModelParameters:
-    """Physical and discretisation parameters of the drillstring (model.md §1–8).
+    """Physical and discretisation parameters of the drillstring (model.md §2).
 
     Defaults are the paper's values (Table 1 and §2.4) and our documented choices.
 
@@ -214,7 +214,8 @@ class ModelParameters:
         c, 1/s: the mass-proportional part of [C] = c [M] + β [K].
     damping_stiffness : float
         β, s: the stiffness-proportional part of [C]; modal damping ratio
-        ζ(ω) = c/(2ω) + βω/2 (docs/model.md, "Damping").
+        ζ(ω) = c/(2ω) + βω/2:
+        docs/model.md#damping-and-the-torsional-modes-issue-18-dynamicsstabilitypy-teststest_dampingpy.
     n_elements : int
         Number of two-node beam elements (6 DOF per node).
     ultimate_tensile_strength : float
@@ -313,7 +314,10 @@ class ModelParameters:
 
 @dataclass(frozen=True)
 class SimulationSettings:
-    """Time integration and output settings (model.md §8).
+    """Time integration and output settings.
+
+    Their defaults and reasons:
+    docs/model.md#choices-added-by-the-dynamics-all-in-simulation-or-model-of-the-config.
 
     Attributes
     ----------
@@ -324,8 +328,9 @@ class SimulationSettings:
     t_start : float
         Start of the analysis window, s (0 ≤ t_start < t_f): rop, efficiency, the largest
         stress and contact forces, impacts and the drilling indices are taken over
-        [t_start, t_f], leaving the start-up transient out (docs/model.md, "Analysis
-        window"); the energy audit covers the whole simulation.
+        [t_start, t_f], leaving the start-up transient out
+        (docs/model.md#analysis-window-simulationt_start); the energy audit covers the whole
+        simulation.
     time_step : float
         Newmark time step Δt, s: the step of ``step_control: fixed``, the first step of
         ``adaptive``; the output grid is ``output_stride`` × ``time_step`` in both.
@@ -364,7 +369,8 @@ class SimulationSettings:
         Where the largest von Mises stress is sought: ``"recovered"`` (element centres and
         nodes, nodal strains recovered from the centres: second-order in the mesh at the
         clamped drive, where the stress peaks) or ``"centres"`` (element centres only, the
-        first waves': first-order there). docs/model.md, "Observables".
+        first waves': first-order there):
+        docs/model.md#observables-mechanicsobservablespy-dynamicssimulatepy.
     initial_velocity : str
         ``"rigid"``: the string starts moving rigidly with the drive (u̇ = V0, θ̇x = Ω);
         ``"rest"``: it starts at rest and the drive speeds up over ``drive_ramp_time``.

@@ -5,7 +5,8 @@ a choice the paper leaves open: the initial state, the strain measure, the wall
 parameters, the reduced basis. :func:`screen` runs every hypothesis at the paper's
 operating points and returns one row per (hypothesis, point) with rop, efficiency,
 max σ_VM, impacts, time off the rock and the energy audit; :func:`markdown_table` puts
-them side by side with the paper's values (model.md §11). ``benchmarks/screen_paper_regime.py``
+them side by side with the paper's values
+(docs/reproduction.md#what-the-paper-reports). ``benchmarks/screen_paper_regime.py``
 is the command; ``docs/reproduction.md`` holds its output.
 """
 

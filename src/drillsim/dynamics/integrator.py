@@ -1,6 +1,6 @@
 """Compiled Newmark integration of the lifted reduced-order model, with step control.
 
-The imposed drive motion is lifted (model.md §8)::
+The imposed drive motion is lifted (model.md §1)::
 
     Q(t) = Q0 + s(t) V_rb + Φ q(t),    V_rb = V0 e_u + Ω e_θ,
 

@@ -1,10 +1,10 @@
 """Mesh, sparse assembly of [M], [K], [C] = c[M], the gravity load, boundary conditions.
 
 Global DOF ``6 i + k`` is field ``k`` (u, v, w, θx, θy, θz) of node ``i``; node 0 is the
-drive end (x = 0), node N the bit (x = L). Boundary conditions (paper §2.1, model.md §2):
+drive end (x = 0), node N the bit (x = L). Boundary conditions (paper §2.1, model.md §1):
 
 - x = 0: v = w = 0 and θy = θz = 0; u(0, t) = V0 t and θx(0, t) = Ω t are imposed, so in
-  the lifted problem (model.md §8) all six DOFs of node 0 are homogeneous constraints;
+  the lifted problem (model.md §1) all six DOFs of node 0 are homogeneous constraints;
 - x = L: v = w = 0.
 """
 
@@ -125,7 +125,7 @@ def gravity_load(parameters: ModelParameters) -> np.ndarray:
 
 
 def build_finite_element_model(parameters: ModelParameters) -> FiniteElementModel:
-    """Mesh the pipe and assemble [M], [K], [C] and the gravity load (model.md §4).
+    """Mesh the pipe and assemble [M], [K], [C] and the gravity load (model.md §3).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Modal analysis of the constrained linear model and the reduced basis Φ (model.md §8).
+"""Modal analysis of the constrained linear model and the reduced basis Φ (model.md §5).
 
 The basis holds the lowest normal modes of ([K], [M]) with every constraint of the
 lifted problem homogeneous (all of node 0, v and w at the bit), M-normalised, optionally
@@ -138,8 +138,8 @@ def natural_modes(
         Return every mode below this frequency (Hz) instead.
     axial_torsional_cutoff_hz : float, optional
         Also return every axial and torsional mode below this frequency (Hz), beyond the
-        ``count`` lowest modes or the cut-off (the modes the bit excites, docs/model.md
-        "Damping and the torsional modes").
+        ``count`` lowest modes or the cut-off (the modes the bit excites,
+        docs/model.md#damping-and-the-torsional-modes-issue-18-dynamicsstabilitypy-teststest_dampingpy).
 
     Returns
     -------

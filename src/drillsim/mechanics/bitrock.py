@@ -1,4 +1,4 @@
-"""Bit-rock interaction at x = L (paper eqs. 5–6, model.md §6).
+"""Bit-rock interaction at x = L (paper eqs. 5–6; its parameters: model.md §2).
 
 Axial force on the bit, with u̇_bit the bit velocity (m/s)::
 

@@ -10,7 +10,7 @@ indentation δ = r − gap and its rate δ̇ = n · (v̇, ẇ)::
     T   = −μ_FS f R_bh sgn(θ̇x)                    friction torque (eq. 4)
 
 Signs are those that dissipate (the printed ones would drive the motion). Two choices of
-ours, both documented in docs/model.md: F_n is clipped at zero (a separating pipe is not
+ours, both documented in model.md §2: F_n is clipped at zero (a separating pipe is not
 pulled back by the damping term: no adhesion), and sgn is regularised as tanh(s/ε) with the
 sliding speed s = u̇ for the axial force and s = R_bh θ̇x for the torque.
 

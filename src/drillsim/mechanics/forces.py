@@ -8,7 +8,8 @@ on the reduced basis by the integrator. ``total_force`` returns
 
 i.e. the whole elastic force (linear and geometric stiffness, :mod:`drillsim.fe.element`),
 the wall shock and friction (:mod:`drillsim.mechanics.contact`), the bit-rock force and torque at
-x = L (:mod:`drillsim.mechanics.bitrock`) and the gyroscopic inertial force of model.md §3::
+x = L (:mod:`drillsim.mechanics.bitrock`) and the gyroscopic inertial force of
+docs/model.md#forces-paper-eq-10-mechanicsforcespy-mechanicscontactpy-mechanicsbitrockpy::
 
     F_θx = −(ρJ/2)(θz θ̈y − θy θ̈z)
     F_θy = −ρJ θ̇x θ̇z − (ρJ/2) θ̈x θz

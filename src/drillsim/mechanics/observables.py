@@ -5,7 +5,8 @@
   P_out = u̇_bit⁺ (−F_BR)⁺ + ω_bit⁺ (−T_BR)⁺ and P_in = u̇(0)⁺ F_drive⁺ + θ̇x(0)⁺ T_drive⁺,
   where F_drive = −λ1 and T_drive = −λ4 are the force and torque the drive applies on the
   string (positive when pushing towards the bit and turning it forward).
-- Von Mises stress (eq. 24, model.md §7): σ_VM = √(σ_xx² + 3(τ_xy² + τ_xz²)) with
+- Von Mises stress (eq. 24; docs/model.md#observables-mechanicsobservablespy-dynamicssimulatepy):
+  σ_VM = √(σ_xx² + 3(τ_xy² + τ_xz²)) with
   σ_xx = E ε_xx and τ = G γ from the strain set of model.md §3, maximised over the section
   (inner and outer radius; 16 angles plus the two where bending peaks, refined by a
   golden-section search near the maximum) at the *stress points* of the mesh: the centre
@@ -178,7 +179,7 @@ def max_von_mises(
     element_stress : ndarray, shape (n_elements,)
         Output: the section maximum at each element centre, Pa.
     literal : bool
-        The literal shear strains of eq. 1 (model.md §3).
+        The literal shear strains of eq. 1 (model.md §2).
     recovered : bool
         Also the nodes, with recovered strains (module docstring).
 

@@ -1,4 +1,4 @@
-"""Static equilibrium under gravity with wall contact (the initial state, model.md §8).
+"""Static equilibrium under gravity with wall contact (the initial state, model.md §6).
 
 Solves, on the free DOFs of the full finite element model,
 
