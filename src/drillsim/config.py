@@ -215,7 +215,7 @@ class ModelParameters:
     damping_stiffness : float
         β, s: the stiffness-proportional part of [C]; modal damping ratio
         ζ(ω) = c/(2ω) + βω/2:
-        docs/model.md#damping-and-the-torsional-modes-issue-18-dynamicsstabilitypy-teststest_dampingpy.
+        docs/model.md#damping-and-the-torsional-modes.
     n_elements : int
         Number of two-node beam elements (6 DOF per node).
     ultimate_tensile_strength : float

@@ -1,7 +1,7 @@
 """Linear stability of the torsional motion about steady drilling.
 
 The mechanism, the fix and the runs:
-docs/model.md#damping-and-the-torsional-modes-issue-18-dynamicsstabilitypy-teststest_dampingpy.
+docs/model.md#damping-and-the-torsional-modes.
 
 While the bit drills at the drive's speeds (u̇_bit = V0, ω_bit = Ω), the bit torque of
 eq. 6 acts on small torsional perturbations as a damper of coefficient

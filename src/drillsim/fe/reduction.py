@@ -139,7 +139,7 @@ def natural_modes(
     axial_torsional_cutoff_hz : float, optional
         Also return every axial and torsional mode below this frequency (Hz), beyond the
         ``count`` lowest modes or the cut-off (the modes the bit excites,
-        docs/model.md#damping-and-the-torsional-modes-issue-18-dynamicsstabilitypy-teststest_dampingpy).
+        docs/model.md#damping-and-the-torsional-modes).
 
     Returns
     -------
