@@ -25,14 +25,10 @@ import numba
 import numpy as np
 
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.dynamics.integrator import (
-    _evaluate,
-    _iteration_matrix,
-    build_tangent,
-    expand,
-    project,
-)
+from drillsim.dynamics.newmark import evaluate
 from drillsim.dynamics.simulate import reduced_system, simulate, warm_up
+from drillsim.dynamics.system import expand, project
+from drillsim.dynamics.tangent import build_tangent, iteration_matrix
 from drillsim.mechanics.forces import N_SCALARS
 from drillsim.mechanics.observables import running_max_von_mises
 from drillsim.model.build import build_model
@@ -80,30 +76,9 @@ def _loop_evaluate(system, q, k):
     qp, a, b, c = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
     qt, qdt, qddt, force = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
     normal, scalars, reduced = np.zeros(n // 6), np.zeros(N_SCALARS), np.zeros(m)
+    work = (qp, qt, qdt, qddt, force, normal, scalars, reduced)
     for _ in range(k):
-        _evaluate(
-            system,
-            q,
-            q,
-            q,
-            q,
-            a,
-            b,
-            c,
-            1e-4,
-            (0.1, 1.0, 0.0),
-            400.0,
-            3e4,
-            0.4,
-            qp,
-            qt,
-            qdt,
-            qddt,
-            force,
-            normal,
-            scalars,
-            reduced,
-        )
+        evaluate(system, q, (a, b, c), 1e-4, (0.1, 1.0, 0.0), (400.0, 3e4, 0.4), work)
     return reduced[0]
 
 
@@ -140,7 +115,7 @@ def _loop_matrix(system, k, m):
         np.zeros(m),
     )
     for i in range(k):
-        _iteration_matrix(system, stiff, damp, 1e-4 * (1 + i % 2), True, inverse, diagonal)
+        iteration_matrix(system, stiff, damp, 1e-4 * (1 + i % 2), True, inverse, diagonal)
     return inverse[0, 0]
 
 

@@ -201,8 +201,8 @@ def test_integrator_tangent_is_the_jacobian_of_the_wall_force():
     With radial lateral velocities: the tangent leaves out the turning of the normal in the
     indentation rate, c_FS δ³ (I − n nᵀ)(v̇, ẇ)/r, a term of the damping force only.
     """
-    from drillsim.dynamics.integrator import build_tangent
     from drillsim.dynamics.simulate import reduced_system
+    from drillsim.dynamics.tangent import build_tangent
     from drillsim.model.build import build_model
 
     model = build_model(

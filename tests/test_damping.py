@@ -4,14 +4,16 @@ The velocity-weakening bit torque is a negative damper at the bit; every torsion
 the fixed-free string has the same value φ(L)² = 2/(ρJL) there, so under the paper's
 mass-proportional damping alone every torsional vector of a basis grows at the same rate
 and the limit cycle depends on where the basis stops (issue 18). A stiffness-proportional
-part β[K] damps the higher ones.
+part β[K] damps the higher ones. That the default study's torsional dynamics are then
+basis-converged is checked by the pipeline's verification rules (the slow
+tests/test_pipeline.py::test_default_config_verification_as_documented).
 """
 
 import numpy as np
 import pytest
 
 from drillsim.config import ModelParameters, SimulationSettings
-from drillsim.dynamics.simulate import reduced_system, simulate
+from drillsim.dynamics.simulate import reduced_system
 from drillsim.dynamics.stability import torsional_stability
 from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM
@@ -78,26 +80,3 @@ def test_reduced_damping_is_the_projection_of_the_assembled_one(models):
     np.testing.assert_allclose(
         model.fe.damping @ rigid, model.parameters.damping * (model.fe.mass @ rigid), atol=1e-6
     )
-
-
-@pytest.mark.slow
-def test_default_torsional_dynamics_are_basis_converged():
-    # Issue 18: with c[M] alone the efficiency moved ±6 % and the bit speed ±25 % with the
-    # basis. With the default damping and basis, a basis with every mode below 200 Hz
-    # twice as rich changes rop, efficiency and the stress by less than 0.1 % at the
-    # convergence cell.
-    settings = SimulationSettings(t_final=4.0, t_start=2.0, output_stride=5)
-    results = {}
-    for name, basis in (
-        ("default", {}),
-        ("rich", {"n_modes": 196, "axial_torsional_cutoff_hz": 640.0}),
-    ):
-        model = build_model(ModelParameters.from_dict({"reduced_basis": basis}))
-        results[name] = simulate(model, V0, OMEGA, settings, progress=False)
-    base, rich = results["default"], results["rich"]
-    for name in ("rop", "efficiency", "max_von_mises"):
-        a, b = getattr(base, name)[0], getattr(rich, name)[0]
-        assert abs(a / b - 1.0) < 1e-3, (name, a, b)
-    speed_a = np.nanmax(base.series["bit_speed"][0])
-    speed_b = np.nanmax(rich.series["bit_speed"][0])
-    assert abs(speed_a / speed_b - 1.0) < 5e-3

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from drillsim.config import ConfigError, ModelParameters, SimulationSettings
-from drillsim.dynamics.integrator import (
+from drillsim.dynamics.integrator import integrate_realisation
+from drillsim.dynamics.records import (
     INTEGRALS,
     R_FIRST_ENERGY,
     R_LAST_ENERGY,
@@ -21,9 +22,6 @@ from drillsim.dynamics.integrator import (
     SERIES,
     STATION_SCALARS,
     STATION_SERIES,
-    expand,
-    integrate_realisation,
-    project,
 )
 from drillsim.dynamics.simulate import (
     STATUS_FAILED,
@@ -32,6 +30,7 @@ from drillsim.dynamics.simulate import (
     simulate,
     step_control,
 )
+from drillsim.dynamics.system import expand, project
 from drillsim.mechanics.bitrock import bit_force, bit_torque, xi, xi_derivative
 from drillsim.model.build import build_model
 from drillsim.units import M_PER_H, RPM

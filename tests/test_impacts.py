@@ -13,7 +13,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from drillsim.config import ConfigError, ModelParameters, SimulationSettings
-from drillsim.dynamics.integrator import (
+from drillsim.dynamics.integrator import integrate_realisation
+from drillsim.dynamics.records import (
     INTEGRALS,
     RUN,
     SERIES,
@@ -21,7 +22,6 @@ from drillsim.dynamics.integrator import (
     ST_W,
     STATION_SCALARS,
     STATION_SERIES,
-    integrate_realisation,
 )
 from drillsim.dynamics.simulate import (
     STATUS_FAILED,
@@ -166,7 +166,7 @@ def test_dropped_beam_hits_the_wall_once(drop_reference):
 
 
 def test_dropped_beam_peak_force_and_contact_time_match_reference(drop_run, drop_reference):
-    from drillsim.dynamics.integrator import R_MAX_CONTACT_FORCE, R_STATUS
+    from drillsim.dynamics.records import R_MAX_CONTACT_FORCE, R_STATUS
 
     run = drop_run["run"]
     assert run[R_STATUS] == 0

@@ -40,14 +40,13 @@ DOWNSTREAM = {
     "optimize",
     "convergence",
     "sensitivity",
-    "verification",
     "summary",
     *PLOT_RULES,
     "all",
 }
 #: The verification jobs of the tiny config (its one convergence cell, 5 levels: tol/4,
 #: tol/16, a richer basis, a halved and a doubled mesh; 3 of them with a model of their own).
-VERIFY_RUNS = {"verification_nominal": 5, "verification_realizations": 5}
+VERIFY_RUNS = {"verification_nominal": 5, "verification_realizations": 5, "verification": 1}
 VERIFY_MODELS = {"verification_model": 3}
 TINY_CELLS = {"nominal": 7, "stochastic": 4, "blocks_per_cell": 2}
 
@@ -449,7 +448,9 @@ def test_raising_n_realizations_adds_only_new_blocks(completed):
         workdir, "more_realizations", lambda c: c["monte_carlo"].update(n_realizations=6)
     )
     jobs = planned_jobs(workdir, config)
-    assert jobs == {"simulate_block": 4, **{rule: 1 for rule in DOWNSTREAM}}
+    # The convergence cell gains blocks: its verification is redone (the Monte Carlo
+    # half-width changes), not its runs.
+    assert jobs == {"simulate_block": 4, "verification": 1, **{rule: 1 for rule in DOWNSTREAM}}
 
 
 # ------------------------------------------------------------------------ interruption
@@ -681,3 +682,33 @@ def test_a_run_without_drillsim_on_path_stops_before_any_job(tmp_path):
     assert result.returncode != 0
     assert "drillsim: command not found on PATH" in result.stderr + result.stdout
     assert not (workdir / "results").exists()
+
+
+@pytest.mark.slow  # the default config's convergence cell and its verification (≈ 4 min)
+def test_default_config_verification_as_documented(tmp_path):
+    # docs/model.md, "The accuracy decision": at (25 m/h, 57.5 rpm) rop and efficiency meet
+    # the accuracy rule; the stress's mesh error is 1.35 × the bound ("not converged").
+    import csv
+
+    workdir = make_workdir(tmp_path / "work")
+    result = snakemake(
+        workdir,
+        "--cores",
+        "2",
+        "results/verification/verification.csv",
+        config="config/config.yaml",
+    )
+    assert result.returncode == 0, result.stderr[-5000:]
+    rows = list(csv.DictReader(open(workdir / "results" / "verification" / "verification.csv")))
+    total = {
+        r["observable"]: r for r in rows if r["sample"] == "realisations" and r["check"] == "total"
+    }
+    assert total["rop"]["verdict"] == "converged"
+    assert (
+        total["efficiency"]["verdict"] == "converged" and float(total["efficiency"]["ratio"]) < 0.1
+    )
+    stress = total["max_von_mises"]
+    assert stress["verdict"] == "not converged" and 1.0 < float(stress["ratio"]) < 2.5
+    assert float(stress["relative_error"]) < 1e-3  # ≤ 1 %, by 10×
+    # Only the convergence cell was simulated for it.
+    assert len(list((workdir / "results" / "cells").glob("*/*"))) == 1

@@ -86,8 +86,12 @@ rule verification_realizations:
 rule verification:
     input:
         runs=verification.run_files(config, PLAN),
+        # The study's own runs at the convergence cells (not the maps: the verification of
+        # a config runs with only its convergence cells simulated).
         nominal=nominal_files(PLAN.convergence_cells),
-        stochastic=rules.aggregate.output.stochastic,
+        blocks=[
+            grids.block_path(c, k) for c in PLAN.convergence_cells for k in range(PLAN.n_blocks)
+        ],
     output:
         dataset="results/verification/verification.nc",
         table="results/verification/verification.csv",

@@ -1,15 +1,12 @@
 """Snakemake script of rule `verification`: discretisation error estimates and verdicts at
 the convergence cells (drillsim.pipeline.verification, drillsim.analysis.verification)."""
 
-import xarray as xr
-
 from drillsim.io.atomic import write_dataset_atomic, write_text_atomic
-from drillsim.pipeline import grids, jobs, tables, verification
+from drillsim.pipeline import aggregation, grids, jobs, tables, verification
 
 with jobs.job_log(snakemake.log[0]):
     plan = grids.StudyPlan.from_config(snakemake.config)
-    with xr.open_dataset(snakemake.input.stochastic) as stochastic:
-        stochastic = stochastic.load()
+    stochastic = aggregation.stochastic_map(snakemake.input.blocks)
     rows, level_rows = verification.verification_study(snakemake.config, plan, stochastic)
     dataset = verification.verification_dataset(rows, {"confidence": plan.confidence})
     write_dataset_atomic(dataset, snakemake.output.dataset)

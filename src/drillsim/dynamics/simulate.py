@@ -17,17 +17,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from drillsim.config import SimulationSettings
-from drillsim.dynamics.integrator import (
-    FAILURES,
+from drillsim.dynamics.integrator import integrate_realisation
+from drillsim.dynamics.records import (
     INTEGRALS,
+    REASONS,
     RUN,
     SERIES,
     STATION_SCALARS,
     STATION_SERIES,
-    ReducedSystem,
-    StepControl,
-    integrate_realisation,
 )
+from drillsim.dynamics.system import ReducedSystem, StepControl
 from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
 from drillsim.mechanics.contact import wall_constants
 from drillsim.model.build import DrillstringModel
@@ -303,7 +302,7 @@ def warm_up() -> float:
 def _failure_message(code: int, time: float, step: float) -> str:
     if code == 0:
         return ""
-    return f"{FAILURES[int(code)]} at t = {time:.6g} s (step {step:.3g} s)"
+    return f"{REASONS[int(code)]} at t = {time:.6g} s (step {step:.3g} s)"
 
 
 def _validate_operating_point(drive_velocity, drive_speed, settings):

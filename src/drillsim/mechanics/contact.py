@@ -39,6 +39,17 @@ import numpy as np
 
 from drillsim.config import ModelParameters
 
+#: Indices of the wall constants (:func:`wall_constants`).
+(
+    WALL_GAP,
+    WALL_K1,
+    WALL_K2,
+    WALL_DAMPING,
+    WALL_FRICTION,
+    WALL_RADIUS,
+    WALL_SIGN_VELOCITY,
+) = range(7)
+
 
 def wall_constants(parameters: ModelParameters) -> np.ndarray:
     """Constants of the wall law: (gap, k1, k2, c_FS, μ_FS, R_bh, ε).
@@ -293,15 +304,9 @@ def wall_forces(q, qdot, constants, force, node_normal):
     n_contacts : int
         Number of nodes touching the wall (δ > 0).
     """
-    gap, k1, k2, c_fs, mu, r_bh, eps = (
-        constants[0],
-        constants[1],
-        constants[2],
-        constants[3],
-        constants[4],
-        constants[5],
-        constants[6],
-    )
+    gap, k1, k2 = constants[WALL_GAP], constants[WALL_K1], constants[WALL_K2]
+    c_fs, mu = constants[WALL_DAMPING], constants[WALL_FRICTION]
+    r_bh, eps = constants[WALL_RADIUS], constants[WALL_SIGN_VELOCITY]
     n_nodes = q.shape[0] // 6
     potential = 0.0
     dissipation = 0.0

@@ -281,20 +281,19 @@ def running_max_von_mises(q, h, young, shear, radii, running, literal=False, rec
     return best, where
 
 
-def positive_part(x):
-    """x⁺ = max(x, 0), elementwise."""
-    return np.maximum(x, 0.0)
-
-
+@numba.njit(cache=True)
 def output_power(bit_velocity, bit_speed, bit_force, bit_torque):
-    """P_out = u̇_bit⁺ (−F_BR)⁺ + ω_bit⁺ (−T_BR)⁺, W (eq. 13)."""
-    return positive_part(bit_velocity) * positive_part(-bit_force) + positive_part(
-        bit_speed
-    ) * positive_part(-bit_torque)
+    """P_out = u̇_bit⁺ (−F_BR)⁺ + ω_bit⁺ (−T_BR)⁺, W (eq. 13); the formula the integrator's
+    efficiency integrates (:func:`drillsim.dynamics.records.rates`)."""
+    return max(bit_velocity, 0.0) * max(-bit_force, 0.0) + max(bit_speed, 0.0) * max(
+        -bit_torque, 0.0
+    )
 
 
+@numba.njit(cache=True)
 def input_power(drive_velocity, drive_speed, drive_force, drive_torque):
-    """P_in = u̇(0)⁺ F_drive⁺ + θ̇x(0)⁺ T_drive⁺, W (eq. 14, F_drive = −λ1, T_drive = −λ4)."""
-    return positive_part(drive_velocity) * positive_part(drive_force) + positive_part(
-        drive_speed
-    ) * positive_part(drive_torque)
+    """P_in = u̇(0)⁺ F_drive⁺ + θ̇x(0)⁺ T_drive⁺, W (eq. 14, F_drive = −λ1, T_drive = −λ4);
+    the formula the integrator's efficiency integrates."""
+    return max(drive_velocity, 0.0) * max(drive_force, 0.0) + max(drive_speed, 0.0) * max(
+        drive_torque, 0.0
+    )

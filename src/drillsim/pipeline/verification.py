@@ -181,8 +181,9 @@ def verification_study(
         The pipeline config (``verification`` section).
     plan : StudyPlan
     stochastic : xarray.Dataset
-        The study's per-realisation observables (:func:`~drillsim.pipeline.aggregation.stochastic_map`):
-        the base values of realisations 0 … K−1 and the Monte Carlo half-widths.
+        The study's per-realisation observables at (at least) the convergence cells
+        (:func:`~drillsim.pipeline.aggregation.stochastic_map` of their block files): the
+        base values of realisations 0 … K−1 and the Monte Carlo half-widths.
     root : str
         Directory the results paths are relative to.
 

@@ -1,0 +1,335 @@
+"""What the step loop records: the layouts of its outputs and the records of a state.
+
+The compiled loop writes flat arrays; their layouts are named here once (``SERIES``,
+``STATION_SERIES``, ``STATION_SCALARS``, ``INTEGRALS``, ``RUN`` and their indices), with
+the one set of reasons a step is rejected or a run fails (``REASONS``). The record of a
+state (:func:`record`, fields ``REC_*``) holds the rates and energies the window integrals
+(:func:`rates`), the energy audit and the time series (:func:`store`) are made of.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from drillsim.dynamics.system import dot_row
+from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
+from drillsim.mechanics.forces import (
+    BIT_FORCE,
+    BIT_TORQUE,
+    CONTACT_DISSIPATION,
+    CONTACT_ENERGY,
+    GYRO_ENERGY,
+    N_CONTACTS,
+    STRAIN_ENERGY,
+)
+from drillsim.mechanics.observables import input_power, output_power
+
+# Time series rows (series[k, i_out]).
+SERIES = (
+    "bit_velocity",
+    "bit_speed",
+    "bit_force",
+    "bit_torque",
+    "drive_force",
+    "drive_torque",
+    "n_contacts",
+    "step_size",
+)
+(
+    S_BIT_VELOCITY,
+    S_BIT_SPEED,
+    S_BIT_FORCE,
+    S_BIT_TORQUE,
+    S_DRIVE_FORCE,
+    S_DRIVE_TORQUE,
+    S_N_CONTACTS,
+    S_STEP_SIZE,
+) = range(len(SERIES))
+# Station series rows (station_series[k, i_out, station]).
+STATION_SERIES = ("lateral_v", "lateral_w", "contact_force")
+ST_V, ST_W, ST_FORCE = range(len(STATION_SERIES))
+# Station scalars (station_scalars[k, station]).
+STATION_SCALARS = ("impacts", "contact_time", "max_contact_force")
+SS_IMPACTS, SS_CONTACT_TIME, SS_MAX_FORCE = range(len(STATION_SCALARS))
+# Integrals of the trapezoidal rule (integrals[k] over the run, window[k] over the window).
+INTEGRALS = (
+    "rop",
+    "p_out",
+    "p_in",
+    "p_in_full",
+    "p_bit",
+    "damping",
+    "contact",
+    "bit_velocity",
+    "off_rock",
+    "contact_nodes",
+    "wall_force",
+)
+(
+    I_ROP,
+    I_P_OUT,
+    I_P_IN,
+    I_P_IN_FULL,
+    I_P_BIT,
+    I_DAMPING,
+    I_CONTACT,
+    I_BIT_VELOCITY,
+    I_OFF_ROCK,
+    I_CONTACT_NODES,
+    I_WALL_FORCE,
+) = range(len(INTEGRALS))
+# Run scalars (run[k]).
+RUN = (
+    "status",
+    "failure",
+    "failure_time",
+    "failure_step",
+    "first_energy",
+    "last_energy",
+    "max_von_mises",
+    "max_von_mises_point",
+    "max_von_mises_time",
+    "n_impacts",
+    "max_contact_force",
+    "n_steps",
+    "n_iterations",
+    "n_tangents",
+    "rejected_contact",
+    "rejected_bit",
+    "rejected_error",
+    "rejected_iteration",
+    "rejected_energy",
+    "min_step",
+    "max_step",
+    "t_reached",
+    "n_factorisations",
+    "n_restarts",
+    "window_energy",
+    "max_wall_force",
+    "max_line_load",
+)
+(
+    R_STATUS,
+    R_FAILURE,
+    R_FAILURE_TIME,
+    R_FAILURE_STEP,
+    R_FIRST_ENERGY,
+    R_LAST_ENERGY,
+    R_STRESS,
+    R_STRESS_POINT,
+    R_STRESS_TIME,
+    R_IMPACTS,
+    R_MAX_CONTACT_FORCE,
+    R_STEPS,
+    R_ITERATIONS,
+    R_TANGENTS,
+    R_REJ_CONTACT,
+    R_REJ_BIT,
+    R_REJ_ERROR,
+    R_REJ_ITERATION,
+    R_REJ_ENERGY,
+    R_MIN_STEP,
+    R_MAX_STEP,
+    R_T_REACHED,
+    R_FACTORISATIONS,
+    R_RESTARTS,
+    R_WINDOW_ENERGY,
+    R_MAX_WALL_FORCE,
+    R_MAX_LINE_LOAD,
+) = range(len(RUN))
+
+#: Why a step is rejected, an iteration ends or a run fails (run[R_FAILURE]): one set.
+ACCEPTED, ITERATION, NONFINITE, ENERGY, LOCAL_ERROR = range(5)
+REASONS = {
+    ITERATION: "the iteration did not converge",
+    NONFINITE: "the state became non-finite",
+    ENERGY: "a step created energy",
+    LOCAL_ERROR: "the local error stayed above the tolerance",
+}
+
+# Fields of the record of a state (rec[k]).
+(
+    REC_BIT_VELOCITY,  # u̇_bit, m/s
+    REC_BIT_SPEED,  # ω_bit, rad/s
+    REC_BIT_FORCE,  # F_BR, N
+    REC_BIT_TORQUE,  # T_BR, N m
+    REC_DRIVE_FORCE,  # F_drive, N
+    REC_DRIVE_TORQUE,  # T_drive, N m
+    REC_N_CONTACTS,  # nodes on the wall
+    REC_ENERGY,  # E = kinetic + gyroscopic + strain + gravity + contact, J
+    REC_DAMPING_POWER,  # Q̇ᵀ[C]Q̇, W
+    REC_CONTACT_POWER,  # wall damping and friction power, W
+    REC_DRIVE_VELOCITY,  # ṡ V0, m/s
+    REC_DRIVE_SPEED,  # ṡ Ω, rad/s
+    REC_KINETIC,  # kinetic + gyroscopic energy, J
+) = range(13)
+N_RECORD = 13
+
+
+@numba.njit(cache=True)
+def record(system, q, qd, qdd, sched, force, scalars, rec):
+    """The record of a state (fields ``REC_*``): bit and drive rates, forces and torques,
+    contacts, energies and dissipation powers (eqs. 10, 13–14; docs/model.md §1 for the
+    drive reactions e_uᵀR, e_θᵀR, R = M Q̈ + C Q̇ − F, with Q̈_rb = s̈ V_rb)."""
+    s, sd, sdd = sched
+    n_nodes = system.n_dofs // DOFS_PER_NODE
+    force_u = 0.0
+    force_t = 0.0
+    for n in range(n_nodes):
+        force_u += force[DOFS_PER_NODE * n + U]
+        force_t += force[DOFS_PER_NODE * n + THETA_X]
+    v0 = system.rigid_velocity[U]
+    omega = system.rigid_velocity[THETA_X]
+    c = system.damping
+    qd_u = 0.0
+    qd_t = 0.0
+    qdd_u = 0.0
+    qdd_t = 0.0
+    qd_qd = 0.0
+    qd_k_qd = 0.0
+    gravity = system.gravity_base
+    for j in range(q.size):
+        qd_u += qd[j] * system.lift_u[j]
+        qd_t += qd[j] * system.lift_theta[j]
+        qdd_u += qdd[j] * system.lift_u[j]
+        qdd_t += qdd[j] * system.lift_theta[j]
+        qd_qd += qd[j] * qd[j]
+        qd_k_qd += system.omega_squared[j] * qd[j] * qd[j]
+        gravity += q[j] * system.gravity_reduced[j]
+    drive_force = qdd_u + sdd * system.mass_u * v0 + c * (sd * system.mass_u * v0 + qd_u) - force_u
+    drive_torque = (
+        qdd_t
+        + sdd * system.mass_theta * omega
+        + c * (sd * system.mass_theta * omega + qd_t)
+        - force_t
+    )
+    twice_kinetic = (
+        sd * sd * 2.0 * system.rigid_kinetic + 2.0 * sd * (v0 * qd_u + omega * qd_t) + qd_qd
+    )
+    bit = DOFS_PER_NODE * (n_nodes - 1)
+    rec[REC_BIT_VELOCITY] = sd * v0 + dot_row(system, qd, bit + U)
+    rec[REC_BIT_SPEED] = sd * omega + dot_row(system, qd, bit + THETA_X)
+    rec[REC_BIT_FORCE] = scalars[BIT_FORCE]
+    rec[REC_BIT_TORQUE] = scalars[BIT_TORQUE]
+    rec[REC_DRIVE_FORCE] = drive_force
+    rec[REC_DRIVE_TORQUE] = drive_torque
+    rec[REC_N_CONTACTS] = scalars[N_CONTACTS]
+    # Energy: kinetic (+ gyroscopic), strain, gravity −F_gᵀQ, contact potential.
+    rec[REC_ENERGY] = (
+        0.5 * twice_kinetic
+        + scalars[GYRO_ENERGY]
+        + scalars[STRAIN_ENERGY]
+        - gravity
+        + scalars[CONTACT_ENERGY]
+    )
+    rec[REC_DAMPING_POWER] = c * twice_kinetic + system.stiffness_damping * qd_k_qd
+    rec[REC_CONTACT_POWER] = scalars[CONTACT_DISSIPATION]
+    rec[REC_DRIVE_VELOCITY] = sd * v0
+    rec[REC_DRIVE_SPEED] = sd * omega
+    rec[REC_KINETIC] = 0.5 * twice_kinetic + scalars[GYRO_ENERGY]
+
+
+@numba.njit(cache=True)
+def rates(rec, out):
+    """Integrands of the integrals (``INTEGRALS`` order) from a record; the powers are
+    :func:`~drillsim.mechanics.observables.output_power` and ``input_power`` (eqs. 13–14)."""
+    u_bit, w_bit = rec[REC_BIT_VELOCITY], rec[REC_BIT_SPEED]
+    f_br, t_br = rec[REC_BIT_FORCE], rec[REC_BIT_TORQUE]
+    f_drive, t_drive = rec[REC_DRIVE_FORCE], rec[REC_DRIVE_TORQUE]
+    v_drive, w_drive = rec[REC_DRIVE_VELOCITY], rec[REC_DRIVE_SPEED]
+    out[I_ROP] = max(u_bit, 0.0)
+    out[I_P_OUT] = output_power(u_bit, w_bit, f_br, t_br)
+    out[I_P_IN] = input_power(v_drive, w_drive, f_drive, t_drive)
+    out[I_P_IN_FULL] = v_drive * f_drive + w_drive * t_drive
+    out[I_P_BIT] = -(f_br * u_bit + t_br * w_bit)
+    out[I_DAMPING] = rec[REC_DAMPING_POWER]
+    out[I_CONTACT] = rec[REC_CONTACT_POWER]
+    out[I_BIT_VELOCITY] = u_bit
+    out[I_OFF_ROCK] = 1.0 if u_bit <= 0.0 else 0.0
+    out[I_CONTACT_NODES] = rec[REC_N_CONTACTS]
+
+
+@numba.njit(cache=True)
+def wall_load(system, normal):
+    """Total wall normal force Σ|F_n| (N) and the largest line load |F_n|/ℓ_n (N/m) of a
+    state: force measures that converge with the mesh, unlike a single node's force."""
+    total = 0.0
+    line = 0.0
+    for nd in range(normal.size):
+        f = -normal[nd]
+        total += f
+        line = max(line, f / system.node_length[nd])
+    return total, line
+
+
+@numba.njit(cache=True)
+def count_contacts(system, normal, contact_n, half, run, station_scalars):
+    """Impact and station bookkeeping of an accepted step in the analysis window.
+
+    A contact patch (run of adjacent nodes on the wall) that touches no node in contact
+    before the step is a new impact; at each station, a new contact is an impact, the
+    contact indicator is integrated (trapezoid over the step of length 2·half) and the
+    largest normal force is kept. ``normal`` is the end of the step, ``contact_n`` its
+    start.
+    """
+    n_nodes = normal.size
+    impacts = 0
+    nd = 0
+    while nd < n_nodes:
+        if normal[nd] < 0.0:
+            start = nd
+            while nd + 1 < n_nodes and normal[nd + 1] < 0.0:
+                nd += 1
+            stop = nd
+            fresh = True
+            for k in range(max(start - 1, 0), min(stop + 2, n_nodes)):
+                if contact_n[k]:
+                    fresh = False
+                    break
+            if fresh:
+                impacts += 1
+        nd += 1
+    run[R_IMPACTS] += impacts
+    for st in range(system.station_nodes.size):
+        node = system.station_nodes[st]
+        now = normal[node] < 0.0
+        if now and not contact_n[node]:
+            station_scalars[SS_IMPACTS, st] += 1
+        if now or contact_n[node]:
+            station_scalars[SS_CONTACT_TIME, st] += half * (
+                (1.0 if now else 0.0) + (1.0 if contact_n[node] else 0.0)
+            )
+        station_scalars[SS_MAX_FORCE, st] = max(station_scalars[SS_MAX_FORCE, st], -normal[node])
+    for nd in range(n_nodes):
+        run[R_MAX_CONTACT_FORCE] = max(run[R_MAX_CONTACT_FORCE], -normal[nd])
+
+
+@numba.njit(cache=True)
+def store(system, series, station_series, i_out, rec, normal, qp, dt_min):
+    """Write the time series of output i_out from a record and the physical state."""
+    series[S_BIT_VELOCITY, i_out] = rec[REC_BIT_VELOCITY]
+    series[S_BIT_SPEED, i_out] = rec[REC_BIT_SPEED]
+    series[S_BIT_FORCE, i_out] = rec[REC_BIT_FORCE]
+    series[S_BIT_TORQUE, i_out] = rec[REC_BIT_TORQUE]
+    series[S_DRIVE_FORCE, i_out] = rec[REC_DRIVE_FORCE]
+    series[S_DRIVE_TORQUE, i_out] = rec[REC_DRIVE_TORQUE]
+    series[S_N_CONTACTS, i_out] = rec[REC_N_CONTACTS]
+    series[S_STEP_SIZE, i_out] = dt_min
+    for st in range(system.station_nodes.size):
+        i = DOFS_PER_NODE * system.station_nodes[st]
+        station_series[ST_V, i_out, st] = system.base0[i + V] + qp[i + V]
+        station_series[ST_W, i_out, st] = system.base0[i + W] + qp[i + W]
+        station_series[ST_FORCE, i_out, st] = normal[system.station_nodes[st]]
+
+
+def empty_outputs(control, n_stations):
+    """Output arrays of one realisation (series NaN where not reached, the rest zero)."""
+    return (
+        np.full((len(SERIES), control.n_out), np.nan),
+        np.full((len(STATION_SERIES), control.n_out, n_stations), np.nan),
+        np.zeros((len(STATION_SCALARS), n_stations)),
+        np.zeros(len(INTEGRALS)),
+        np.zeros(len(INTEGRALS)),
+        np.zeros(len(RUN)),
+    )
