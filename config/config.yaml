@@ -75,6 +75,7 @@ simulation:
   output_stride: 25              # time series every 25 x time_step (5 ms, 200 Hz)
   initial_velocity: rigid        # rigid (moving with the drive) | rest (drive ramped over drive_ramp_time)
   drive_ramp_time: 0.0           # s (> 0 with rest)
+  stick_threshold: 0.1           # stuck while the bit turns slower than 0.1 Omega (drilling index)
   stress_points: recovered       # max von Mises at element centres and (recovered) nodes | centres
   stations: [0.25, 0.5, 0.75]    # x/L of the recorded lateral displacement and contact force
 
@@ -98,6 +99,8 @@ study:
   efficiency_stress_limit: false # the paper's efficiency optimum ignores the stress limit
   convergence_cells: [[25.0, 57.5]]  # [V0 m/h, Omega rpm] on the rop grid (+ the robust optimum)
   convergence_rel_tol: 0.01
+  rop_resolution_m_per_h: 0.5    # a rop lead smaller than this is "not distinguishable"
+  efficiency_resolution: 0.01    # one percentage point of efficiency
 
 uncertainty:
   # Paper section 3: Gamma (alpha, gamma) and Beta (mu) laws by mean and dispersion.

@@ -13,6 +13,7 @@ LAYERS = {
     "drillsim": 0,
     "config": 0,
     "units": 0,
+    "quantities": 0,
     "_kernel_cache": 0,
     "fe": 1,
     "mechanics": 2,

@@ -150,10 +150,14 @@ def test_speeds_far_outside_drilling_practice_are_warned_about(config, tmp_path)
     warnings = [
         line for line in result.stderr.splitlines() if line.startswith("drillsim: warning:")
     ]
-    assert len(warnings) == 2, result.stderr
-    assert warnings[0].startswith(
+    # The bare number is SI: said first, with the likely intent (issue 20).
+    assert len(warnings) == 3, result.stderr
+    assert warnings[0] == (
+        "drillsim: warning: --V0 100: a bare number is m/s; did you mean 100m/h?"
+    )
+    assert warnings[1].startswith(
         "drillsim: warning: --V0 = 360000 m/h is far outside drilling practice (<= 200 m/h)"
     )
-    assert warnings[1].startswith("drillsim: warning: --Omega = 400 rpm is far outside")
+    assert warnings[2].startswith("drillsim: warning: --Omega = 400 rpm is far outside")
     quiet = run_cli(config, "--V0", "35m/h", "--Omega", "60rpm", "--tf", "0.002", cwd=tmp_path)
     assert "warning" not in quiet.stderr

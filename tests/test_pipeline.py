@@ -236,7 +236,7 @@ def test_report_front_page_holds_the_tables(completed):
     assert "config/tiny.yaml" in description
     # Every figure has a caption naming what is plotted and the config it came from.
     figures = {k: v for k, v in results.items() if k.startswith("results/figures/")}
-    assert len(figures) == 9
+    assert len(figures) == 10
     for name, record in figures.items():
         assert "Plotted:" in record["caption"], name
         assert "overlaid by config/tiny.yaml" in record["caption"], name
@@ -245,7 +245,7 @@ def test_report_front_page_holds_the_tables(completed):
         figures["results/figures/convergence.png"]["caption"].split()
     )
     summary = results["results/report/summary.html"]
-    assert summary["caption"].count("<table") == 7
+    assert summary["caption"].count("<table") == 8
     assert "Solution verification" in summary["caption"]
 
 

@@ -283,6 +283,7 @@ def test_physics_closure_is_the_simulation_layers(source_copy):
         "_kernel_cache",
         "config",
         "units",
+        "quantities",
         "fe",
         "mechanics",
         "model",
@@ -635,10 +636,10 @@ def test_check_cell_files_lists_every_damaged_file_of_the_plan(tmp_path):
 
 def test_simulation_estimates_follow_the_measured_costs():
     paper = {"simulation": {"t_final": 10.0}, "model": {}}
-    # Measured (BENCHMARKS.md): 0.59-0.86 s/s per realisation at rest, 2.6 s/s released
-    # straight; the estimate may be conservative, never below.
-    assert 8.6 <= jobs.simulation_seconds(paper, batch=1) <= 20
-    assert 16 * 8.6 <= jobs.simulation_seconds(paper, batch=16) <= 16 * 20
+    # Measured (BENCHMARKS.md): 1.25-1.5 s/s per realisation at rest with the third wave's
+    # defaults (127 vectors, tolerance 2.5e-8); the estimate may be conservative, never below.
+    assert 15 <= jobs.simulation_seconds(paper, batch=1) <= 40
+    assert 16 * 15 <= jobs.simulation_seconds(paper, batch=16) <= 16 * 40
     straight = {"simulation": {"t_final": 10.0}, "model": {"initial_state": "straight"}}
     assert jobs.simulation_seconds(straight, 1) >= 26
     literal = {

@@ -68,7 +68,10 @@ def _positive_int(text: str) -> int:
 
 def _add_config_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "config", metavar="CONFIG", help="YAML configuration file (its model: section is used)"
+        "config",
+        metavar="CONFIG",
+        help="YAML configuration file (the sections the command uses: model:, and for "
+        "simulate and cell simulation:; every section is checked, an unknown key is an error)",
     )
 
 
@@ -265,6 +268,10 @@ def _run_simulate(args: argparse.Namespace) -> int:
 
     drive_velocity = parse_speed(args.V0, "V0")
     drive_speed = parse_speed(args.Omega, "Omega")
+    _hint_bare_numbers(args.V0, args.Omega)
+    from drillsim.config import validate_config
+
+    validate_config(load_config(args.config))  # every section: an unknown key is an error
     try:
         settings = read_simulation_settings(args.config, args.tf, args.t_start)
     except ConfigError as error:
@@ -431,12 +438,41 @@ def _run_cell(args: argparse.Namespace) -> int:
 # ------------------------------------------------------------------------------ pipeline
 
 
+_CONFIRM_CORE_HOURS = 2.0  # drillsim.pipeline.estimate.CONFIRM_CORE_HOURS
+
+
+def _pipeline_estimate(snakemake_args: Sequence[str]):
+    """The cost of the study these snakemake arguments run (config/config.yaml overlaid by
+    their --configfile files, --cores cores)."""
+    import os
+    from pathlib import Path
+
+    from drillsim.config import validate_config
+    from drillsim.pipeline.estimate import estimate
+
+    files = [p for p in [Path("config/config.yaml")] if p.is_file()]
+    files += [Path(p) for p in configfile_arguments(snakemake_args)]
+    config = validate_config(load_config(*files)) if files else validate_config({})
+    cores = 1
+    for k, arg in enumerate(snakemake_args):
+        value = None
+        if arg in ("--cores", "-c", "--jobs", "-j") and k + 1 < len(snakemake_args):
+            value = snakemake_args[k + 1]
+        elif arg.startswith(("--cores=", "--jobs=")):
+            value = arg.split("=", 1)[1]
+        if value is not None:
+            cores = os.cpu_count() or 1 if value == "all" else int(value)
+    return estimate(config, cores)
+
+
 def _configure_pipeline(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "snakemake_args",
         nargs=argparse.REMAINDER,
         metavar="ARGS",
-        help="arguments of snakemake, e.g. --cores 2 all --configfile config/tiny.yaml",
+        help="arguments of snakemake, e.g. --cores 2 all --configfile config/tiny.yaml; "
+        "--estimate prints the jobs, core-hours and wall time of the study and exits; "
+        "--yes skips the confirmation asked above 2 core-hours from a terminal",
     )
 
 
@@ -487,10 +523,23 @@ def _run_pipeline(args: argparse.Namespace) -> int:
     import importlib.util
     import os
 
+    snakemake_args = list(args.snakemake_args)
+    only_estimate = "--estimate" in snakemake_args
+    confirmed = "--yes" in snakemake_args
+    snakemake_args = [a for a in snakemake_args if a not in ("--estimate", "--yes")]
+    check_configfiles(snakemake_args)
+    cost = _pipeline_estimate(snakemake_args)
+    if only_estimate:
+        print(cost.line())
+        return 0
     if importlib.util.find_spec("snakemake") is None:
         return _error(NEEDS_SNAKEMAKE, 1)
-    snakemake_args = list(args.snakemake_args)
-    check_configfiles(snakemake_args)
+    print(f"drillsim: {cost.line()}", file=sys.stderr)
+    dry = bool({"-n", "--dry-run", "--dryrun"} & set(snakemake_args))
+    if cost.core_hours > _CONFIRM_CORE_HOURS and not (confirmed or dry) and sys.stdin.isatty():
+        answer = input(f"drillsim: about {cost.core_hours:.2g} core-hours: go on? [y/N] ")
+        if answer.strip().lower() not in ("y", "yes"):
+            return _error("not started (answer y, or pass --yes)", 1)
     sys.stdout.flush()
     sys.stderr.flush()
     os.execv(sys.executable, [sys.executable, "-m", "snakemake", *snakemake_args])
@@ -593,6 +642,24 @@ def _check_model_file(path: str | None) -> None:
 
     if path is not None and not Path(path).is_file():
         raise ValueError(f"--model: no such file: {path}")
+
+
+def _hint_bare_numbers(V0: str, Omega: str) -> None:
+    """A bare number is SI (m/s, rad/s): say so when it reads like m/h or rpm."""
+    for option, text, unit, si, display in (
+        ("--V0", V0, "m/h", "m/s", 1.0),
+        ("--Omega", Omega, "rpm", "rad/s", 1.0),
+    ):
+        try:
+            value = float(text)
+        except ValueError:
+            continue  # has a unit
+        if value * display >= 1.0 and option == "--V0" or value >= 30.0 and option == "--Omega":
+            print(
+                f"drillsim: warning: {option} {text}: a bare number is {si}; "
+                f"did you mean {text}{unit}?",
+                file=sys.stderr,
+            )
 
 
 def _warn_far_speeds(V0: float, Omega: float) -> None:

@@ -365,6 +365,10 @@ class SimulationSettings:
         Time series every ``output_stride`` × ``time_step`` seconds.
     stations : tuple of float
         Positions x/L (0–1) where lateral displacement and contact force are recorded.
+    stick_threshold : float
+        The bit counts as stuck while it turns slower than this fraction of Ω (the
+        fraction of time stuck, a drilling index;
+        docs/model.md#observables-mechanicsobservablespy-dynamicssimulatepy).
     stress_points : str
         Where the largest von Mises stress is sought: ``"recovered"`` (element centres and
         nodes, nodal strains recovered from the centres: second-order in the mesh at the
@@ -395,6 +399,7 @@ class SimulationSettings:
     output_stride: int = schema_default("simulation.output_stride")
     stations: tuple[float, ...] = schema_default("simulation.stations")
     stress_points: str = schema_default("simulation.stress_points")
+    stick_threshold: float = schema_default("simulation.stick_threshold")
     initial_velocity: str = schema_default("simulation.initial_velocity")
     drive_ramp_time: float = schema_default("simulation.drive_ramp_time")
 

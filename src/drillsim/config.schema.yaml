@@ -143,6 +143,7 @@ properties:
       output_stride: {description: "time series every output_stride x time_step seconds", type: integer, minimum: 1, default: 25}
       initial_velocity: {description: "rigid (moving with the drive at t = 0) or rest (the drive ramps up over drive_ramp_time)", enum: [rigid, rest], default: rigid}
       drive_ramp_time: {description: "s; with initial_velocity rest the drive speeds follow (1 - cos(pi t / tau)) / 2 up to tau; 0 with rigid", type: number, minimum: 0, default: 0.0}
+      stick_threshold: {description: "the bit counts as stuck while it turns slower than this fraction of Omega (fraction of time stuck)", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.1}
       stress_points: {description: "where max von Mises is sought: recovered (element centres and nodes, nodal strains recovered from the centres: second order in the mesh at the clamped drive) or centres (element centres only: first order there)", enum: [recovered, centres], default: recovered}
       stations:
         description: positions x/L in [0, 1] where lateral displacement and contact force are recorded
@@ -198,6 +199,19 @@ properties:
         default: []
       convergence_rel_tol:
         description: tolerance of the convergence verdict on conv(N) over the last half of N
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+      rop_resolution_m_per_h:
+        description: >
+          practical resolution of the rate of penetration, m/h: an optimum ahead of its
+          runner-up by less reads "not distinguishable", whatever the Monte Carlo interval;
+          the Monte Carlo convergence is judged against it (docs/results.md)
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+      efficiency_resolution:
+        description: practical resolution of the drilling efficiency (a fraction, 0.01 = one percentage point)
         type: number
         exclusiveMinimum: 0
         default: 0.01

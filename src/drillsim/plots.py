@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from drillsim import quantities
 from drillsim.config import config_section, schema_default  # noqa: E402
 from drillsim.io.atomic import atomic_output  # noqa: E402
 from drillsim.pipeline.aggregation import window_map  # noqa: E402
@@ -118,14 +119,19 @@ def draw_map(
     label: str,
     vmin: float | None = None,
     vmax: float | None = None,
+    cells: bool | None = None,
+    uncertainty: np.ndarray | float | None = None,
 ):
-    """Filled contours of ``values`` (dims V0, Omega of ``ds``) with the grid points.
+    """A map of ``values`` (dims V0, Omega of ``ds``) with the grid points.
 
-    Contour levels and colour-bar ticks are at round values (:func:`contour_levels`);
-    the axes reach a little beyond the grid (grey outside the window) so that the
-    markers of optima at its corners are drawn whole. Falls back to a cell plot
-    (pcolormesh) when a window has a single value on an axis or too few finite values to
-    contour.
+    Coarse grids (fewer than :data:`CONTOUR_MIN_POINTS` points on an axis) and discrete
+    fields (``cells=True``: probabilities of a few realisations) are drawn as cells, one
+    per simulated point with its edges visible, since contours would interpolate between
+    a handful of values; finer grids as filled contours at round levels
+    (:func:`contour_levels`). The axes reach a little beyond the grid (grey outside the
+    window) so that the markers of optima at its corners are drawn whole. With
+    ``uncertainty`` (the half-width of each value's interval, or one for all), a map whose
+    whole range lies within it is labelled "flat within uncertainty".
 
     Returns
     -------
@@ -142,7 +148,9 @@ def draw_map(
     if vmin is not None and vmax is not None and vmax <= vmin:
         vmax = vmin + max(abs(vmin) * 1e-6, 1e-12)
     contourable = v0.size >= 2 and omega.size >= 2 and finite.size >= 3
-    if contourable:
+    if cells is None:
+        cells = min(v0.size, omega.size) < CONTOUR_MIN_POINTS
+    if contourable and not cells:
         levels = contour_levels(vmin, vmax, options.levels)
         mappable = ax.contourf(
             grid_v0, grid_omega, values, levels=levels, cmap=options.colormap, extend="neither"
@@ -156,6 +164,8 @@ def draw_map(
             vmin=vmin,
             vmax=vmax,
             shading="nearest",
+            edgecolors="0.6",
+            linewidth=0.5,
         )
     ax.plot(
         grid_v0.ravel(),
@@ -168,11 +178,29 @@ def draw_map(
     )
     ax.set_facecolor("0.9")
     _pad_limits(ax, v0, omega)
+    if uncertainty is not None and finite.size:
+        spread = np.nanmax(np.broadcast_to(np.asarray(uncertainty, dtype=float), values.shape))
+        if np.isfinite(spread) and finite.max() - finite.min() <= 2.0 * spread:
+            ax.text(
+                0.5,
+                0.5,
+                f"flat within uncertainty\n(range {finite.max() - finite.min():.3g} ≤ ±{spread:.3g})",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize=10,
+                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.5"},
+                zorder=6,
+            )
     colorbar = ax.figure.colorbar(mappable, ax=ax)
     colorbar.set_label(label)
     ax.set_xlabel("V0 (m/h)")
     ax.set_ylabel("Ω (rpm)")
     return mappable
+
+
+#: Fewest grid points on each axis for a map drawn as contours (else as cells).
+CONTOUR_MIN_POINTS = 5
 
 
 def _legend_below(ax) -> None:
@@ -268,7 +296,9 @@ def map_figures(
 
     figure, ax = plt.subplots(figsize=(6, 4.5))
     margin = rop["stress_margin"].values / MPA
-    draw_map(ax, rop, margin, options, "UTS − max σ_VM (MPa)")
+    # Its uncertainty: the Monte Carlo half-width of the mean stress at each cell.
+    half = _half_width(statistics, "max_von_mises", MPA)
+    draw_map(ax, rop, margin, options, "UTS − max σ_VM (MPa)", uncertainty=half)
     infeasible = np.isfinite(margin) & (margin < 0)
     if infeasible.any() and rop.sizes["V0"] >= 2 and rop.sizes["Omega"] >= 2:
         v0, omega = _axes_values(rop)
@@ -308,7 +338,7 @@ def map_figures(
 
     figure, ax = plt.subplots(figsize=(6, 4.5))
     probability = statistics["p_constraint"].transpose("V0", "Omega").values
-    draw_map(ax, statistics, probability, options, "P(UTS − max σ_VM ≥ 0)", vmin=0.0, vmax=1.0)
+    draw_map(ax, statistics, probability, options, "P(UTS − max σ_VM ≥ 0)", 0.0, 1.0, cells=True)
     if (
         statistics.sizes["V0"] >= 2
         and statistics.sizes["Omega"] >= 2
@@ -336,6 +366,49 @@ def map_figures(
         _mark(right, det_opt, "deterministic optimum")
     right.set_title(f"Robust: max E[ROP] s.t. P ≥ {1 - plan.p_risk:g}")
     _save(figure, outputs["optima"], options, note)
+
+
+def _half_width(statistics, name: str, factor: float):
+    """Half-width of the Monte Carlo interval on the mean of ``name`` per cell (display
+    unit), or None when the statistics do not have it."""
+    if f"mean_{name}_low" not in statistics:
+        return None
+    low = statistics[f"mean_{name}_low"].transpose("V0", "Omega").values
+    high = statistics[f"mean_{name}_high"].transpose("V0", "Omega").values
+    return 0.5 * (high - low) / factor
+
+
+_INDEX_TITLES = {
+    "stick_slip_severity": "stick-slip severity (ω_max − ω_min)/2Ω",
+    "stuck_fraction": "fraction of time stuck",
+    "off_rock_fraction": "bit-bounce fraction (off the rock)",
+    "lateral_velocity_rms": "lateral vibration level (RMS lateral speed)",
+    "mechanical_specific_energy": "mechanical specific energy (Teale)",
+}
+
+
+def drilling_index_figure(statistics, optima: Mapping[str, Any], options: PlotOptions,
+                          out: str) -> None:  # fmt: skip
+    """Maps of the Monte Carlo means of the drilling indices over the rop grid (issue 20):
+    stick-slip severity, fraction of time stuck, bit-bounce fraction, lateral vibration
+    level and mechanical specific energy, each labelled flat where its range lies within
+    its own Monte Carlo half-width."""
+    names = [n for n in quantities.DRILLING_INDICES if f"mean_{n}" in statistics]
+    figure, axes = plt.subplots(2, 3, figsize=(15, 8.5), layout="constrained")
+    rob_opt = _optimum(optima, "robust_rop_optimum")
+    for ax, name in zip(axes.ravel(), names):
+        q = quantities.BY_NAME[name]
+        factor = q.factor if q.display else 1.0
+        values = statistics[f"mean_{name}"].transpose("V0", "Omega").values / factor
+        label = f"{name.replace('_', ' ')}" + (f" ({q.display})" if q.display else "")
+        draw_map(ax, statistics, values, options, label,
+                 uncertainty=_half_width(statistics, name, factor))  # fmt: skip
+        _mark(ax, rob_opt, "robust optimum", color="orange", marker="o", size=12)
+        ax.set_title(_INDEX_TITLES.get(name, name), fontsize=9)
+    for ax in axes.ravel()[len(names) :]:
+        ax.set_axis_off()
+    figure.suptitle("Drilling indices: Monte Carlo means per cell")
+    _save(figure, out, options, window_note(statistics))
 
 
 def time_history_cell(options: PlotOptions, optima: Mapping[str, Any]) -> Cell:
@@ -677,7 +750,8 @@ def sensitivity_figure(dataset, optima: Mapping[str, Any], options: PlotOptions,
             degree = int(dataset["degree"].values[k, bar_i, bar_j])
             ax.set_title(
                 f"LOO error {_percent(loo)}, degree {degree}, "
-                f"{int(dataset['n_samples'].values[k, bar_i, bar_j])} samples",
+                f"{int(dataset['n_samples'].values[k, bar_i, bar_j])} samples"
+                + ("\ninteractions not resolved (degree 1: S = ST)" if degree == 1 else ""),
                 fontsize=9,
             )
         else:

@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from drillsim.config import config_section
+from drillsim.pipeline import tables
 from drillsim.units import M_PER_H, MPA
 
 _OPTIMUM_NAMES = {
@@ -93,13 +94,14 @@ def optima_table(optima: Mapping[str, Any]) -> str:
                     f"[{best['mean_rop_low'] / M_PER_H:.4g}, {best['mean_rop_high'] / M_PER_H:.4g}] m/h",
                     f"P(UTS − max σ_VM ≥ 0) = {best['p_constraint']:.3f} "
                     f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}] "
-                    f"(needs ≥ {1 - entry['p_risk']:g})",
-                    f"{entry['verdict']} against the runner-up (separate intervals)"
+                    f"(needs ≥ {1 - entry['p_risk']:g}): "
                     + (
-                        ""
-                        if paired is None
-                        else f"; paired: {'decisive' if paired else 'not decisive'}"
-                    )
+                        "met with confidence"
+                        if entry["constraint_met_with_confidence"]
+                        else "NOT met with confidence (the lower bound is below it)"
+                    ),
+                    tables.decision_text(entry, "mean_rop")
+                    + ("" if paired is None else " (paired realisation by realisation)")
                     + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
                 ]
             )
@@ -114,7 +116,8 @@ def optima_table(optima: Mapping[str, Any]) -> str:
                 "–",
                 f"UTS − max σ_VM = {entry['stress_margin'] / MPA:.1f} MPa"
                 + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
-                f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
+                tables.decision_text(entry, entry["objective"])
+                + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
             ]
         )
     return list_table(
@@ -169,22 +172,27 @@ def convergence_table(verdicts: Sequence[Mapping[str, Any]], confidence: float) 
                 _number(v["n_realizations"]),
                 _number(v["n_excluded"]),
                 "–" if v["relative_change"] is None else f"{100 * v['relative_change']:.3g} %",
-                f"{100 * v['rel_tol']:g} %",
-                "converged" if v["converged"] else "not converged",
                 _number(v["mean_rop_m_per_h"]),
+                f"± {_number(_float(v.get('mean_rop_half_width_m_per_h')), 3)} "
+                f"(resolution {_number(_float(v.get('rop_resolution_m_per_h')), 3)})",
+                "converged"
+                if v["converged"]
+                else f"not converged: {v.get('reason') or 'too few realisations'}",
             ]
         )
     return list_table(
-        "Monte Carlo convergence of conv(N) (last half of N against the final value)",
+        "Monte Carlo convergence, judged against what the decision needs (E[ROP] resolved "
+        "to half the rop resolution, the chance constraint's interval on one side of "
+        "1 − P_risk)",
         [
             "cell",
             "role",
             "N",
             "failed (left out)",
-            "relative change",
-            "tolerance",
-            "verdict",
+            "conv(N) relative change",
             "E[ROP] (m/h)",
+            "half-width (m/h)",
+            "verdict",
         ],
         body,
     )
@@ -237,6 +245,47 @@ def verification_table(rows: Sequence[Mapping[str, Any]]) -> str:
     )
 
 
+def drilling_table(statistics, optima: Mapping[str, Any]) -> str:
+    """Drilling's own indices (Monte Carlo means and intervals) at the robust and the
+    deterministic rop optimum (cells of the rop grid)."""
+    from drillsim import quantities
+
+    cells = []
+    robust = optima.get("robust_rop_optimum", {})
+    if robust.get("feasible"):
+        cells.append(("robust optimum", robust["optimum"]))
+    deterministic = optima.get("deterministic_rop_optimum", {})
+    if deterministic.get("feasible"):
+        cells.append(("deterministic rop optimum", deterministic))
+    if statistics is None or not cells:
+        return "*No drilling indices.*\n"
+    names = [n for n in quantities.DRILLING_INDICES if f"mean_{n}" in statistics]
+    if not names:
+        return "*No drilling indices.*\n"
+    body = []
+    for label, cell in cells:
+        at = statistics.sel(V0=cell["V0"], Omega=cell["Omega"], method="nearest")
+        for name in names:
+            q = quantities.BY_NAME[name]
+            factor = q.factor if q.display else 1.0
+            mean, low, high = (
+                float(at[f"mean_{name}{suffix}"]) / factor for suffix in ("", "_low", "_high")
+            )
+            body.append(
+                [
+                    f"{label} ({_number(cell['V0_m_per_h'])} m/h, {_number(cell['Omega_rpm'])} rpm)",
+                    name,
+                    f"{_number(mean)} {q.display}".strip(),
+                    f"[{_number(low)}, {_number(high)}]",
+                ]
+            )
+    return list_table(
+        "Drilling indices (Monte Carlo mean and interval over the realisations)",
+        ["cell", "index", "mean", "interval"],
+        body,
+    )
+
+
 def sensitivity_tables(rows: Sequence[Mapping[str, Any]], optima: Mapping[str, Any]) -> str:
     """The Sobol' indices at the robust optimum and the dominant parameter over the grid."""
     if not rows:
@@ -251,6 +300,9 @@ def sensitivity_tables(rows: Sequence[Mapping[str, Any]], optima: Mapping[str, A
             indices += [_index(row[f"{kind}_{p}"]) for p in _PARAMETER_SYMBOLS]
         loo = _float(row["loo_error"])
         verdict = str(row["verdict"])
+        if int(row["degree"]) == 1:
+            # A degree-1 expansion has no interaction term: S = ST by construction.
+            verdict += "; interactions not resolved (degree 1: S = ST by construction)"
         body.append(
             [
                 _OBSERVABLE_NAMES.get(row["observable"], row["observable"]),
@@ -373,6 +425,7 @@ def summary_rst(
     sensitivity: Sequence[Mapping[str, Any]],
     provenance: Mapping[str, Any],
     verification: Sequence[Mapping[str, Any]] = (),
+    statistics=None,
 ) -> str:
     """The front page's tables as one reStructuredText fragment (no document title)."""
     confidence = optima.get("settings", {}).get("confidence", 0.95)
@@ -381,6 +434,7 @@ def summary_rst(
         comparison_table(comparison),
         convergence_table(verdicts, confidence),
         verification_table(verification),
+        drilling_table(statistics, optima),
         sensitivity_tables(sensitivity, optima),
         provenance_table(provenance),
     ]

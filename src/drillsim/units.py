@@ -35,6 +35,9 @@ MPA = 1.0e6
 KN = 1.0e3
 #: One millimetre in m.
 MM = 1.0e-3
+#: One hour and one minute in s.
+HOUR = 3600.0
+MINUTE = 60.0
 
 #: Accepted units per kind of speed, lower case, with their factor to SI.
 SPEED_UNITS = {

@@ -145,6 +145,7 @@ FIGURES = [
     "mean_rop",
     "p_constraint",
     "optima",
+    "drilling_indices",
     "time_histories",
     "convergence",
 ]

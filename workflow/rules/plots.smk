@@ -37,6 +37,11 @@ rule plot_maps:
         optima=report(
             "results/figures/optima.png", caption="../report/optima.rst", category="Optima"
         ),
+        drilling_indices=report(
+            "results/figures/drilling_indices.png",
+            caption="../report/drilling_indices.rst",
+            category="Stochastic maps",
+        ),
     params:
         plots=PLOTS_PARAMS,
         analysis=analysis_params(),

@@ -29,6 +29,7 @@ rule summary:
         verdicts=rules.convergence.output.verdict_json,
         sensitivity=rules.sensitivity.output.table,
         stochastic=rules.aggregate.output.stochastic,
+        statistics=rules.aggregate.output.statistics,
         verification=rules.verification.output.table if VERIFY_LEVELS else [],
     output:
         rst="results/report/summary.rst",

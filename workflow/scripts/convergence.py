@@ -17,7 +17,13 @@ with jobs.job_log(snakemake.log[0]):
         stochastic = stochastic.load()
     cells = convergence.convergence_cells(plan, optima)
     dataset, verdicts = convergence.convergence_study(
-        stochastic, cells, plan.convergence_rel_tol, plan.confidence
+        stochastic,
+        cells,
+        plan.convergence_rel_tol,
+        plan.confidence,
+        rop_resolution=plan.rop_resolution,
+        uts=plan.uts,
+        p_risk=plan.p_risk,
     )
     write_dataset_atomic(dataset, snakemake.output.dataset)
     tables.write_table(

@@ -17,11 +17,7 @@ with jobs.job_log(snakemake.log[0]):
         xr.open_dataset(snakemake.input.deterministic) as deterministic,
         xr.open_dataset(snakemake.input.statistics) as statistics,
     ):
-        plots.map_figures(
-            deterministic.load(),
-            statistics.load(),
-            optima,
-            plan,
-            options,
-            dict(snakemake.output.items()),
-        )
+        statistics = statistics.load()
+        outputs = dict(snakemake.output.items())
+        plots.map_figures(deterministic.load(), statistics, optima, plan, options, outputs)
+        plots.drilling_index_figure(statistics, optima, options, outputs["drilling_indices"])

@@ -25,6 +25,8 @@ with jobs.job_log(snakemake.log[0]):
             verification = list(csv.DictReader(handle))
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         attrs = dict(stochastic.attrs)
+    with xr.open_dataset(snakemake.input.statistics) as statistics:
+        statistics = statistics.load()
     run = snakemake.config["_report"]
     provenance = {
         "config files": run["config_files"],
@@ -35,7 +37,9 @@ with jobs.job_log(snakemake.log[0]):
         ),
         "physics source fingerprint": attrs.get("source_fingerprint", "unknown"),
     }
-    text = report.summary_rst(optima, comparison, verdicts, sensitivity, provenance, verification)
+    text = report.summary_rst(
+        optima, comparison, verdicts, sensitivity, provenance, verification, statistics
+    )
     atomic.write_text_atomic(
         report.provenance_rst(snakemake.config, provenance), snakemake.output.provenance
     )

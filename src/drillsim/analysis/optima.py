@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from drillsim import quantities
+from drillsim.analysis import decisions
 from drillsim.analysis.statistics import (
     constraint_met,
     mean_with_interval,
@@ -172,6 +174,15 @@ class DeterministicOptimum:
         Number of cells of the map.
     stress_limit_enforced : bool
         Whether feasibility required UTS − max σ_VM ≥ 0.
+    runner_up_V0_m_per_h, runner_up_Omega_rpm : float
+        The feasible cell with the second largest objective (NaN if none).
+    difference : float
+        Objective at the optimum minus at the runner-up, SI.
+    resolution : float
+        The practical resolution of the objective, SI (:mod:`drillsim.analysis.decisions`).
+    decision : str
+        ``decisive`` / ``not distinguishable`` (a nominal map has no Monte Carlo interval:
+        a difference of at least the resolution is decisive).
     """
 
     objective: str
@@ -186,6 +197,11 @@ class DeterministicOptimum:
     n_feasible: int
     n_cells: int
     stress_limit_enforced: bool
+    runner_up_V0_m_per_h: float = math.nan
+    runner_up_Omega_rpm: float = math.nan
+    difference: float = math.nan
+    resolution: float = 0.0
+    decision: str = "not decisive"
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python dict (for YAML/JSON output)."""
@@ -203,6 +219,7 @@ def deterministic_optimum(
     uts: float,
     objective: str = "rop",
     enforce_stress_limit: bool = True,
+    resolution: float = 0.0,
 ) -> DeterministicOptimum:
     """Maximise a deterministic objective over the map (paper eqs. 23–24).
 
@@ -223,6 +240,9 @@ def deterministic_optimum(
     enforce_stress_limit : bool
         Apply the structural constraint (eq. 24). The paper's efficiency optimum is
         stated without it; the rop optimum with it.
+    resolution : float
+        Practical resolution of the objective (SI): a smaller lead over the runner-up is
+        "not distinguishable".
 
     Returns
     -------
@@ -252,6 +272,10 @@ def deterministic_optimum(
         raise ValueError(f"ds: no feasible cell for objective {objective!r} (needs {condition})")
     values = _grid_values(ds, objective, _GRID_DIMS)
     i, j = _argmax_over(values, feasible_cells)
+    others = feasible_cells.copy()
+    others[i, j] = False
+    runner = _argmax_over(values, others) if others.any() else None
+    difference = float(values[i, j] - values[runner]) if runner else math.nan
     v0 = float(ds["V0"].values[i])
     omega = float(ds["Omega"].values[j])
     _, display_unit, display_factor = _OBJECTIVE_UNITS[objective]
@@ -268,6 +292,11 @@ def deterministic_optimum(
         n_feasible=n_feasible,
         n_cells=int(values.size),
         stress_limit_enforced=bool(enforce_stress_limit),
+        runner_up_V0_m_per_h=float(ds["V0"].values[runner[0]]) / M_PER_H if runner else math.nan,
+        runner_up_Omega_rpm=float(ds["Omega"].values[runner[1]]) / RPM if runner else math.nan,
+        difference=difference,
+        resolution=float(resolution),
+        decision=decisions.decision(difference, difference, difference, resolution),
     )
 
 
@@ -370,6 +399,22 @@ def cell_statistics(
         "n_failed": count(failed.sum(axis=-1), "number of failed realisations"),
         "n_constraint_met": count(n_met, "number of realisations with UTS - max von Mises >= 0"),
     }
+    # Monte Carlo means and intervals of the other observables of the one table
+    # (efficiency, stress, the drilling indices).
+    for name in quantities.statistics_variables():
+        if name not in ds:
+            continue
+        q = quantities.BY_NAME[name]
+        values = np.where(failed, np.nan, _grid_values(ds, name, dims))
+        estimate = mean_with_interval(values, confidence, axis=-1)
+        short = q.long_name.split(":")[0].split(",")[0]
+        data_vars[f"mean_{name}"] = on_grid(estimate.mean, q.units, f"Monte Carlo mean of {short}")
+        data_vars[f"mean_{name}_low"] = on_grid(
+            estimate.low, q.units, f"lower {level} Student-t bound of the mean of {short}"
+        )
+        data_vars[f"mean_{name}_high"] = on_grid(
+            estimate.high, q.units, f"upper {level} Student-t bound of the mean of {short}"
+        )
     coords = _grid_coords(ds)
     coords["quantile"] = xr.DataArray(
         np.asarray(probs, dtype=float),
@@ -470,6 +515,14 @@ class RobustOptimum:
         realisations (common random numbers), so the paired difference cancels the
         realisation-to-realisation spread that the two separate intervals carry: a
         sharper test than ``decisive``.
+    difference, difference_low, difference_high : float
+        E[ROP](optimum) − E[ROP](runner-up) and its interval (the paired one when the
+        samples are given, else from the two separate intervals), m/s.
+    resolution : float
+        Practical rop resolution, m/s.
+    decision : str
+        :func:`drillsim.analysis.decisions.decision` of that difference: ``decisive``,
+        ``not decisive`` or ``not distinguishable``.
     """
 
     optimum: CellEstimate
@@ -483,6 +536,11 @@ class RobustOptimum:
     n_cells: int
     paired_difference: dict[str, float] | None = None
     paired_decisive: bool | None = None
+    difference: float = math.nan
+    difference_low: float = math.nan
+    difference_high: float = math.nan
+    resolution: float = 0.0
+    decision: str = "not decisive"
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python dict (for YAML/JSON output); tuples become lists."""
@@ -536,6 +594,7 @@ def robust_optimum(
     p_risk: float = 0.10,
     samples: xr.Dataset | None = None,
     confidence: float = 0.95,
+    resolution: float = 0.0,
 ) -> RobustOptimum:
     """Maximise E[ROP] subject to P(UTS − max σ_VM ≥ 0) ≥ 1 − P_risk (paper eq. 27).
 
@@ -554,6 +613,9 @@ def robust_optimum(
         runner-up realisation by realisation (:func:`paired_rop_difference`).
     confidence : float
         Level of the paired interval.
+    resolution : float
+        Practical rop resolution, m/s: a smaller lead over the runner-up is "not
+        distinguishable".
 
     Returns
     -------
@@ -590,6 +652,14 @@ def robust_optimum(
             samples, (optimum.V0, optimum.Omega), (runner_up.V0, runner_up.Omega), confidence
         )
         paired_decisive = bool(paired["low"] > 0.0)
+    if runner_up is None:
+        difference = low = high = math.nan
+    elif paired is not None:
+        difference, low, high = paired["mean"], paired["low"], paired["high"]
+    else:
+        difference = optimum.mean_rop - runner_up.mean_rop
+        low = optimum.mean_rop_low - runner_up.mean_rop_high
+        high = optimum.mean_rop_high - runner_up.mean_rop_low
     v0_values, omega_values = stats["V0"].values, stats["Omega"].values
     feasible_cells = tuple(
         (float(v0_values[i]), float(omega_values[j])) for i, j in zip(*np.nonzero(feasible))
@@ -606,6 +676,11 @@ def robust_optimum(
         n_cells=int(mean_rop.size),
         paired_difference=paired,
         paired_decisive=paired_decisive,
+        difference=float(difference),
+        difference_low=float(low),
+        difference_high=float(high),
+        resolution=float(resolution),
+        decision=decisions.decision(difference, low, high, resolution),
     )
 
 

@@ -18,15 +18,18 @@ import numpy as np
 from drillsim.dynamics.newmark import consistent_acceleration, newmark_rates
 from drillsim.dynamics.records import (
     ENERGY,
+    I_LATERAL,
     I_WALL_FORCE,
     INTEGRALS,
     LOCAL_ERROR,
     N_RECORD,
     R_FIRST_ENERGY,
+    R_MAX_BIT_SPEED,
     R_MAX_CONTACT_FORCE,
     R_MAX_LINE_LOAD,
     R_MAX_STEP,
     R_MAX_WALL_FORCE,
+    R_MIN_BIT_SPEED,
     R_MIN_STEP,
     R_REJ_BIT,
     R_REJ_CONTACT,
@@ -38,10 +41,12 @@ from drillsim.dynamics.records import (
     R_STRESS_POINT,
     R_STRESS_TIME,
     R_WINDOW_ENERGY,
+    REC_BIT_SPEED,
     REC_BIT_VELOCITY,
     REC_ENERGY,
     SS_MAX_FORCE,
     count_contacts,
+    lateral_rate,
     rates,
     record,
     store,
@@ -127,17 +132,20 @@ def begin(system, control, bit_rock, q0, qd0, outputs):
     total_state(system, sched, physical[0], physical[1], physical[2], q_total, qd_total, qdd_total)
     physical_force(system, q_total, qd_total, qdd_total, bit_rock, force_n, normal_n, scalars_n)
     record(system, start[0], start[1], start[2], sched, force_n, scalars_n, rec_n)
-    rates(rec_n, rates_n)
+    rates(system, rec_n, rates_n)
     wall_total, line_load = wall_load(system, normal_n)
     rates_n[I_WALL_FORCE] = wall_total
+    rates_n[I_LATERAL] = lateral_rate(system, physical[1])
     integrals[:] = 0.0
     window[:] = 0.0
     run[:] = 0.0
     run[R_FIRST_ENERGY] = rec_n[REC_ENERGY]
     run[R_MIN_STEP] = np.inf
+    run[R_MAX_BIT_SPEED] = -np.inf
+    run[R_MIN_BIT_SPEED] = np.inf
     contact_n = normal_n < 0.0
     if control.t_start <= 1e-12 * control.t_final:  # the window starts at t = 0
-        run[R_WINDOW_ENERGY] = rec_n[REC_ENERGY]
+        window_begins(rec_n, run)
         keep_stress(system, control, q_total, 0.0, run)
         run[R_STRESS] = max(run[R_STRESS], 0.0)
         run[R_MAX_CONTACT_FORCE] = max(0.0, -normal_n.min())
@@ -150,6 +158,20 @@ def begin(system, control, bit_rock, q0, qd0, outputs):
     iterate_rates = (np.empty(m), np.empty(m), np.empty(m), np.empty(m))
     return (start, physical, work, iterate_rates, contact_n, rec_n, rates_n,
             np.empty(N_RECORD), np.empty(len(INTEGRALS)))  # fmt: skip
+
+
+@numba.njit(cache=True)
+def window_begins(rec, run):
+    """The state at the start of the analysis window: its energy and bit speed count."""
+    run[R_WINDOW_ENERGY] = rec[REC_ENERGY]
+    keep_bit_speed(rec, run)
+
+
+@numba.njit(cache=True)
+def keep_bit_speed(rec, run):
+    """Keep the largest and smallest bit speed of the window (stick-slip severity)."""
+    run[R_MAX_BIT_SPEED] = max(run[R_MAX_BIT_SPEED], rec[REC_BIT_SPEED])
+    run[R_MIN_BIT_SPEED] = min(run[R_MIN_BIT_SPEED], rec[REC_BIT_SPEED])
 
 
 @numba.njit(cache=True)
@@ -202,6 +224,8 @@ def accept(system, control, t, step, sched, q, ls, outputs):
     run[R_STEPS] += 1
     run[R_MIN_STEP] = min(run[R_MIN_STEP], step)
     run[R_MAX_STEP] = max(run[R_MAX_STEP], step)
+    _shift(system, step, sched, q, ls)
+    rates_new[I_LATERAL] = lateral_rate(system, ls[LS_PHYSICAL][1])
     half = 0.5 * step
     for k in range(len(INTEGRALS)):
         integrals[k] += half * (rates_n[k] + rates_new[k])
@@ -212,8 +236,8 @@ def accept(system, control, t, step, sched, q, ls, outputs):
         wall_total, line_load = wall_load(system, normal)
         run[R_MAX_WALL_FORCE] = max(run[R_MAX_WALL_FORCE], wall_total)
         run[R_MAX_LINE_LOAD] = max(run[R_MAX_LINE_LOAD], line_load)
+        keep_bit_speed(ls[LS_REC], run)
     for nd in range(contact_n.size):
         contact_n[nd] = normal[nd] < 0.0
-    _shift(system, step, sched, q, ls)
     ls[LS_REC_N][:] = ls[LS_REC]
     rates_n[:] = rates_new

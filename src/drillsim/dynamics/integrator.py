@@ -49,6 +49,7 @@ from drillsim.dynamics.bookkeeping import (
     count_rejection,
     keep_stress,
     tangent_arrays,
+    window_begins,
 )
 from drillsim.dynamics.controller import landing, next_size, retry_size
 from drillsim.dynamics.newmark import consistent_acceleration, newmark_rates, predictor
@@ -68,7 +69,6 @@ from drillsim.dynamics.records import (
     R_STATUS,
     R_T_REACHED,
     R_TANGENTS,
-    R_WINDOW_ENERGY,
     REC_BIT_VELOCITY,
     REC_ENERGY,
     rates,
@@ -180,7 +180,7 @@ def _judge(system, control, step, sched, outcome, q, ls):
     qd, qdd = ls[LS_RATES][0], ls[LS_RATES][1]
     work, rec, rates_end = ls[LS_WORK], ls[LS_REC], ls[LS_RATES_END]
     record(system, q, qd, qdd, sched, work[4], work[6], rec)
-    rates(rec, rates_end)
+    rates(system, rec, rates_end)
     rates_end[I_WALL_FORCE] = wall_load(system, work[W_NORMAL])[0]
     if energy_created(system, control, step, ls[LS_REC_N], ls[LS_RATES_N], rec, rates_end):
         return ENERGY, 0.0
@@ -202,7 +202,7 @@ def _restart(system, control, bit_rock, t, ls, run):
     total_state(system, sched_n, qp_n, qdp_n, qddp_n, q_total, qd_total, qdd_total)
     physical_force(system, q_total, qd_total, qdd_total, bit_rock, force, normal, scalars)
     record(system, q_n, qd_n, qdd_n, sched_n, force, scalars, ls[LS_REC_N])
-    rates(ls[LS_REC_N], ls[LS_RATES_N])
+    rates(system, ls[LS_REC_N], ls[LS_RATES_N])
     ls[LS_RATES_N][I_WALL_FORCE] = wall_load(system, normal)[0]
     run[R_RESTARTS] += 1
 
@@ -292,7 +292,7 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series, st
         tangent[6][T_SINCE] += 1
         if control.t_start > eps_time and abs(t - control.t_start) <= eps_time:
             t = control.t_start
-            run[R_WINDOW_ENERGY] = ls[LS_REC_N][REC_ENERGY]
+            window_begins(ls[LS_REC_N], run)
         if t >= control.t_start - eps_time:
             keep_stress(system, control, ls[LS_WORK][W_Q], t, run)
         if abs(t - target) <= eps_time:

@@ -65,6 +65,8 @@ INTEGRALS = (
     "off_rock",
     "contact_nodes",
     "wall_force",
+    "stuck",
+    "lateral",
 )
 (
     I_ROP,
@@ -78,6 +80,8 @@ INTEGRALS = (
     I_OFF_ROCK,
     I_CONTACT_NODES,
     I_WALL_FORCE,
+    I_STUCK,  # 1 while the bit turns slower than the stick speed
+    I_LATERAL,  # mean over the nodes of v̇² + ẇ², m²/s²
 ) = range(len(INTEGRALS))
 # Run scalars (run[k]).
 RUN = (
@@ -108,6 +112,8 @@ RUN = (
     "window_energy",
     "max_wall_force",
     "max_line_load",
+    "max_bit_speed",
+    "min_bit_speed",
 )
 (
     R_STATUS,
@@ -137,6 +143,8 @@ RUN = (
     R_WINDOW_ENERGY,
     R_MAX_WALL_FORCE,
     R_MAX_LINE_LOAD,
+    R_MAX_BIT_SPEED,
+    R_MIN_BIT_SPEED,
 ) = range(len(RUN))
 
 #: Why a step is rejected, an iteration ends or a run fails (run[R_FAILURE]): one set.
@@ -231,9 +239,11 @@ def record(system, q, qd, qdd, sched, force, scalars, rec):
 
 
 @numba.njit(cache=True)
-def rates(rec, out):
+def rates(system, rec, out):
     """Integrands of the integrals (``INTEGRALS`` order) from a record; the powers are
-    :func:`~drillsim.mechanics.observables.output_power` and ``input_power`` (eqs. 13–14)."""
+    :func:`~drillsim.mechanics.observables.output_power` and ``input_power`` (eqs. 13–14).
+    Not the wall force (:func:`wall_load`) nor the lateral speed (:func:`lateral_rate`),
+    which need the physical state."""
     u_bit, w_bit = rec[REC_BIT_VELOCITY], rec[REC_BIT_SPEED]
     f_br, t_br = rec[REC_BIT_FORCE], rec[REC_BIT_TORQUE]
     f_drive, t_drive = rec[REC_DRIVE_FORCE], rec[REC_DRIVE_TORQUE]
@@ -248,6 +258,19 @@ def rates(rec, out):
     out[I_BIT_VELOCITY] = u_bit
     out[I_OFF_ROCK] = 1.0 if u_bit <= 0.0 else 0.0
     out[I_CONTACT_NODES] = rec[REC_N_CONTACTS]
+    out[I_STUCK] = 1.0 if w_bit <= system.stick_speed else 0.0
+
+
+@numba.njit(cache=True)
+def lateral_rate(system, qdp):
+    """Mean over the nodes of v̇² + ẇ² (m²/s²) of the physical velocity Φq̇ (the rigid drive
+    motion has no lateral part): the integrand of the lateral vibration level."""
+    total = 0.0
+    n_nodes = system.n_dofs // DOFS_PER_NODE
+    for nd in range(n_nodes):
+        i = DOFS_PER_NODE * nd
+        total += qdp[i + V] * qdp[i + V] + qdp[i + W] * qdp[i + W]
+    return total / n_nodes
 
 
 @numba.njit(cache=True)

@@ -70,6 +70,10 @@ class SimulationResult:
     contact_dissipation: np.ndarray
     energy_residual: np.ndarray
     n_impacts: np.ndarray
+    stick_slip_severity: np.ndarray
+    stuck_fraction: np.ndarray
+    lateral_velocity_rms: np.ndarray
+    mechanical_specific_energy: np.ndarray
     max_contact_force: np.ndarray
     max_wall_force: np.ndarray
     max_line_load: np.ndarray
@@ -223,6 +227,7 @@ def reduced_system(
         # strain energy of a gap-sized deflection in the lowest vector of the basis.
         energy_scale=rigid_kinetic + weight * p.gap + 0.5 * lowest * state_scale**2,
         node_length=weights,
+        stick_speed=float(settings.stick_threshold * drive_speed),
     )
 
 
@@ -447,6 +452,11 @@ def simulate(
         per_time = lambda a: np.where(reached, a / np.where(reached, duration, 1.0), np.nan)  # noqa: E731
         efficiency = np.where(reached, observed["p_out"] / observed["p_in"], np.nan)
     in_window = lambda a: np.where(reached, a, np.nan)  # noqa: E731
+    # Teale's mechanical specific energy: the energy delivered to the rock per volume of
+    # rock removed, ∫P_out dt / (π R_bh² ∫u̇_bit⁺ dt).
+    bit_area = np.pi * model.parameters.borehole_radius**2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mse = np.where(reached, observed["p_out"] / (bit_area * observed["rop"]), np.nan)
     energy_change = runs["last_energy"] - runs["first_energy"]
     residual = (
         total["p_in_full"] - energy_change - total["damping"] - total["contact"] - total["p_bit"]
@@ -502,6 +512,12 @@ def simulate(
         damping_dissipation=total["damping"].copy(),
         contact_dissipation=total["contact"].copy(),
         energy_residual=residual,
+        stick_slip_severity=in_window(
+            (runs["max_bit_speed"] - runs["min_bit_speed"]) / (2.0 * drive_speed)
+        ),
+        stuck_fraction=per_time(observed["stuck"]),
+        lateral_velocity_rms=np.sqrt(per_time(observed["lateral"])),
+        mechanical_specific_energy=mse,
         n_impacts=in_window(runs["n_impacts"]),
         max_contact_force=in_window(runs["max_contact_force"]),
         max_wall_force=in_window(runs["max_wall_force"]),

@@ -70,6 +70,7 @@ class ReducedSystem(NamedTuple):
     state_scale: float  # gap √(ρ A L): reduced size of a gap-sized deflection
     energy_scale: float  # J: ½V_rbᵀMV_rb + ρAgL·gap + ½ω₁²(state_scale)², datum-free
     node_length: np.ndarray  # tributary length of each node (h, h/2 at the ends), m
+    stick_speed: float  # rad/s: the bit counts as stuck below it
 
 
 class StepControl(NamedTuple):

@@ -43,6 +43,7 @@ from drillsim.io.atomic import write_dataset_atomic
 from drillsim.io.provenance import canonical_json, config_fingerprint, provenance_attrs
 from drillsim.model.build import DrillstringModel
 from drillsim.model.static import StaticState
+from drillsim.quantities import SCALARS
 
 #: Kind of file written by :func:`save_model`, checked by :func:`load_model`.
 MODEL_FILE_KIND = "drillsim-model"
@@ -276,82 +277,9 @@ def static_state_dataset(model: DrillstringModel) -> xr.Dataset:
 # --------------------------------------------------------------------------------------
 # Simulation results.
 
-_SCALARS = {
-    # name: (result attribute, units, long_name)
-    "alpha_br": ("alpha", "s m-1", "bit-rock rate of change of force alpha_BR"),
-    "gamma_br": ("gamma", "N", "bit-rock limit force Gamma_BR"),
-    "mu_br": ("mu", "1", "bit-rock friction coefficient mu_BR"),
-    "t_reached": (
-        "t_reached",
-        "s",
-        "end of the integrated time (t_final, or the failure time of a failed run)",
-    ),
-    "rop": ("rop", "m s-1", "rate of penetration, time mean of the positive bit velocity (eq. 23)"),
-    "efficiency": ("efficiency", "1", "drilling efficiency, output over input work (eq. 12)"),
-    "max_von_mises": ("max_von_mises", "Pa", "maximum von Mises stress over x and t (eq. 24)"),
-    "max_von_mises_x": ("max_von_mises_position", "m", "position of the maximum von Mises stress"),
-    "max_von_mises_t": ("max_von_mises_time", "s", "time of the maximum von Mises stress"),
-    "mean_bit_velocity": ("mean_bit_velocity", "m s-1", "time mean of the bit velocity"),
-    "off_rock_fraction": (
-        "off_rock_fraction",
-        "1",
-        "fraction of the window with the bit off the rock",
-    ),
-    "work_input": ("work_input", "J", "work of the drive force and torque"),
-    "work_bit": ("work_bit", "J", "work done on the rock by the bit"),
-    "energy_change": (
-        "energy_change",
-        "J",
-        "change of kinetic, strain, gravity and contact energy",
-    ),
-    "damping_dissipation": ("damping_dissipation", "J", "energy dissipated by the viscous damping"),
-    "contact_dissipation": (
-        "contact_dissipation",
-        "J",
-        "energy dissipated by wall impact damping and friction",
-    ),
-    "energy_residual": (
-        "energy_residual",
-        "J",
-        "energy removed by the time integration (numerical dissipation): work input minus "
-        "energy change, physical dissipation and bit work, over [0, t_reached]",
-    ),
-    "n_impacts": (
-        "n_impacts",
-        "1",
-        "number of wall impacts (new contact patches along the string)",
-    ),
-    "max_contact_force": (
-        "max_contact_force",
-        "N",
-        "largest wall normal force of one node over x and t (a force per node: "
-        "mesh-dependent, see max_line_load)",
-    ),
-    "max_line_load": (
-        "max_line_load",
-        "N m-1",
-        "largest wall normal force per unit length over x and t (nodal force over its "
-        "tributary length; mesh-converged only where the contact is distributed, not at "
-        "a lift-off edge)",
-    ),
-    "max_wall_force": (
-        "max_wall_force",
-        "N",
-        "largest total wall normal force (sum over the string) over t",
-    ),
-    "mean_wall_force": (
-        "mean_wall_force",
-        "N",
-        "time mean of the total wall normal force (sum over the string)",
-    ),
-    "contact_fraction": (
-        "contact_fraction",
-        "1",
-        "time mean of the fraction of nodes touching the wall",
-    ),
-    "min_step": ("min_step", "s", "smallest accepted time step"),
-    "max_step": ("max_step", "s", "largest accepted time step"),
-}
+#: The per-realisation scalars: name → (result attribute, units, long_name), from the one
+#: table of :mod:`drillsim.quantities`.
+_SCALARS = {q.name: (q.attribute, q.units, q.long_name) for q in SCALARS}
 _STEP_COUNTS = {
     "n_steps": "accepted time steps",
     "n_iterations": "iterations of the step equations",

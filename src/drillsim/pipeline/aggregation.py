@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from drillsim import quantities
 from drillsim.pipeline.grids import (
     CELL_DECIMALS,
     CELLS_DIR,
@@ -26,40 +27,11 @@ if TYPE_CHECKING:
 STATUS_NOT_SIMULATED = -1
 
 
-#: Per-realisation scalar variables of a cell file that the aggregated maps keep.
-SCALAR_VARIABLES: tuple[str, ...] = (
-    "rop",
-    "efficiency",
-    "max_von_mises",
-    "max_von_mises_x",
-    "max_von_mises_t",
-    "mean_bit_velocity",
-    "off_rock_fraction",
-    "status",
-    "failure_reason",
-    "alpha_br",
-    "gamma_br",
-    "mu_br",
-    "energy_residual",
-    "work_input",
-    "n_impacts",
-    "max_contact_force",
-    "max_line_load",
-    "max_wall_force",
-    "mean_wall_force",
-    "t_reached",
-)
-
-#: Variables of a cell file that describe the run rather than observe the drilling: kept
-#: as they are for a failed realisation, whose observables the maps set to NaN.
-RUN_VARIABLES: tuple[str, ...] = (
-    "status",
-    "failure_reason",
-    "alpha_br",
-    "gamma_br",
-    "mu_br",
-    "t_reached",
-)
+#: Per-realisation scalar variables of a cell file that the aggregated maps keep, and those
+#: that describe the run (kept for a failed realisation, whose observables the maps set to
+#: NaN): from the one table of :mod:`drillsim.quantities`.
+SCALAR_VARIABLES: tuple[str, ...] = quantities.map_variables()
+RUN_VARIABLES: tuple[str, ...] = quantities.run_variables()
 
 
 def _open(path) -> xr.Dataset:

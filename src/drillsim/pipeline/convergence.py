@@ -31,7 +31,13 @@ def convergence_cells(plan: StudyPlan, optima: Mapping[str, Any]) -> list[tuple[
 
 
 def convergence_study(
-    stochastic, cells: Sequence[tuple[Cell, str]], rel_tol: float = 0.01, confidence: float = 0.95
+    stochastic,
+    cells: Sequence[tuple[Cell, str]],
+    rel_tol: float = 0.01,
+    confidence: float = 0.95,
+    rop_resolution: float = 0.5 * M_PER_H,
+    uts: float | None = None,
+    p_risk: float = 0.10,
 ):
     """Monte Carlo convergence conv(N) of the ROP at the given cells.
 
@@ -44,6 +50,18 @@ def convergence_study(
     rel_tol, confidence : float
         As in :func:`drillsim.analysis.statistics.convergence_verdict` and
         :func:`~drillsim.analysis.statistics.convergence_curve`.
+    rop_resolution : float
+        The decision's resolution of E[ROP], m/s.
+    uts, p_risk : float
+        The structural limit (Pa) and the accepted risk of the chance constraint (no
+        constraint check when ``uts`` is None).
+
+    The verdict ``converged`` is judged against what the decision needs: the half-width
+    of the interval on E[ROP] is at most half the rop resolution (so a difference of one
+    resolution between cells is resolved), and the Wilson interval of
+    P(UTS − max σ_VM ≥ 0) lies on one side of 1 − P_risk (the cell's feasibility is
+    settled); ``reason`` says which fails. conv(N)'s relative change over the last half
+    of N is reported beside it.
 
     Returns
     -------
@@ -61,8 +79,10 @@ def convergence_study(
     from drillsim.analysis.optima import failed_realisations
     from drillsim.analysis.statistics import (
         ConvergenceCurve,
+        constraint_met,
         convergence_curve,
         convergence_verdict,
+        wilson_interval,
     )
 
     curves, verdicts = [], []
@@ -80,6 +100,28 @@ def convergence_study(
             )
         verdict = convergence_verdict(curve, rel_tol) if curve.conv.size >= 2 else None
         curves.append(curve)
+        half_width = (
+            0.5 * float(curve.running_mean_high[-1] - curve.running_mean_low[-1])
+            if curve.conv.size >= 2
+            else math.nan
+        )
+        reasons = []
+        if not half_width <= 0.5 * rop_resolution:
+            reasons.append(
+                f"E[ROP] ± {half_width / M_PER_H:.3g} m/h is wider than half the resolution "
+                f"({0.5 * rop_resolution / M_PER_H:.3g} m/h)"
+            )
+        p_low = p_high = math.nan
+        if uts is not None:
+            failed = failed_realisations(selected).values
+            met = constraint_met(selected["max_von_mises"].values, uts) & ~failed
+            low, high = wilson_interval(int(met.sum()), int(met.size), confidence)
+            p_low, p_high = float(low), float(high)
+            if p_low < 1.0 - p_risk <= p_high:
+                reasons.append(
+                    f"P(constraint met) in [{p_low:.3f}, {p_high:.3f}] straddles "
+                    f"1 - P_risk = {1.0 - p_risk:g}: feasibility not settled"
+                )
         verdicts.append(
             {
                 "cell": str(cell),
@@ -90,7 +132,15 @@ def convergence_study(
                 "n_excluded": curve.n_excluded,
                 "relative_change": verdict.relative_change if verdict else math.nan,
                 "rel_tol": float(rel_tol),
-                "converged": bool(verdict.converged) if verdict else False,
+                "conv_converged": bool(verdict.converged) if verdict else False,
+                "mean_rop_half_width_m_per_h": half_width / M_PER_H,
+                "rop_resolution_m_per_h": rop_resolution / M_PER_H,
+                "p_constraint_low": p_low,
+                "p_constraint_high": p_high,
+                "converged": bool(verdict is not None and not reasons),
+                "reason": "; ".join(reasons)
+                if verdict is not None
+                else "fewer than 2 successful realisations",
                 "conv_m_per_h": float(curve.conv[-1] / M_PER_H) if curve.conv.size else math.nan,
                 "mean_rop_m_per_h": (
                     float(curve.running_mean[-1] / M_PER_H) if curve.conv.size else math.nan
@@ -178,7 +228,13 @@ CONVERGENCE_FIELDS: tuple[str, ...] = (
     "n_excluded",
     "relative_change",
     "rel_tol",
+    "conv_converged",
+    "mean_rop_half_width_m_per_h",
+    "rop_resolution_m_per_h",
+    "p_constraint_low",
+    "p_constraint_high",
     "converged",
+    "reason",
     "conv_m_per_h",
     "mean_rop_m_per_h",
 )

@@ -217,6 +217,8 @@ class StudyPlan:
         optimum, always).
     convergence_rel_tol : float
         Tolerance of the convergence verdict.
+    rop_resolution, efficiency_resolution : float
+        Practical resolutions of the decisions: m/s, and a fraction.
     """
 
     efficiency_window: Window
@@ -229,6 +231,8 @@ class StudyPlan:
     efficiency_stress_limit: bool
     convergence_cells: tuple[Cell, ...]
     convergence_rel_tol: float
+    rop_resolution: float = 0.5 * M_PER_H
+    efficiency_resolution: float = 0.01
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> StudyPlan:
@@ -269,6 +273,8 @@ class StudyPlan:
             efficiency_stress_limit=bool(study["efficiency_stress_limit"]),
             convergence_cells=tuple(convergence_cells),
             convergence_rel_tol=float(study["convergence_rel_tol"]),
+            rop_resolution=float(study["rop_resolution_m_per_h"]) * M_PER_H,
+            efficiency_resolution=float(study["efficiency_resolution"]),
         )
 
     @property

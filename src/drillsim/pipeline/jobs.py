@@ -116,6 +116,11 @@ REGIME_SECONDS = {"static": 1.0, "straight": 3.0}
 #: run on a loaded machine, against 15-60 s with the objective strains).
 LITERAL_STRAIN_FACTOR = 10.0
 
+#: The same factor as measured on one machine (11–12 core-s per simulated second with the
+#: paper's physics against 3.6 for the straight start with the objective strains, issue 19):
+#: for estimates of a study's cost, not for time limits.
+LITERAL_STRAIN_MEASURED = 3.2
+
 
 #: Start-up budget of every job, s: interpreter, imports, numba cache load or compile (≈ 5 s
 #: cold), and on a cluster the job's own Snakemake start (≈ 5–10 s, BENCHMARKS.md "Cluster").
@@ -139,7 +144,7 @@ JOB_MEMORY_MB = {"model": 1000, "cell": 1000, "aggregate": 1000, "post": 1000}
 FIXED_RUNTIME_MINUTES = {"model": 5, "aggregate": 10, "post": 5}
 
 
-def simulation_seconds(config: Mapping[str, Any], batch: int) -> float:
+def simulation_seconds(config: Mapping[str, Any], batch: int, expected: bool = False) -> float:
     """Estimated wall time (s) of simulating ``batch`` realisations of one cell, one core.
 
     ``t_final`` × ``batch`` × :data:`REGIME_SECONDS` of the start (× :data:`LITERAL_STRAIN_FACTOR`
@@ -151,8 +156,10 @@ def simulation_seconds(config: Mapping[str, Any], batch: int) -> float:
     parameters = ModelParameters.from_dict(config.get("model"))
     per_second = REGIME_SECONDS[parameters.initial_state]
     if parameters.strain_measure == "literal":
-        per_second *= LITERAL_STRAIN_FACTOR
+        per_second *= LITERAL_STRAIN_MEASURED if expected else LITERAL_STRAIN_FACTOR
     scale = max(1.0, parameters.n_elements / 500) * max(1.0, parameters.reduced_basis.n_modes / 49)
+    # Steps ∝ tol^(-1/3) (BENCHMARKS.md, step tolerance); the cost model is of 1e-7.
+    scale *= max(1.0, (1.0e-7 / settings.step_tolerance) ** (1.0 / 3.0))
     if settings.step_control == "fixed":
         scale *= max(1.0, 2.0e-4 / settings.time_step)
     return settings.t_final * per_second * batch * scale

@@ -43,9 +43,15 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
             plan.uts,
             objective="efficiency",
             enforce_stress_limit=plan.efficiency_stress_limit,
+            resolution=plan.efficiency_resolution,
         ),
         "deterministic_rop_optimum": attempt(
-            deterministic_optimum, rop, plan.uts, objective="rop", enforce_stress_limit=True
+            deterministic_optimum,
+            rop,
+            plan.uts,
+            objective="rop",
+            enforce_stress_limit=True,
+            resolution=plan.rop_resolution,
         ),
         "robust_rop_optimum": attempt(
             robust_optimum,
@@ -53,6 +59,7 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
             p_risk=plan.p_risk,
             samples=stochastic,
             confidence=plan.confidence,
+            resolution=plan.rop_resolution,
         ),
         "settings": {
             "uts_pa": plan.uts,
@@ -60,6 +67,8 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
             "confidence": plan.confidence,
             "n_realizations": plan.n_realizations,
             "efficiency_stress_limit": plan.efficiency_stress_limit,
+            "rop_resolution_m_per_h": plan.rop_resolution / M_PER_H,
+            "efficiency_resolution": plan.efficiency_resolution,
         },
     }
 
@@ -106,7 +115,8 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
                 "interval_display": "",
                 "constraint": f"UTS - max von Mises = {entry['stress_margin'] / MPA:.1f} MPa"
                 + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
-                "verdict": f"{entry['n_feasible']} of {entry['n_cells']} cells feasible",
+                "verdict": decision_text(entry, entry["objective"])
+                + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
             }
         )
     entry = optima["robust_rop_optimum"]
@@ -133,17 +143,39 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
                 "constraint": f"P(UTS - max von Mises >= 0) = {best['p_constraint']:.3f} "
                 f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}]"
                 f" >= {1 - entry['p_risk']:g}",
-                "verdict": f"{entry['verdict']}"
+                "verdict": decision_text(entry, "mean_rop")
+                + "; stress limit "
                 + (
-                    ""
-                    if entry.get("paired_decisive") is None
-                    else "; paired with the runner-up: "
-                    + ("decisive" if entry["paired_decisive"] else "not decisive")
+                    "met with confidence"
+                    if entry["constraint_met_with_confidence"]
+                    else f"NOT met with confidence (Wilson lower bound "
+                    f"{best['p_constraint_low']:.3f} < {1 - entry['p_risk']:g})"
                 )
                 + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
             }
         )
     return rows
+
+
+def decision_text(entry: Mapping[str, Any], objective: str) -> str:
+    """The optimum against its runner-up: verdict, difference, interval, resolution."""
+    from drillsim.analysis.decisions import describe
+
+    if objective == "efficiency":
+        name, unit, factor = "efficiency", "percentage points", 0.01
+    else:
+        name, unit, factor = ("E[ROP]" if objective == "mean_rop" else "rop"), "m/h", M_PER_H
+
+    def number(key, default):
+        value = entry.get(key, default)
+        return math.nan if value is None else float(value)
+
+    difference = number("difference", math.nan)
+    low = number("difference_low", difference)
+    high = number("difference_high", difference)
+    return "against the runner-up: " + describe(
+        name, unit, factor, difference, low, high, entry.get("resolution", 0.0), entry["decision"]
+    )
 
 
 def comparison_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:

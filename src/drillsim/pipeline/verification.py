@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from drillsim import quantities
 from drillsim.analysis.verification import CONVERGED
 from drillsim.config import ModelParameters, config_section
 from drillsim.pipeline import jobs
 from drillsim.pipeline.grids import CELLS_DIR, Cell, StudyPlan
-from drillsim.units import M_PER_H, MPA
 
 #: Where the verification runs and tables live.
 VERIFICATION_DIR = "results/verification"
@@ -35,14 +35,25 @@ VERIFICATION_DIR = "results/verification"
 #: The checks, in report order, with the prefix of their level names.
 CHECKS = {"step_tolerance": "step", "reduced_basis": "basis", "mesh": "mesh"}
 
-#: Observables verified: name → (unit, display unit factor, display unit, long name).
+#: Observables verified: name → (unit, display unit factor, display unit, long name), from
+#: the one table of :mod:`drillsim.quantities`.
+VERIFIED = (
+    "rop",
+    "efficiency",
+    "max_von_mises",
+    "max_line_load",
+    "max_wall_force",
+    "mean_wall_force",
+    *quantities.DRILLING_INDICES,
+)
 OBSERVABLES = {
-    "rop": ("m s-1", M_PER_H, "m/h", "rate of penetration"),
-    "efficiency": ("1", 1.0, "", "drilling efficiency"),
-    "max_von_mises": ("Pa", MPA, "MPa", "maximum von Mises stress"),
-    "max_line_load": ("N m-1", 1e3, "kN/m", "largest wall line load"),
-    "max_wall_force": ("N", 1e3, "kN", "largest total wall force"),
-    "mean_wall_force": ("N", 1e3, "kN", "mean total wall force"),
+    name: (
+        quantities.BY_NAME[name].units,
+        quantities.BY_NAME[name].factor,
+        quantities.BY_NAME[name].display,
+        quantities.BY_NAME[name].long_name,
+    )
+    for name in VERIFIED
 }
 
 #: The observables the accuracy rule is about (the others are reported, not ruled on).

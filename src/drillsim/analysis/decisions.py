@@ -1,0 +1,48 @@
+"""Verdicts with effect sizes: is the optimum better than the runner-up by enough to matter?
+
+A verdict compares the difference of the objective between the optimum and the runner-up
+with its interval (Monte Carlo, and the discretisation error when known) and with a
+*practical resolution*, the smallest difference worth acting on (a config value:
+``study.rop_resolution_m_per_h``, ``study.efficiency_resolution``):
+
+- ``not distinguishable``: the difference is below the resolution, whatever its interval;
+- ``decisive``: at least the resolution, and its interval lies above zero;
+- ``not decisive``: at least the resolution, but its interval reaches zero.
+"""
+
+from __future__ import annotations
+
+import math
+
+NOT_DISTINGUISHABLE, DECISIVE, NOT_DECISIVE = "not distinguishable", "decisive", "not decisive"
+
+
+def decision(difference: float, low: float, high: float, resolution: float) -> str:
+    """The verdict on a difference (optimum − runner-up ≥ 0) with its interval [low, high]
+    (equal to the difference for a deterministic comparison)."""
+    if not math.isfinite(difference):
+        return NOT_DECISIVE
+    if abs(difference) < resolution:
+        return NOT_DISTINGUISHABLE
+    if math.isfinite(low) and low > 0.0:
+        return DECISIVE
+    return NOT_DECISIVE
+
+
+def widened(low: float, high: float, discretisation: float) -> tuple[float, float]:
+    """An interval widened on both sides by a discretisation error bound (≥ 0)."""
+    return low - discretisation, high + discretisation
+
+
+def describe(name: str, unit: str, factor: float, difference: float, low: float,
+             high: float, resolution: float, verdict: str) -> str:  # fmt: skip
+    """One line: the verdict with the difference, its interval and the resolution."""
+    if not math.isfinite(difference):
+        return f"{verdict} (no runner-up)"
+    interval = (
+        "" if low == high else f" [{low / factor:.3g}, {high / factor:.3g}]"
+    )  # fmt: skip
+    return (
+        f"{verdict}: {name} difference {difference / factor:.3g}{interval} {unit} "
+        f"against a resolution of {resolution / factor:.3g} {unit}"
+    )

@@ -1,0 +1,245 @@
+"""The one table of the per-realisation scalars of a run: name, unit, meaning, use.
+
+Every scalar a cell file holds per realisation is defined here once, with its CF
+``units`` and ``long_name``, its role (a bit-rock ``parameter``, a fact of the ``run``, or
+an ``observable`` of the drilling, set to NaN in the maps when the run failed), whether the
+aggregated maps keep it, whether the Monte Carlo statistics give its mean and interval per
+cell, and its display unit. The writer of the cell files (:mod:`drillsim.io.files`), the
+maps (:mod:`drillsim.pipeline.aggregation`), the statistics
+(:func:`drillsim.analysis.optima.cell_statistics`), the verification and the report read
+their lists from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from drillsim.units import KN, M_PER_H, MPA
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """One per-realisation scalar.
+
+    Attributes
+    ----------
+    name : str
+        Variable name in the cell files and maps.
+    attribute : str
+        Attribute of :class:`drillsim.dynamics.simulate.SimulationResult`.
+    units : str
+        CF units (SI).
+    long_name : str
+    role : str
+        ``parameter``, ``run`` or ``observable``.
+    in_maps : bool
+        Kept by the stochastic and deterministic maps.
+    statistics : bool
+        Monte Carlo mean and interval per cell (``mean_<name>``, ``mean_<name>_low``,
+        ``mean_<name>_high`` in statistics.nc).
+    factor, display : float, str
+        Display unit: value / factor in ``display``.
+    """
+
+    name: str
+    attribute: str
+    units: str
+    long_name: str
+    role: str = "observable"
+    in_maps: bool = True
+    statistics: bool = False
+    factor: float = 1.0
+    display: str = ""
+
+
+SCALARS: tuple[Quantity, ...] = (
+    Quantity(
+        "alpha_br", "alpha", "s m-1", "bit-rock rate of change of force alpha_BR", "parameter"
+    ),
+    Quantity("gamma_br", "gamma", "N", "bit-rock limit force Gamma_BR", "parameter"),
+    Quantity("mu_br", "mu", "1", "bit-rock friction coefficient mu_BR", "parameter"),
+    Quantity(
+        "t_reached",
+        "t_reached",
+        "s",
+        "end of the integrated time (t_final, or the failure time of a failed run)",
+        "run",
+    ),
+    Quantity(
+        "rop",
+        "rop",
+        "m s-1",
+        "rate of penetration, time mean of the positive bit velocity (eq. 23)",
+        factor=M_PER_H,
+        display="m/h",
+    ),
+    Quantity(
+        "efficiency",
+        "efficiency",
+        "1",
+        "drilling efficiency, output over input work (eq. 12)",
+        statistics=True,
+    ),
+    Quantity(
+        "max_von_mises",
+        "max_von_mises",
+        "Pa",
+        "maximum von Mises stress over x and t (eq. 24)",
+        statistics=True,
+        factor=MPA,
+        display="MPa",
+    ),
+    Quantity(
+        "max_von_mises_x", "max_von_mises_position", "m", "position of the maximum von Mises stress"
+    ),
+    Quantity("max_von_mises_t", "max_von_mises_time", "s", "time of the maximum von Mises stress"),
+    Quantity("mean_bit_velocity", "mean_bit_velocity", "m s-1", "time mean of the bit velocity"),
+    Quantity(
+        "off_rock_fraction",
+        "off_rock_fraction",
+        "1",
+        "bit-bounce fraction: fraction of the window with the bit off the rock",
+        statistics=True,
+    ),
+    Quantity(
+        "stick_slip_severity",
+        "stick_slip_severity",
+        "1",
+        "stick-slip severity (max - min bit speed) / (2 Omega) over the window",
+        statistics=True,
+    ),
+    Quantity(
+        "stuck_fraction",
+        "stuck_fraction",
+        "1",
+        "fraction of the window with the bit turning slower than stick_threshold x Omega",
+        statistics=True,
+    ),
+    Quantity(
+        "lateral_velocity_rms",
+        "lateral_velocity_rms",
+        "m s-1",
+        "lateral vibration level: root mean square over the string and the window of the "
+        "lateral speed sqrt(v'^2 + w'^2)",
+        statistics=True,
+        factor=1e-3,
+        display="mm/s",
+    ),
+    Quantity(
+        "mechanical_specific_energy",
+        "mechanical_specific_energy",
+        "Pa",
+        "mechanical specific energy (Teale): energy delivered to the rock per volume "
+        "removed, int P_out dt / (pi R_bh^2 int u_bit+ dt)",
+        statistics=True,
+        factor=MPA,
+        display="MPa",
+    ),
+    Quantity("work_input", "work_input", "J", "work of the drive force and torque", in_maps=True),
+    Quantity("work_bit", "work_bit", "J", "work done on the rock by the bit", in_maps=False),
+    Quantity(
+        "energy_change",
+        "energy_change",
+        "J",
+        "change of kinetic, strain, gravity and contact energy",
+        in_maps=False,
+    ),
+    Quantity(
+        "damping_dissipation",
+        "damping_dissipation",
+        "J",
+        "energy dissipated by the viscous damping",
+        in_maps=False,
+    ),
+    Quantity(
+        "contact_dissipation",
+        "contact_dissipation",
+        "J",
+        "energy dissipated by wall impact damping and friction",
+        in_maps=False,
+    ),
+    Quantity(
+        "energy_residual",
+        "energy_residual",
+        "J",
+        "energy removed by the time integration (numerical dissipation): work input minus "
+        "energy change, physical dissipation and bit work, over [0, t_reached]",
+    ),
+    Quantity(
+        "n_impacts",
+        "n_impacts",
+        "1",
+        "number of wall impacts (new contact patches along the string)",
+    ),
+    Quantity(
+        "max_contact_force",
+        "max_contact_force",
+        "N",
+        "largest wall normal force of one node over x and t (a force per node: "
+        "mesh-dependent, see max_line_load)",
+        factor=KN,
+        display="kN",
+    ),
+    Quantity(
+        "max_line_load",
+        "max_line_load",
+        "N m-1",
+        "largest wall normal force per unit length over x and t (nodal force over its "
+        "tributary length; mesh-converged only where the contact is distributed, not at "
+        "a lift-off edge)",
+        factor=KN,
+        display="kN/m",
+    ),
+    Quantity(
+        "max_wall_force",
+        "max_wall_force",
+        "N",
+        "largest total wall normal force (sum over the string) over t",
+        factor=KN,
+        display="kN",
+    ),
+    Quantity(
+        "mean_wall_force",
+        "mean_wall_force",
+        "N",
+        "time mean of the total wall normal force (sum over the string)",
+        factor=KN,
+        display="kN",
+    ),
+    Quantity(
+        "contact_fraction",
+        "contact_fraction",
+        "1",
+        "time mean of the fraction of nodes touching the wall",
+        in_maps=False,
+    ),
+    Quantity("min_step", "min_step", "s", "smallest accepted time step", "run", in_maps=False),
+    Quantity("max_step", "max_step", "s", "largest accepted time step", "run", in_maps=False),
+)
+
+BY_NAME = {q.name: q for q in SCALARS}
+
+#: The drilling indices (issue 20): reported with their Monte Carlo means and intervals.
+DRILLING_INDICES: tuple[str, ...] = (
+    "stick_slip_severity",
+    "stuck_fraction",
+    "off_rock_fraction",
+    "lateral_velocity_rms",
+    "mechanical_specific_energy",
+)
+
+
+def map_variables() -> tuple[str, ...]:
+    """The per-realisation scalars the maps keep (with ``status``, ``failure_reason``)."""
+    return tuple(q.name for q in SCALARS if q.in_maps) + ("status", "failure_reason")
+
+
+def run_variables() -> tuple[str, ...]:
+    """Scalars that describe the run rather than observe the drilling (kept for a failed
+    realisation, whose observables the maps set to NaN)."""
+    return tuple(q.name for q in SCALARS if q.role != "observable") + ("status", "failure_reason")
+
+
+def statistics_variables() -> tuple[str, ...]:
+    """Observables whose Monte Carlo mean and interval statistics.nc gives per cell."""
+    return tuple(q.name for q in SCALARS if q.statistics)
