@@ -14,14 +14,10 @@ import pytest
 from drillsim.config import ConfigError, ModelParameters, SimulationSettings
 from drillsim.dynamics.integrator import integrate_realisation
 from drillsim.dynamics.records import (
-    INTEGRALS,
     R_FIRST_ENERGY,
     R_LAST_ENERGY,
     R_STATUS,
-    RUN,
-    SERIES,
-    STATION_SCALARS,
-    STATION_SERIES,
+    empty_outputs,
 )
 from drillsim.dynamics.simulate import (
     STATUS_FAILED,
@@ -111,15 +107,7 @@ def _energy_drift(model, dt, duration=0.1):
 
 
 def _outputs(system, control):
-    n_st = system.station_nodes.size
-    return (
-        np.full((len(SERIES), control.n_out), np.nan),
-        np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
-        np.zeros((len(STATION_SCALARS), n_st)),
-        np.zeros(len(INTEGRALS)),
-        np.zeros(len(INTEGRALS)),
-        np.zeros(len(RUN)),
-    )
+    return empty_outputs(control, system.station_nodes.size)
 
 
 def test_conservative_model_has_every_mode_family(conservative_model):

@@ -15,13 +15,10 @@ from scipy.integrate import solve_ivp
 from drillsim.config import ConfigError, ModelParameters, SimulationSettings
 from drillsim.dynamics.integrator import integrate_realisation
 from drillsim.dynamics.records import (
-    INTEGRALS,
     RUN,
-    SERIES,
     SS_CONTACT_TIME,
     ST_W,
-    STATION_SCALARS,
-    STATION_SERIES,
+    empty_outputs,
 )
 from drillsim.dynamics.simulate import (
     STATUS_FAILED,
@@ -137,15 +134,7 @@ def drop_run(drop_model):
     )
     system = reduced_system(drop_model, 0.0, 0.0, settings)
     control = step_control(settings)
-    n_st = system.station_nodes.size
-    outputs = (
-        np.full((len(SERIES), control.n_out), np.nan),
-        np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
-        np.zeros((len(STATION_SCALARS), n_st)),
-        np.zeros(len(INTEGRALS)),
-        np.zeros(len(INTEGRALS)),
-        np.zeros(len(RUN)),
-    )
+    outputs = empty_outputs(control, system.station_nodes.size)
     q0 = np.zeros(drop_model.basis.size)
     integrate_realisation(
         system, control, 400.0, 0.0, 0.4, q0, _drop_velocity(drop_model), *outputs
@@ -329,15 +318,7 @@ def conservative_straight():
 
 
 def _integrate(system, control, model):
-    n_st = system.station_nodes.size
-    outputs = (
-        np.full((len(SERIES), control.n_out), np.nan),
-        np.full((len(STATION_SERIES), control.n_out, n_st), np.nan),
-        np.zeros((len(STATION_SCALARS), n_st)),
-        np.zeros(len(INTEGRALS)),
-        np.zeros(len(INTEGRALS)),
-        np.zeros(len(RUN)),
-    )
+    outputs = empty_outputs(control, system.station_nodes.size)
     q0 = np.zeros(model.basis.size)
     integrate_realisation(system, control, 400.0, 30e3, 0.4, q0, q0, *outputs)
     return outputs
