@@ -280,3 +280,13 @@ def test_a_signalled_cell_command_writes_nothing_and_says_so(
     assert f"drillsim: error: {word}, nothing written" in err
     assert "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["model.nc", "run.yaml"]
+
+
+def test_a_truncated_model_file_is_one_line(tmp_path):
+    # Issue 20: a truncated model file gave a raw HDF error.
+    from drillsim.io.files import load_model
+
+    broken = tmp_path / "model.nc"
+    broken.write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 64)
+    with pytest.raises(ValueError, match=r"model.nc: unreadable model file \(.*\); delete it"):
+        load_model(broken)

@@ -165,8 +165,16 @@ def load_model(path: str | os.PathLike) -> DrillstringModel:
         parameters, or its arrays do not fit the rebuilt mesh.
     """
     path = Path(path)
-    with xr.open_dataset(path, engine="netcdf4") as opened:
-        dataset = opened.load()
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as opened:
+            dataset = opened.load()
+    except FileNotFoundError:
+        raise
+    except Exception as exc:  # netCDF4/HDF5 raise OSError, RuntimeError, ValueError, ...
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ValueError(
+            f"{path}: unreadable model file ({first}); delete it and rerun to rebuild it"
+        ) from None
     if dataset.attrs.get("drillsim_file_kind") != MODEL_FILE_KIND:
         raise ValueError(
             f"{path}: not a drillsim model file (no drillsim_file_kind = "
