@@ -63,8 +63,11 @@ def test_the_tiny_study_through_slurm_gives_the_local_numbers(completed, tmp_pat
     # Every job but the local `all` and `plots` went to SLURM, as one sbatch job each.
     submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", text)
     jobs = job_stats(text)
-    assert len(submitted) == sum(jobs.values()) - jobs["all"] - jobs.get("plots", 0) == 25
+    # 25 of the study, 14 of its verification (3 models, 10 runs, the rule).
+    assert len(submitted) == sum(jobs.values()) - jobs["all"] - jobs.get("plots", 0) == 39
     assert all((workdir / name).is_file() for name in OUTPUTS)
     assert_every_netcdf_opens(workdir)
-    assert assert_same_numbers(completed, workdir) == 1 + 7 + 8 + 4 + 1
+    # The model, 7 nominal and 8 block files, 4 maps, the convergence, and the
+    # verification's 3 models, 10 runs and its dataset.
+    assert assert_same_numbers(completed, workdir) == 1 + 7 + 8 + 4 + 1 + 3 + 10 + 1
     assert planned_jobs(workdir) == {}

@@ -25,7 +25,7 @@ from drillsim.model.build import build_model
 from drillsim.dynamics.simulate import simulate
 state = sys.argv[1]
 model = build_model(ModelParameters.from_dict({"n_elements": 12, "initial_state": state,
-    "reduced_basis": {"n_modes": 10}}))
+    "reduced_basis": {"n_modes": 10, "axial_torsional_cutoff_hz": None}}))
 r = simulate(model, 35 / 3600, 6.283185307179586, SimulationSettings(t_final=0.08, output_stride=10))
 print(json.dumps({k: float(getattr(r, k)[0]) for k in
     ("rop", "efficiency", "max_von_mises", "energy_residual", "work_input", "n_impacts")}
@@ -53,7 +53,10 @@ def test_compiled_loop_matches_interpreted_reference(state):
     if state == "straight":
         assert compiled["n_impacts"] > 0
     for name in ("rop", "efficiency", "max_von_mises", "work_input"):
-        assert compiled[name] == pytest.approx(reference[name], rel=1e-9), name
+        # A bouncing pipe amplifies round-off (LLVM's and numpy's sums differ in the last
+        # bits): 1.6e-9 on the efficiency of the straight start measured; 1e-9 at rest.
+        tolerance = 1e-9 if state == "static" else 1e-8
+        assert compiled[name] == pytest.approx(reference[name], rel=tolerance), name
     # The residual is a small difference of the audit's terms: compared on their scale.
     assert abs(compiled["energy_residual"] - reference["energy_residual"]) <= 1e-9 * abs(
         reference["work_input"]

@@ -84,8 +84,9 @@ def cache_base() -> Path:
 
 
 def is_compiled(directory: str) -> bool:
-    """Whether a cache directory already holds compiled kernels (numba's index files)."""
-    return bool(directory) and any(Path(directory).rglob("*.nbi"))
+    """Whether a cache directory already holds the compiled step loop (numba's index file
+    of ``integrate_realisation``; building a model compiles other kernels first)."""
+    return bool(directory) and any(Path(directory).rglob("*integrate_realisation*.nbi"))
 
 
 def configure() -> str:
