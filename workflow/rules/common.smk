@@ -79,6 +79,14 @@ def script_source(name):
     )
 
 
+def job_config_file(text):
+    """The path of a file holding a job's config (one-line YAML), written once per content
+    under .drillsim/jobs/ (named by its sha256): the job commands pass this path, so that a
+    failed job's command line is short; the text stays a param, which reruns the job when
+    it changes."""
+    return jobs.job_config_file(text, os.path.join(".drillsim", "jobs"))
+
+
 # What each kind of job depends on, as one-line YAML (also its params: a change reruns it).
 MODEL_CONFIG = jobs.job_config_text({"model": jobs.model_section(config)})
 NOMINAL_CONFIG = jobs.job_config_text(jobs.nominal_job_config(config))

@@ -8,6 +8,7 @@ rule model:
         # The whole model section (piped to the command) and the physics source: a change
         # of either rebuilds the model, hence (newer input) reruns every cell.
         config=MODEL_CONFIG,
+        config_file=job_config_file(MODEL_CONFIG),
         source=PHYSICS_SOURCE,
     log:
         "logs/model.log",
@@ -20,4 +21,4 @@ rule model:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | drillsim model /dev/stdin --out {output} > {log} 2>&1"
+        "drillsim model {params.config_file} --out {output} > {log} 2>&1"

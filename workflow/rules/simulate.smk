@@ -4,6 +4,8 @@
 # the simulation settings and physics source for every cell; the laws, seed, design and
 # the block's realisation range for a block -- never n_realizations (raising it only adds
 # blocks; the lhs design is the exception, see drillsim.pipeline.jobs.block_job_config).
+# The command gets that config by path (.drillsim/jobs/<sha256>.yaml, written once per
+# content), so that a failed job's command line is one short line.
 # A block job integrates `threads` realisations at once (one per core, bit-identical
 # whatever the number): 1 by default, where jobs side by side fill the cores; on a
 # cluster `--set-threads simulate_block=8` gives each block job 8 cores.
@@ -16,6 +18,7 @@ rule simulate_nominal:
         f"results/cells/{CELL}/nominal.nc",
     params:
         config=NOMINAL_CONFIG,
+        config_file=job_config_file(NOMINAL_CONFIG),
         source=PHYSICS_SOURCE,
     log:
         f"logs/cells/{CELL}/nominal.log",
@@ -28,7 +31,7 @@ rule simulate_nominal:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
+        "drillsim cell {params.config_file} --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm --out {output} > {log} 2>&1"
 
 
@@ -39,6 +42,7 @@ rule simulate_block:
         f"results/cells/{CELL}/block~{{block}}.nc",
     params:
         config=BLOCK_CONFIG,
+        config_file=job_config_file(BLOCK_CONFIG),
         realizations=block_range,
         source=PHYSICS_SOURCE,
     log:
@@ -52,6 +56,6 @@ rule simulate_block:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
+        "drillsim cell {params.config_file} --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
         " --realizations {params.realizations} --threads {threads} --out {output} > {log} 2>&1"

@@ -18,6 +18,7 @@ rule verification_model:
         "results/verification/{level}/model.nc",
     params:
         config=lambda wildcards: VERIFY_MODEL_CONFIG[wildcards.level],
+        config_file=lambda wildcards: job_config_file(VERIFY_MODEL_CONFIG[wildcards.level]),
         source=PHYSICS_SOURCE,
     log:
         "logs/verification/{level}/model.log",
@@ -30,7 +31,7 @@ rule verification_model:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | drillsim model /dev/stdin --out {output} > {log} 2>&1"
+        "drillsim model {params.config_file} --out {output} > {log} 2>&1"
 
 
 rule verification_nominal:
@@ -40,6 +41,7 @@ rule verification_nominal:
         f"results/verification/{{level}}/{CELL}/nominal.nc",
     params:
         config=lambda wildcards: VERIFY_NOMINAL_CONFIG[wildcards.level],
+        config_file=lambda wildcards: job_config_file(VERIFY_NOMINAL_CONFIG[wildcards.level]),
         source=PHYSICS_SOURCE,
     log:
         f"logs/verification/{{level}}/{CELL}/nominal.log",
@@ -52,7 +54,7 @@ rule verification_nominal:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
+        "drillsim cell {params.config_file} --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm --out {output} > {log} 2>&1"
 
 
@@ -63,6 +65,7 @@ rule verification_realizations:
         f"results/verification/{{level}}/{CELL}/realizations.nc",
     params:
         config=lambda wildcards: VERIFY_BLOCK_CONFIG[wildcards.level],
+        config_file=lambda wildcards: job_config_file(VERIFY_BLOCK_CONFIG[wildcards.level]),
         realizations=VERIFY_RANGE,
         source=PHYSICS_SOURCE,
     log:
@@ -78,7 +81,7 @@ rule verification_realizations:
     conda:
         CONDA_ENV
     shell:
-        "echo {params.config:q} | drillsim cell /dev/stdin --model {input.model}"
+        "drillsim cell {params.config_file} --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
         " --realizations {params.realizations} --out {output} > {log} 2>&1"
 

@@ -86,7 +86,8 @@ def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def job_config_text(data: Mapping[str, Any]) -> str:
-    """One-line YAML of a job's config (sorted keys): piped to ``drillsim cell /dev/stdin``.
+    """One-line YAML of a job's config (sorted keys), written by :func:`job_config_file`
+    and passed to ``drillsim cell`` by path.
 
     YAML rather than JSON because PyYAML reads JSON's ``1e-06`` as a string; its own
     dump (``1.0e-06``) reads back as the same float.
@@ -96,6 +97,19 @@ def job_config_text(data: Mapping[str, Any]) -> str:
     return yaml.safe_dump(
         _plain(data), sort_keys=True, default_flow_style=True, width=math.inf
     ).strip()
+
+
+def job_config_file(text: str, directory: str | os.PathLike) -> str:
+    """Write a job's config text to ``directory/<sha256>.yaml`` (atomically, once) and
+    return the path: the job commands pass a path, not the config itself."""
+    import hashlib
+
+    from drillsim.io.atomic import write_text_atomic
+
+    path = Path(directory) / f"{hashlib.sha256(text.encode()).hexdigest()[:16]}.yaml"
+    if not path.is_file():
+        write_text_atomic(text + "\n", path)
+    return str(path)
 
 
 def _plain(value):
