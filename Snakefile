@@ -54,3 +54,36 @@ rule all:
         rules.sensitivity.output,
         rules.plots.input,
         rules.summary.output,
+
+
+# The post-processing products: written by several jobs, kept as one set (a failed run
+# that rewrote some of them removes the older ones: drillsim.pipeline.damage).
+PRODUCTS = [
+    *rules.aggregate.output,
+    *rules.optimize.output,
+    *rules.convergence.output,
+    *(rules.verification.output if VERIFY_LEVELS else []),
+    *rules.sensitivity.output,
+    *rules.plots.input,
+    *rules.summary.output,
+]
+
+
+onsuccess:
+    print(
+        f"drillsim: done; the optima: {RESULTS}/optima.md, the report's tables: "
+        f"{RESULTS}/report/summary.html, the HTML report: `snakemake all --report "
+        f"{STUDY}-report.html{checks.configfile_arguments(workflow.overwrite_configfiles)}`",
+        file=sys.stderr,
+    )
+
+
+onerror:
+    _stale = damage.discard_stale_products(PRODUCTS, RUN_STARTED)
+    if _stale:
+        print(
+            f"drillsim: the run failed after rewriting part of {RESULTS}: removed "
+            f"{len(_stale)} older product(s) (maps, optima, tables, figures) so that "
+            "nothing stale sits beside the new ones; the next run rebuilds them",
+            file=sys.stderr,
+        )

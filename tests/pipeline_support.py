@@ -24,25 +24,28 @@ BIN = Path(sys.executable).parent
 SNAKEMAKE = BIN / "snakemake"
 PACKAGE = Path(drillsim.__file__).resolve().parent
 
+#: The tiny study's home (config/tiny.yaml: study.name defaults to the file's stem).
+TINY = "results/tiny"
+
 OUTPUTS = [
-    "results/model/model.nc",
-    "results/maps/deterministic.nc",
-    "results/maps/stochastic.nc",
-    "results/maps/statistics.nc",
-    "results/optima.json",
-    "results/optima.csv",
-    "results/optima.md",
-    "results/comparison.csv",
-    "results/comparison.md",
-    "results/convergence/convergence.nc",
-    "results/convergence/convergence.csv",
-    "results/convergence/verdict.csv",
-    "results/convergence/verdict.json",
-    "results/maps/sensitivity.nc",
-    "results/sensitivity.csv",
-    "results/sensitivity.md",
+    "results/tiny/model/model.nc",
+    "results/tiny/maps/deterministic.nc",
+    "results/tiny/maps/stochastic.nc",
+    "results/tiny/maps/statistics.nc",
+    "results/tiny/optima.json",
+    "results/tiny/optima.csv",
+    "results/tiny/optima.md",
+    "results/tiny/comparison.csv",
+    "results/tiny/comparison.md",
+    "results/tiny/convergence/convergence.nc",
+    "results/tiny/convergence/convergence.csv",
+    "results/tiny/convergence/verdict.csv",
+    "results/tiny/convergence/verdict.json",
+    "results/tiny/maps/sensitivity.nc",
+    "results/tiny/sensitivity.csv",
+    "results/tiny/sensitivity.md",
     *(
-        f"results/figures/{name}.png"
+        f"results/tiny/figures/{name}.png"
         for name in (
             "efficiency",
             "stress_margin",
@@ -55,9 +58,10 @@ OUTPUTS = [
             "sensitivity",
         )
     ),
-    "results/report/summary.rst",
-    "results/report/summary.html",
-    "results/report/provenance.rst",
+    "results/tiny/report/summary.rst",
+    "results/tiny/report/summary.html",
+    "results/tiny/report/provenance.rst",
+    "results/tiny/report/fingerprint.txt",
 ]
 
 
@@ -113,8 +117,8 @@ def planned_jobs(workdir: Path, config: str = "config/tiny.yaml") -> dict[str, i
 
 
 def result_files(workdir: Path) -> list[str]:
-    """Every NetCDF file under results/ (cells, model, maps, convergence), relative, sorted;
-    the writers' hidden temporary files left out."""
+    """Every NetCDF file under results/ (every study's cells, model, maps, convergence),
+    relative, sorted; the writers' hidden temporary files left out."""
     return sorted(
         str(p.relative_to(workdir))
         for p in (workdir / "results").rglob("*.nc")

@@ -24,6 +24,7 @@ import yaml
 from pipeline_support import (
     OUTPUTS,
     SNAKEMAKE,
+    TINY,
     assert_every_netcdf_opens,
     assert_same_numbers,
     default_interrupt_handling,
@@ -64,9 +65,13 @@ SNAKEMAKE_NOTICES = {SNAKEMAKE_CONFIG_NOTICE, SNAKEMAKE_PROFILE_NOTICE}
 pytestmark = pytest.mark.skipif(not SNAKEMAKE.exists(), reason="snakemake not installed")
 
 
-def write_variant(workdir, name, edit) -> str:
-    """config/<name>.yaml: tiny.yaml edited in place by ``edit(dict)``."""
+def write_variant(workdir, name, edit, study="tiny") -> str:
+    """config/<name>.yaml: tiny.yaml edited in place by ``edit(dict)``, of the study
+    ``study`` (default: the tiny study itself, as a user editing its config; None: the
+    file's own stem)."""
     data = yaml.safe_load((workdir / "config" / "tiny.yaml").read_text())
+    if study:
+        data.setdefault("study", {})["name"] = study
     edit(data)
     (workdir / "config" / f"{name}.yaml").write_text(yaml.safe_dump(data))
     return f"config/{name}.yaml"
@@ -83,22 +88,18 @@ def test_every_declared_output_exists(completed):
 
 def test_cell_files_and_logs(completed):
     workdir = completed
-    cells = sorted((workdir / "results" / "cells").glob("V0~*/Omega~*"))
+    cells = sorted((workdir / TINY / "cells").glob("V0~*/Omega~*"))
     assert len(cells) == TINY_CELLS["nominal"]
     assert all((c / "nominal.nc").is_file() for c in cells)
-    blocks = sorted((workdir / "results" / "cells").glob("V0~*/Omega~*/block~*.nc"))
+    blocks = sorted((workdir / TINY / "cells").glob("V0~*/Omega~*/block~*.nc"))
     assert len(blocks) == TINY_CELLS["stochastic"] * TINY_CELLS["blocks_per_cell"]
     with xr.open_dataset(blocks[0]) as block:
         assert block.sizes["realization"] == 2
         assert {"rop", "max_von_mises", "status", "alpha_br"} <= set(block.data_vars)
     log = (
-        workdir
-        / "logs"
-        / "cells"
-        / cells[0].relative_to(workdir / "results" / "cells")
-        / "nominal.log"
+        workdir / "logs" / "cells" / cells[0].relative_to(workdir / TINY / "cells") / "nominal.log"
     ).read_text()
-    assert "wrote results/cells/" in log
+    assert "wrote results/tiny/cells/" in log
 
 
 def test_maps_carry_documented_variables_with_units(completed):
@@ -127,21 +128,21 @@ def test_maps_carry_documented_variables_with_units(completed):
         ),
     }
     for name, (dims, variables) in expected.items():
-        with xr.open_dataset(workdir / "results" / "maps" / f"{name}.nc") as ds:
+        with xr.open_dataset(workdir / TINY / "maps" / f"{name}.nc") as ds:
             assert set(ds.dims) == dims, name
             assert variables <= set(ds.data_vars), name
             for variable in variables | {"V0", "Omega"}:
                 assert ds[variable].attrs.get("units"), (name, variable)
             assert ds["V0"].attrs["units"] == "m s-1" and ds["Omega"].attrs["units"] == "rad s-1"
             assert "config_fingerprint" in ds.attrs and "drillsim_version" in ds.attrs
-    with xr.open_dataset(workdir / "results" / "maps" / "stochastic.nc") as ds:
+    with xr.open_dataset(workdir / TINY / "maps" / "stochastic.nc") as ds:
         assert ds.sizes["realization"] == 4
         assert ds["realization"].values.tolist() == [0, 1, 2, 3]
 
 
 def test_optima_and_comparison(completed):
     workdir = completed
-    optima = json.loads((workdir / "results" / "optima.json").read_text())
+    optima = json.loads((workdir / TINY / "optima.json").read_text())
     for name in ("efficiency_optimum", "deterministic_rop_optimum", "robust_rop_optimum"):
         assert name in optima
         assert optima[name]["feasible"], optima[name]
@@ -151,10 +152,10 @@ def test_optima_and_comparison(completed):
     robust = optima["robust_rop_optimum"]
     assert robust["verdict"] in ("decisive", "not decisive")
     assert {"mean_rop", "p_constraint"} <= set(robust["optimum"])
-    comparison = (workdir / "results" / "comparison.csv").read_text().splitlines()
+    comparison = (workdir / TINY / "comparison.csv").read_text().splitlines()
     assert comparison[0] == "result,quantity,unit,paper,ours,difference"
     assert len(comparison) == 1 + 9
-    verdict = json.loads((workdir / "results" / "convergence" / "verdict.json").read_text())
+    verdict = json.loads((workdir / TINY / "convergence" / "verdict.json").read_text())
     assert verdict["cells"][0]["role"] == "robust_optimum"
 
 
@@ -206,7 +207,7 @@ def test_report_front_page_holds_the_tables(completed):
     description, results = report_parts(workdir / "report.html")
     parser = _Tables()
     parser.feed(description)
-    robust = json.loads((workdir / "results" / "optima.json").read_text())["robust_rop_optimum"]
+    robust = json.loads((workdir / TINY / "optima.json").read_text())["robust_rop_optimum"]
     at = (
         f"Sobol' indices at {robust['optimum']['V0_m_per_h']:g} m/h, "
         f"{robust['optimum']['Omega_rpm']:g} rpm (the robust optimum)"
@@ -235,16 +236,16 @@ def test_report_front_page_holds_the_tables(completed):
     assert "robust rop optimum" in description and "not fitted: 4 samples" in description
     assert "config/tiny.yaml" in description
     # Every figure has a caption naming what is plotted and the config it came from.
-    figures = {k: v for k, v in results.items() if k.startswith("results/figures/")}
+    figures = {k: v for k, v in results.items() if k.startswith("results/tiny/figures/")}
     assert len(figures) == 10
     for name, record in figures.items():
         assert "Plotted:" in record["caption"], name
         assert "overlaid by config/tiny.yaml" in record["caption"], name
         assert "confidence level 95 %" in record["caption"], name
     assert "95 % Student-t confidence band" in " ".join(
-        figures["results/figures/convergence.png"]["caption"].split()
+        figures["results/tiny/figures/convergence.png"]["caption"].split()
     )
-    summary = results["results/report/summary.html"]
+    summary = results["results/tiny/report/summary.html"]
     assert summary["caption"].count("<table") == 8
     assert "Solution verification" in summary["caption"]
 
@@ -252,7 +253,7 @@ def test_report_front_page_holds_the_tables(completed):
 def test_verification_reruns_the_study_realisations_and_rules_on_them(completed):
     import csv
 
-    results = completed / "results"
+    results = completed / TINY
     root = results / "verification"
     # The levels rerun realisations 0..2 of the study with the same bit-rock parameters.
     with xr.open_dataset(results / "cells" / "V0~40.000" / "Omega~45.000" / "block~0.nc") as b0:
@@ -281,7 +282,7 @@ def test_verification_reruns_the_study_realisations_and_rules_on_them(completed)
 
 def test_every_dataset_has_units_and_long_names_everywhere(completed):
     workdir = completed
-    paths = sorted((workdir / "results").rglob("*.nc"))
+    paths = sorted((workdir / TINY).rglob("*.nc"))
     assert len(paths) > 15
     missing = []
     for path in paths:
@@ -297,11 +298,11 @@ def test_tables_spell_units_as_the_datasets(completed):
     workdir = completed
     import csv
 
-    with open(workdir / "results" / "optima.csv", newline="") as handle:
+    with open(workdir / TINY / "optima.csv", newline="") as handle:
         optima = list(csv.DictReader(handle))
-    with open(workdir / "results" / "comparison.csv", newline="") as handle:
+    with open(workdir / TINY / "comparison.csv", newline="") as handle:
         comparison = list(csv.DictReader(handle))
-    with xr.open_dataset(workdir / "results" / "maps" / "statistics.nc") as ds:
+    with xr.open_dataset(workdir / TINY / "maps" / "statistics.nc") as ds:
         dataset_units = {ds[name].attrs["units"] for name in ds.variables}
     table_units = (
         {row["si_unit"] for row in optima}
@@ -314,7 +315,7 @@ def test_tables_spell_units_as_the_datasets(completed):
 
 def test_sensitivity_with_too_few_realisations_is_nan_with_the_reason(completed):
     workdir = completed
-    with xr.open_dataset(workdir / "results" / "maps" / "sensitivity.nc") as ds:
+    with xr.open_dataset(workdir / TINY / "maps" / "sensitivity.nc") as ds:
         assert ds["first_order"].dims == ("observable", "V0", "Omega", "parameter")
         assert np.isnan(ds["first_order"].values).all()
         assert (ds["fit_status"].values == 2).all()
@@ -322,7 +323,7 @@ def test_sensitivity_with_too_few_realisations_is_nan_with_the_reason(completed)
             "not fitted: 4 samples: a degree-1 expansion of 3 inputs has 4 terms and needs "
             "at least 5"
         }
-    assert (workdir / "results" / "figures" / "sensitivity.png").stat().st_size > 10_000
+    assert (workdir / TINY / "figures" / "sensitivity.png").stat().st_size > 10_000
 
 
 @pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
@@ -335,7 +336,7 @@ def test_sensitivity_map_end_to_end_reusing_the_cached_cells(completed, tmp_path
     config = write_variant(workdir, "eight", lambda c: c["monte_carlo"].update(n_realizations=8))
     result = snakemake(workdir, "--cores", "2", "all", config=config)
     assert result.returncode == 0, result.stderr[-5000:]
-    with xr.open_dataset(workdir / "results" / "maps" / "sensitivity.nc") as ds:
+    with xr.open_dataset(workdir / TINY / "maps" / "sensitivity.nc") as ds:
         first, total = ds["first_order"].values, ds["total_order"].values
         fitted = ds["fit_status"].values < 2
         assert fitted.any()
@@ -351,7 +352,7 @@ def test_sensitivity_map_end_to_end_reusing_the_cached_cells(completed, tmp_path
         for k, i, j in zip(*np.nonzero(~fitted)):  # only for lack of spread
             assert "does not vary" in str(ds["fit_reason"].values[k, i, j])
         assert set(ds["dominant_parameter"].values[fitted].ravel()) <= {0, 1, 2}
-    rows = (workdir / "results" / "sensitivity.csv").read_text().splitlines()
+    rows = (workdir / TINY / "sensitivity.csv").read_text().splitlines()
     assert rows[0].startswith("V0_m_per_h,Omega_rpm,observable,S_alpha,S_gamma,S_mu,ST_alpha")
     assert len(rows) == 1 + 4 * 3
 
@@ -492,7 +493,7 @@ def wait_for_a_running_block_job(process):
 def test_a_killed_run_completes_after_unlock(tmp_path):
     workdir = make_workdir(tmp_path / "work")
     process = start_tiny_run(workdir)
-    cells = workdir / "results" / "cells"
+    cells = workdir / TINY / "cells"
     try:
         while not list(cells.glob("*/*/block~*.nc")):
             assert process.poll() is None, "the run ended before it could be killed"
@@ -500,7 +501,7 @@ def test_a_killed_run_completes_after_unlock(tmp_path):
     finally:
         os.killpg(process.pid, signal.SIGKILL)  # Snakemake and its running jobs, no cleanup
         process.wait()
-    assert not (workdir / "results" / "optima.json").exists(), "killed too late"
+    assert not (workdir / TINY / "optima.json").exists(), "killed too late"
     # A hard kill leaves Snakemake's lock behind (and its incomplete-job markers: the
     # workflow profile's rerun-incomplete redoes those jobs).
     locked = snakemake(workdir, "--cores", "2", "all")
@@ -529,7 +530,7 @@ def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop)
             os.killpg(process.pid, signal.SIGKILL)
             process.wait()
     assert process.returncode != 0, "the run was not stopped"
-    assert not (workdir / "results" / "optima.json").exists(), "stopped too late"
+    assert not (workdir / TINY / "optima.json").exists(), "stopped too late"
     if stop == signal.SIGINT:
         # Snakemake lets its running jobs finish but does not record them: their outputs
         # are flagged incomplete, which stops a plain run without the workflow profile...
@@ -546,38 +547,51 @@ def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop)
 
 
 @pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
-def test_a_truncated_cell_file_is_named_removed_and_redone(completed, tmp_path):
-    """A cell file cut short after a complete run: the next run names and removes it and
-    stops before writing a map; the run after that redoes that cell only and completes."""
+def test_a_truncated_cell_file_is_named_removed_and_redone_in_one_run(completed, tmp_path):
+    """A cell file cut short after a complete run: the next run names it on one line before
+    any job, removes it, redoes that cell only and completes (issue 20: damage in one run)."""
     workdir = tmp_path / "work"
     shutil.copytree(completed, workdir, symlinks=True)
-    name = "results/cells/V0~40.000/Omega~70.000/block~1.nc"
+    name = "results/tiny/cells/V0~40.000/Omega~70.000/block~1.nc"
     victim = workdir / name
     data = victim.read_bytes()
     victim.write_bytes(data[: len(data) // 2])  # a full disk, a copy cut short
-    first = snakemake(workdir, "--cores", "2", "all")
-    text = first.stdout + first.stderr
-    assert first.returncode != 0
-    assert f"drillsim: {name}: unreadable (" in text
-    assert f"{name}: " in text and "removed, the next run redoes it" in text
-    assert "1 damaged cell file(s) removed, no map written" in text
-    assert not victim.exists()
-    assert not (workdir / "results" / "maps" / "stochastic.nc").exists()
-    second = snakemake(workdir, "--cores", "2", "all")
-    assert second.returncode == 0, second.stderr[-5000:]
-    stats = job_stats(second.stdout + second.stderr)
+    run = snakemake(workdir, "--cores", "2", "all")
+    assert run.returncode == 0, run.stderr[-5000:]
+    damaged = [line for line in run.stderr.splitlines() if line.startswith("drillsim: damaged")]
+    assert damaged == [
+        f"drillsim: damaged {name} (unreadable ([Errno -101] NetCDF: HDF error: '{name}')): "
+        "removed, to be redone"
+    ]
+    stats = job_stats(run.stdout + run.stderr)
     assert stats["simulate_block"] == 1 and "simulate_nominal" not in stats
     assert_every_netcdf_opens(workdir)
     assert_same_numbers(completed, workdir)
     assert planned_jobs(workdir) == {}
 
 
+def test_a_truncated_model_file_is_named_and_replanned(completed, tmp_path):
+    """A model file cut short: even a dry run names it on one line, removes it and plans the
+    model and every cell again."""
+    workdir = tmp_path / "work"
+    shutil.copytree(completed, workdir, symlinks=True)
+    name = f"{TINY}/model/model.nc"
+    (workdir / name).write_bytes((workdir / name).read_bytes()[:1000])
+    result = snakemake(workdir, "all", "--dry-run")
+    assert result.returncode == 0, result.stderr[-5000:]
+    damaged = [line for line in result.stderr.splitlines() if line.startswith("drillsim: damaged")]
+    assert len(damaged) == 1 and damaged[0].startswith(f"drillsim: damaged {name} (unreadable (")
+    assert damaged[0].endswith("removed, to be redone") and not (workdir / name).exists()
+    stats = job_stats(result.stdout + result.stderr)
+    assert stats["model"] == 1 and stats["simulate_nominal"] == 7 and stats["simulate_block"] == 8
+
+
 def test_deleted_cells_are_redone_when_asked_for(completed, tmp_path):
-    """Removing results/cells is "Nothing to be done" for `all` (Snakemake does not
+    """Removing results/tiny/cells is "Nothing to be done" for `all` (Snakemake does not
     rebuild missing intermediates of up-to-date outputs); the README's commands redo them."""
     workdir = tmp_path / "work"
     shutil.copytree(completed, workdir, symlinks=True)
-    shutil.rmtree(workdir / "results" / "cells")
+    shutil.rmtree(workdir / TINY / "cells")
     assert planned_jobs(workdir) == {}
     forced = snakemake(
         workdir, "all", "--dry-run", "--forcerun", "simulate_nominal", "simulate_block"
@@ -633,6 +647,7 @@ def test_numbers_written_as_strings_are_read_as_numbers(completed, tmp_path):
         (workdir / "config" / "tiny.yaml")
         .read_text()
         .replace("time_step: 2.0e-4", "time_step: 2e-4")
+        .replace("study:\n", "study:\n  name: tiny\n", 1)  # the tiny study, edited
     )
     assert "time_step: 2e-4" in text and yaml.safe_load(text)["simulation"]["time_step"] == "2e-4"
     (workdir / "config" / "string_step.yaml").write_text(text)
@@ -695,11 +710,13 @@ def test_default_config_verification_as_documented(tmp_path):
         workdir,
         "--cores",
         "2",
-        "results/verification/verification.csv",
+        "results/config/verification/verification.csv",
         config="config/config.yaml",
     )
     assert result.returncode == 0, result.stderr[-5000:]
-    rows = list(csv.DictReader(open(workdir / "results" / "verification" / "verification.csv")))
+    rows = list(
+        csv.DictReader(open(workdir / "results" / "config" / "verification" / "verification.csv"))
+    )
     total = {
         r["observable"]: r for r in rows if r["sample"] == "realisations" and r["check"] == "total"
     }
@@ -711,4 +728,4 @@ def test_default_config_verification_as_documented(tmp_path):
     assert stress["verdict"] == "not converged" and 1.0 < float(stress["ratio"]) < 2.5
     assert float(stress["relative_error"]) < 1e-3  # ≤ 1 %, by 10×
     # Only the convergence cell was simulated for it.
-    assert len(list((workdir / "results" / "cells").glob("*/*"))) == 1
+    assert len(list((workdir / "results" / "config" / "cells").glob("*/*"))) == 1

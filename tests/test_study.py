@@ -51,8 +51,22 @@ def test_labels_are_stable_three_decimal_strings():
     assert grids.format_grid_value(24.99999999) == "25.000"
     cell = Cell(10 + 20 / 14, 45 + 15 / 11)
     assert cell.directory == "V0~11.429/Omega~46.364"
-    assert grids.nominal_path(cell) == "results/cells/V0~11.429/Omega~46.364/nominal.nc"
-    assert grids.block_path(cell, 3) == "results/cells/V0~11.429/Omega~46.364/block~3.nc"
+    cells = grids.cells_dir(grids.results_dir("tiny"))
+    assert grids.nominal_path(cell, cells) == "results/tiny/cells/V0~11.429/Omega~46.364/nominal.nc"
+    assert (
+        grids.block_path(cell, 3, cells) == "results/tiny/cells/V0~11.429/Omega~46.364/block~3.nc"
+    )
+
+
+def test_a_study_lives_in_results_under_its_name():
+    # study.name, else the stem of the last config file given (README "Studies").
+    assert grids.study_name({"study": {"name": None}}, ["config/tiny.yaml"]) == "tiny"
+    assert grids.study_name({"study": {"name": "paper-128"}}, ["config/paper.yaml"]) == "paper-128"
+    plan = StudyPlan.from_config(config())
+    assert plan.results_dir == "results/config" and plan.cells_dir == "results/config/cells"
+    named = config()
+    named["study"]["name"] = "wide"
+    assert StudyPlan.from_config(named).results_dir == "results/wide"
 
 
 def test_cell_si_values_come_from_the_label():
@@ -346,7 +360,7 @@ def written_cells(tmp_path):
     )
     nominal = {}
     for cell in plan.nominal_cells:
-        path = tmp_path / grids.nominal_path(cell)
+        path = tmp_path / grids.nominal_path(cell, plan.cells_dir)
         path.parent.mkdir(parents=True)
         stress = 700e6 if cell == Cell(40, 70) else 300e6  # the corner breaks the string
         synthetic_cell(cell, [0], rop_of(cell), stress=stress).to_netcdf(path)
@@ -355,7 +369,7 @@ def written_cells(tmp_path):
     for cell in plan.stochastic_cells:
         for k in range(plan.n_blocks):
             indices = list(plan.block_realizations(k))
-            path = tmp_path / grids.block_path(cell, k)
+            path = tmp_path / grids.block_path(cell, k, plan.cells_dir)
             synthetic_cell(cell, indices, rop_of(cell)).to_netcdf(path)
             blocks.append(path)
     return plan, nominal, blocks

@@ -157,6 +157,14 @@ properties:
     default: {}
     additionalProperties: false
     properties:
+      name:
+        description: >
+          the study's name: its results live in results/<name>/ (and its logs in logs/<name>/),
+          so that studies of different configs sit side by side; null: the stem of the last
+          config file given (config/tiny.yaml -> tiny; config/config.yaml alone -> config)
+        type: ["string", "null"]
+        pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
+        default: null
       efficiency_window:
         description: grid of the efficiency map (nominal runs only); paper 10-30 m/h x 45-60 rpm
         $ref: "#/$defs/window"

@@ -6,16 +6,16 @@ rule aggregate:
         nominal=nominal_files(),
         blocks=block_files(),
     output:
-        deterministic="results/maps/deterministic.nc",
-        stochastic="results/maps/stochastic.nc",
-        statistics="results/maps/statistics.nc",
+        deterministic=f"{RESULTS}/maps/deterministic.nc",
+        stochastic=f"{RESULTS}/maps/stochastic.nc",
+        statistics=f"{RESULTS}/maps/statistics.nc",
     params:
         analysis=analysis_params(),
         source=script_source("aggregate.py"),
     log:
-        "logs/aggregate.log",
+        f"{LOGS}/aggregate.log",
     benchmark:
-        "results/benchmarks/aggregate.tsv"
+        f"{RESULTS}/benchmarks/aggregate.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("aggregate"),

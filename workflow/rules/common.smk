@@ -10,11 +10,12 @@
 import os
 import shutil
 import sys
+import time
 
 from snakemake.exceptions import WorkflowError
 from snakemake_interface_executor_plugins.settings import DeploymentMethod
 
-from drillsim.pipeline import checks, grids, jobs, verification
+from drillsim.pipeline import checks, damage, grids, jobs, verification
 from drillsim.io import provenance
 from drillsim.uq import montecarlo
 from drillsim.config import ConfigError, validate_config
@@ -25,12 +26,19 @@ def _validated_config(config):
     # raising here would wrap it in a WorkflowError header and traceback lines.
     try:
         validate_config(config)  # in place, as snakemake.utils.validate(set_default=True)
+        # The study's home, results/<study.name>/: the name is resolved here, once, from
+        # the config files of this invocation, and every script reads it from the config.
+        config["study"]["name"] = grids.study_name(config, workflow.overwrite_configfiles)
         return checks.check_config(config)
     except ConfigError as error:
         checks.config_error_exit(f"invalid config: {error}")
 
 
 PLAN = _validated_config(config)
+# Every output of the study is below RESULTS, every log below LOGS (README "Studies").
+STUDY = PLAN.name
+RESULTS = PLAN.results_dir
+LOGS = f"logs/{STUDY}"
 for _warning in checks.config_warnings(config):
     print(f"drillsim: warning: {_warning}", file=sys.stderr)
 
@@ -105,12 +113,18 @@ wildcard_constraints:
 
 def nominal_files(cells=None):
     """Nominal cell files of the given cells (default: both grids)."""
-    return [grids.nominal_path(c) for c in (NOMINAL_CELLS if cells is None else cells)]
+    return [
+        grids.nominal_path(c, PLAN.cells_dir) for c in (NOMINAL_CELLS if cells is None else cells)
+    ]
 
 
 def block_files():
     """Every block file of the Monte Carlo study."""
-    return [grids.block_path(c, k) for c in STOCHASTIC_CELLS for k in range(PLAN.n_blocks)]
+    return [
+        grids.block_path(c, k, PLAN.cells_dir)
+        for c in STOCHASTIC_CELLS
+        for k in range(PLAN.n_blocks)
+    ]
 
 
 def time_history_inputs(wildcards):
@@ -206,4 +220,28 @@ VERIFY_RANGE = verification.realization_range(config)
 
 
 def verification_model(wildcards):
-    return verification.model_path(VERIFY_LEVELS[wildcards.level])
+    return verification.model_path(VERIFY_LEVELS[wildcards.level], RESULTS)
+
+
+# ------------------------------------------------------------------------ damaged files
+# Before the jobs are planned (drillsim.pipeline.damage): every cached NetCDF file of the
+# study that exists (models, cells, verification runs) is opened; a damaged one is named on
+# one line and removed, so that this run redoes it. Only in the main process (not again in
+# each cluster job); a dry run too, so that its plan shows the jobs that redo them.
+
+RUN_STARTED = time.time()
+
+
+def cached_files():
+    """Every cached NetCDF file of the study: model files, cell files, verification runs."""
+    models = [f"{RESULTS}/model/model.nc"] + [
+        verification.model_path(level, RESULTS)
+        for level in VERIFY_LEVELS.values()
+        if level.needs_model
+    ]
+    return models + nominal_files() + block_files() + verification.run_files(config, PLAN)
+
+
+if workflow.is_main_process:
+    for _message in damage.remove_damaged(cached_files()):
+        print(_message, file=sys.stderr)

@@ -6,10 +6,10 @@ rule convergence:
         stochastic=rules.aggregate.output.stochastic,
         optima=rules.optimize.output.json,
     output:
-        dataset="results/convergence/convergence.nc",
-        curves="results/convergence/convergence.csv",
-        verdict="results/convergence/verdict.csv",
-        verdict_json="results/convergence/verdict.json",
+        dataset=f"{RESULTS}/convergence/convergence.nc",
+        curves=f"{RESULTS}/convergence/convergence.csv",
+        verdict=f"{RESULTS}/convergence/verdict.csv",
+        verdict_json=f"{RESULTS}/convergence/verdict.json",
     params:
         analysis=analysis_params(),
         cells=provenance.canonical_json(
@@ -18,9 +18,9 @@ rule convergence:
         rel_tol=PLAN.convergence_rel_tol,
         source=script_source("convergence.py"),
     log:
-        "logs/convergence.log",
+        f"{LOGS}/convergence.log",
     benchmark:
-        "results/benchmarks/convergence.tsv"
+        f"{RESULTS}/benchmarks/convergence.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),

@@ -3,7 +3,7 @@
 
 rule model:
     output:
-        "results/model/model.nc",
+        f"{RESULTS}/model/model.nc",
     params:
         # The whole model section (piped to the command) and the physics source: a change
         # of either rebuilds the model, hence (newer input) reruns every cell.
@@ -11,9 +11,9 @@ rule model:
         config_file=job_config_file(MODEL_CONFIG),
         source=PHYSICS_SOURCE,
     log:
-        "logs/model.log",
+        f"{LOGS}/model.log",
     benchmark:
-        "results/benchmarks/model.tsv"
+        f"{RESULTS}/benchmarks/model.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("model"),

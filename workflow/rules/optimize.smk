@@ -8,18 +8,18 @@ rule optimize:
         statistics=rules.aggregate.output.statistics,
         stochastic=rules.aggregate.output.stochastic,
     output:
-        json="results/optima.json",
-        csv="results/optima.csv",
-        md="results/optima.md",
-        comparison="results/comparison.csv",
-        comparison_md="results/comparison.md",
+        json=f"{RESULTS}/optima.json",
+        csv=f"{RESULTS}/optima.csv",
+        md=f"{RESULTS}/optima.md",
+        comparison=f"{RESULTS}/comparison.csv",
+        comparison_md=f"{RESULTS}/comparison.md",
     params:
         analysis=analysis_params(),
         source=script_source("optimize.py"),
     log:
-        "logs/optimize.log",
+        f"{LOGS}/optimize.log",
     benchmark:
-        "results/benchmarks/optimize.tsv"
+        f"{RESULTS}/benchmarks/optimize.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),

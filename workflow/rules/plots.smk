@@ -12,33 +12,35 @@ rule plot_maps:
         optima=rules.optimize.output.json,
     output:
         efficiency=report(
-            "results/figures/efficiency.png",
+            f"{RESULTS}/figures/efficiency.png",
             caption="../report/efficiency.rst",
             category="Deterministic maps",
         ),
         stress_margin=report(
-            "results/figures/stress_margin.png",
+            f"{RESULTS}/figures/stress_margin.png",
             caption="../report/stress_margin.rst",
             category="Deterministic maps",
         ),
         rop=report(
-            "results/figures/rop.png", caption="../report/rop.rst", category="Deterministic maps"
+            f"{RESULTS}/figures/rop.png",
+            caption="../report/rop.rst",
+            category="Deterministic maps",
         ),
         mean_rop=report(
-            "results/figures/mean_rop.png",
+            f"{RESULTS}/figures/mean_rop.png",
             caption="../report/mean_rop.rst",
             category="Stochastic maps",
         ),
         p_constraint=report(
-            "results/figures/p_constraint.png",
+            f"{RESULTS}/figures/p_constraint.png",
             caption="../report/p_constraint.rst",
             category="Stochastic maps",
         ),
         optima=report(
-            "results/figures/optima.png", caption="../report/optima.rst", category="Optima"
+            f"{RESULTS}/figures/optima.png", caption="../report/optima.rst", category="Optima"
         ),
         drilling_indices=report(
-            "results/figures/drilling_indices.png",
+            f"{RESULTS}/figures/drilling_indices.png",
             caption="../report/drilling_indices.rst",
             category="Stochastic maps",
         ),
@@ -47,9 +49,9 @@ rule plot_maps:
         analysis=analysis_params(),
         source=script_source("plot_maps.py"),
     log:
-        "logs/plots/maps.log",
+        f"{LOGS}/plots/maps.log",
     benchmark:
-        "results/benchmarks/plots/maps.tsv"
+        f"{RESULTS}/benchmarks/plots/maps.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),
@@ -66,7 +68,7 @@ rule plot_time_histories:
         optima=rules.optimize.output.json,
     output:
         report(
-            "results/figures/time_histories.png",
+            f"{RESULTS}/figures/time_histories.png",
             caption="../report/time_histories.rst",
             category="Dynamics",
         ),
@@ -74,9 +76,9 @@ rule plot_time_histories:
         plots=PLOTS_PARAMS,
         source=script_source("plot_time_histories.py"),
     log:
-        "logs/plots/time_histories.log",
+        f"{LOGS}/plots/time_histories.log",
     benchmark:
-        "results/benchmarks/plots/time_histories.tsv"
+        f"{RESULTS}/benchmarks/plots/time_histories.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),
@@ -93,7 +95,7 @@ rule plot_convergence:
         verdict=rules.convergence.output.verdict_json,
     output:
         report(
-            "results/figures/convergence.png",
+            f"{RESULTS}/figures/convergence.png",
             caption="../report/convergence.rst",
             category="Monte Carlo convergence",
         ),
@@ -101,9 +103,9 @@ rule plot_convergence:
         plots=PLOTS_PARAMS,
         source=script_source("plot_convergence.py"),
     log:
-        "logs/plots/convergence.log",
+        f"{LOGS}/plots/convergence.log",
     benchmark:
-        "results/benchmarks/plots/convergence.tsv"
+        f"{RESULTS}/benchmarks/plots/convergence.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),
@@ -120,7 +122,7 @@ rule plot_sensitivity:
         optima=rules.optimize.output.json,
     output:
         report(
-            "results/figures/sensitivity.png",
+            f"{RESULTS}/figures/sensitivity.png",
             caption="../report/sensitivity.rst",
             category="Global sensitivity",
         ),
@@ -128,9 +130,9 @@ rule plot_sensitivity:
         plots=PLOTS_PARAMS,
         source=script_source("plot_sensitivity.py"),
     log:
-        "logs/plots/sensitivity.log",
+        f"{LOGS}/plots/sensitivity.log",
     benchmark:
-        "results/benchmarks/plots/sensitivity.tsv"
+        f"{RESULTS}/benchmarks/plots/sensitivity.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),

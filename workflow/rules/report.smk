@@ -1,8 +1,8 @@
 # The report's front page (`snakemake all --report report.html`): the optima, the
 # comparison with the paper, the convergence verdicts and the Sobol' indices as tables
-# (drillsim.report), written to results/report/summary.rst, which the front page
-# (workflow/report/workflow.rst) and the caption of results/report/summary.html include;
-# results/report/provenance.rst, the config the results come from, is included by every
+# (drillsim.report), written to results/<study>/report/summary.rst, which the front page
+# (workflow/report/workflow.rst) and the caption of results/<study>/report/summary.html include;
+# results/<study>/report/provenance.rst, the config the results come from, is included by every
 # figure's caption.
 
 # Where the results come from. The config files of this invocation go into config as
@@ -13,6 +13,14 @@
 REPORT_FINGERPRINT = provenance.fingerprint(
     {key: value for key, value in config.items() if key not in ("plots", "_report")}
 )
+# `snakemake all --report` builds the report from the files of results/<study>/ as they
+# are: it refuses them (one line, exit 1) unless they were made with this config.
+if workflow.is_main_process and any(arg.split("=")[0] == "--report" for arg in sys.argv):
+    _mismatch = checks.report_mismatch(
+        f"{RESULTS}/report/fingerprint.txt", REPORT_FINGERPRINT, STUDY
+    )
+    if _mismatch:
+        checks.config_error_exit(_mismatch)
 config["_report"] = {
     "config_files": ", ".join(
         ["config/config.yaml"]
@@ -32,19 +40,21 @@ rule summary:
         statistics=rules.aggregate.output.statistics,
         verification=rules.verification.output.table if VERIFY_LEVELS else [],
     output:
-        rst="results/report/summary.rst",
+        rst=f"{RESULTS}/report/summary.rst",
         # Included by every figure's caption (workflow/report/*.rst): the config it came from.
-        provenance="results/report/provenance.rst",
+        provenance=f"{RESULTS}/report/provenance.rst",
+        # The config fingerprint the study was made with (the report refuses another).
+        fingerprint=f"{RESULTS}/report/fingerprint.txt",
         html=report(
-            "results/report/summary.html", caption="../report/summary.rst", category="Summary"
+            f"{RESULTS}/report/summary.html", caption="../report/summary.rst", category="Summary"
         ),
     params:
         fingerprint=REPORT_FINGERPRINT,
         source=script_source("summary.py"),
     log:
-        "logs/summary.log",
+        f"{LOGS}/summary.log",
     benchmark:
-        "results/benchmarks/summary.tsv"
+        f"{RESULTS}/benchmarks/summary.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),

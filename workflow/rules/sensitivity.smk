@@ -8,18 +8,18 @@ rule sensitivity:
     input:
         stochastic=rules.aggregate.output.stochastic,
     output:
-        dataset="results/maps/sensitivity.nc",
-        table="results/sensitivity.csv",
-        table_md="results/sensitivity.md",
+        dataset=f"{RESULTS}/maps/sensitivity.nc",
+        table=f"{RESULTS}/sensitivity.csv",
+        table_md=f"{RESULTS}/sensitivity.md",
     params:
         # The laws are the basis of the expansion; the settings choose its degree.
         uncertainty=provenance.canonical_json(montecarlo.uncertainty_section(config)),
         settings=provenance.canonical_json(config.get("sensitivity") or {}),
         source=script_source("sensitivity.py"),
     log:
-        "logs/sensitivity.log",
+        f"{LOGS}/sensitivity.log",
     benchmark:
-        "results/benchmarks/sensitivity.tsv"
+        f"{RESULTS}/benchmarks/sensitivity.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),

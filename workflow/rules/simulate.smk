@@ -15,15 +15,15 @@ rule simulate_nominal:
     input:
         model=rules.model.output[0],
     output:
-        f"results/cells/{CELL}/nominal.nc",
+        f"{RESULTS}/cells/{CELL}/nominal.nc",
     params:
         config=NOMINAL_CONFIG,
         config_file=job_config_file(NOMINAL_CONFIG),
         source=PHYSICS_SOURCE,
     log:
-        f"logs/cells/{CELL}/nominal.log",
+        f"{LOGS}/cells/{CELL}/nominal.log",
     benchmark:
-        f"results/benchmarks/cells/{CELL}/nominal.tsv"
+        f"{RESULTS}/benchmarks/cells/{CELL}/nominal.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("cell"),
@@ -39,16 +39,16 @@ rule simulate_block:
     input:
         model=rules.model.output[0],
     output:
-        f"results/cells/{CELL}/block~{{block}}.nc",
+        f"{RESULTS}/cells/{CELL}/block~{{block}}.nc",
     params:
         config=BLOCK_CONFIG,
         config_file=job_config_file(BLOCK_CONFIG),
         realizations=block_range,
         source=PHYSICS_SOURCE,
     log:
-        f"logs/cells/{CELL}/block~{{block}}.log",
+        f"{LOGS}/cells/{CELL}/block~{{block}}.log",
     benchmark:
-        f"results/benchmarks/cells/{CELL}/block~{{block}}.tsv"
+        f"{RESULTS}/benchmarks/cells/{CELL}/block~{{block}}.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("cell"),

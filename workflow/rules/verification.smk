@@ -15,15 +15,15 @@ rule verification_model:
         # model jobs side by side would both compile, ≈ 1 min each).
         study_model=rules.model.output[0],
     output:
-        "results/verification/{level}/model.nc",
+        f"{RESULTS}/verification/{{level}}/model.nc",
     params:
         config=lambda wildcards: VERIFY_MODEL_CONFIG[wildcards.level],
         config_file=lambda wildcards: job_config_file(VERIFY_MODEL_CONFIG[wildcards.level]),
         source=PHYSICS_SOURCE,
     log:
-        "logs/verification/{level}/model.log",
+        f"{LOGS}/verification/{{level}}/model.log",
     benchmark:
-        "results/benchmarks/verification/{level}/model.tsv"
+        f"{RESULTS}/benchmarks/verification/{{level}}/model.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("model"),
@@ -38,15 +38,15 @@ rule verification_nominal:
     input:
         model=verification_model,
     output:
-        f"results/verification/{{level}}/{CELL}/nominal.nc",
+        f"{RESULTS}/verification/{{level}}/{CELL}/nominal.nc",
     params:
         config=lambda wildcards: VERIFY_NOMINAL_CONFIG[wildcards.level],
         config_file=lambda wildcards: job_config_file(VERIFY_NOMINAL_CONFIG[wildcards.level]),
         source=PHYSICS_SOURCE,
     log:
-        f"logs/verification/{{level}}/{CELL}/nominal.log",
+        f"{LOGS}/verification/{{level}}/{CELL}/nominal.log",
     benchmark:
-        f"results/benchmarks/verification/{{level}}/{CELL}/nominal.tsv"
+        f"{RESULTS}/benchmarks/verification/{{level}}/{CELL}/nominal.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("cell"),
@@ -62,16 +62,16 @@ rule verification_realizations:
     input:
         model=verification_model,
     output:
-        f"results/verification/{{level}}/{CELL}/realizations.nc",
+        f"{RESULTS}/verification/{{level}}/{CELL}/realizations.nc",
     params:
         config=lambda wildcards: VERIFY_BLOCK_CONFIG[wildcards.level],
         config_file=lambda wildcards: job_config_file(VERIFY_BLOCK_CONFIG[wildcards.level]),
         realizations=VERIFY_RANGE,
         source=PHYSICS_SOURCE,
     log:
-        f"logs/verification/{{level}}/{CELL}/realizations.log",
+        f"{LOGS}/verification/{{level}}/{CELL}/realizations.log",
     benchmark:
-        f"results/benchmarks/verification/{{level}}/{CELL}/realizations.tsv"
+        f"{RESULTS}/benchmarks/verification/{{level}}/{CELL}/realizations.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("cell"),
@@ -93,13 +93,15 @@ rule verification:
         # a config runs with only its convergence cells simulated).
         nominal=nominal_files(PLAN.convergence_cells),
         blocks=[
-            grids.block_path(c, k) for c in PLAN.convergence_cells for k in range(PLAN.n_blocks)
+            grids.block_path(c, k, PLAN.cells_dir)
+            for c in PLAN.convergence_cells
+            for k in range(PLAN.n_blocks)
         ],
     output:
-        dataset="results/verification/verification.nc",
-        table="results/verification/verification.csv",
-        levels="results/verification/levels.csv",
-        markdown="results/verification/verification.md",
+        dataset=f"{RESULTS}/verification/verification.nc",
+        table=f"{RESULTS}/verification/verification.csv",
+        levels=f"{RESULTS}/verification/levels.csv",
+        markdown=f"{RESULTS}/verification/verification.md",
     params:
         verification=provenance.canonical_json(verification.settings(config)),
         cells=provenance.canonical_json(
@@ -108,9 +110,9 @@ rule verification:
         confidence=PLAN.confidence,
         source=script_source("verification.py"),
     log:
-        "logs/verification.log",
+        f"{LOGS}/verification.log",
     benchmark:
-        "results/benchmarks/verification.tsv"
+        f"{RESULTS}/benchmarks/verification.tsv"
     threads: 1
     resources:
         mem_mb=memory_mb("post"),

@@ -24,7 +24,7 @@ with jobs.job_log(snakemake.log[0]) as log:
             f"drillsim: {len(problems)} damaged cell file(s) removed, no map "
             "written: run the same snakemake command again to redo them"
         )
-    nominal = {cell: grids.nominal_path(cell) for cell in plan.nominal_cells}
+    nominal = {cell: grids.nominal_path(cell, plan.cells_dir) for cell in plan.nominal_cells}
     deterministic = aggregation.deterministic_map(
         nominal, plan.efficiency_window.cells, plan.rop_window.cells, plan.uts
     )

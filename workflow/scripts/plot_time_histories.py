@@ -11,4 +11,9 @@ with jobs.job_log(snakemake.log[0]):
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
     cell = plots.time_history_cell(options, optima)
-    plots.time_history_figure(grids.nominal_path(cell), cell, options, snakemake.output[0])
+    plots.time_history_figure(
+        grids.nominal_path(cell, grids.StudyPlan.from_config(snakemake.config).cells_dir),
+        cell,
+        options,
+        snakemake.output[0],
+    )

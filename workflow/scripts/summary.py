@@ -44,5 +44,6 @@ with jobs.job_log(snakemake.log[0]):
         report.provenance_rst(snakemake.config, provenance), snakemake.output.provenance
     )
     atomic.write_text_atomic(text, snakemake.output.rst)
+    atomic.write_text_atomic(snakemake.params.fingerprint + "\n", snakemake.output.fingerprint)
     atomic.write_text_atomic(report.summary_html(text), snakemake.output.html)
     print(f"wrote {snakemake.output.rst} and {snakemake.output.html}")

@@ -12,7 +12,6 @@ import numpy as np
 from drillsim import quantities
 from drillsim.pipeline.grids import (
     CELL_DECIMALS,
-    CELLS_DIR,
     Cell,
     StudyPlan,
     block_path,
@@ -113,12 +112,15 @@ def check_cell_file(
     return None
 
 
-def check_cell_files(plan: StudyPlan, root: str = CELLS_DIR) -> list[tuple[str, str]]:
+def check_cell_files(plan: StudyPlan, root: str | None = None) -> list[tuple[str, str]]:
     """``(path, reason)`` of every cell file of ``plan`` that cannot be aggregated.
+
+    ``root`` is the cells directory, by default the study's (:attr:`StudyPlan.cells_dir`).
 
     Every nominal file of both grids and every block file of the rop grid, checked by
     :func:`check_cell_file`; an empty list when all are sound.
     """
+    root = plan.cells_dir if root is None else root
     problems = []
     for cell in plan.nominal_cells:
         path = nominal_path(cell, root)

@@ -210,3 +210,38 @@ def nominal_mismatch(config: Mapping[str, Any]) -> str | None:
         + ", ".join(differ)
         + ": the nominal runs use model.bit_rock"
     )
+
+
+def configfile_arguments(config_files) -> str:
+    """`` --configfile a.yaml b.yaml`` for the config files given (empty when none): the
+    arguments a follow-up command needs to address the same study.
+
+    >>> configfile_arguments([]), configfile_arguments(["config/tiny.yaml"])
+    ('', ' --configfile config/tiny.yaml')
+    """
+    if not config_files:
+        return ""
+    return " --configfile " + " ".join(relative_path(path) for path in config_files)
+
+
+def report_mismatch(fingerprint_file: str, fingerprint: str, study: str) -> str | None:
+    """Why a report of study ``study`` must not be built from its results, or None.
+
+    ``fingerprint_file`` (``results/<study>/report/fingerprint.txt``) holds the fingerprint
+    of the config the results were made with; ``fingerprint`` is this invocation's.
+    """
+    results = os.path.dirname(os.path.dirname(fingerprint_file))
+    if not os.path.isfile(fingerprint_file):
+        return (
+            f"report: {results} holds no finished study {study!r}: run `drillsim pipeline` "
+            "with the same --configfile first"
+        )
+    with open(fingerprint_file) as handle:
+        made_with = handle.read().strip()
+    if made_with != fingerprint:
+        return (
+            f"report: {results} was made with another config than this invocation's "
+            f"(fingerprint {made_with[:12]} against {fingerprint[:12]}): run the pipeline "
+            "with this config first, or pass the --configfile the study was made with"
+        )
+    return None

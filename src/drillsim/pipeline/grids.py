@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import PurePath
 from typing import Any
 
 import numpy as np
@@ -17,8 +18,41 @@ from drillsim.uq.montecarlo import block_realizations, n_blocks
 CELL_DECIMALS = 3
 
 
-#: Where the per-cell simulation files live, relative to the working directory.
-CELLS_DIR = "results/cells"
+#: Where the studies live, relative to the working directory: one directory per study,
+#: ``results/<study.name>/`` (:func:`study_name`), so studies of different configs sit side by
+#: side.
+RESULTS_ROOT = "results"
+
+#: The study name when neither ``study.name`` nor a config file is given.
+DEFAULT_STUDY = "config"
+
+
+def study_name(config: Mapping[str, Any], config_files: Sequence[str] = ()) -> str:
+    """The study's name: ``study.name``, else the stem of the last config file given.
+
+    >>> study_name({"study": {"name": None}}, ["config/config.yaml", "config/tiny.yaml"])
+    'tiny'
+    >>> study_name({"study": {"name": "paper-128"}}, ["config/paper.yaml"])
+    'paper-128'
+    >>> study_name({})
+    'config'
+    """
+    name = (config.get("study") or {}).get("name")
+    if name:
+        return str(name)
+    if config_files:
+        return PurePath(config_files[-1]).stem
+    return DEFAULT_STUDY
+
+
+def results_dir(name: str) -> str:
+    """``results/<name>``: the directory of every output of study ``name``."""
+    return f"{RESULTS_ROOT}/{name}"
+
+
+def cells_dir(results: str) -> str:
+    """Where the per-cell simulation files of the study in ``results`` live."""
+    return f"{results}/cells"
 
 
 def format_grid_value(value: float) -> str:
@@ -130,20 +164,20 @@ class Cell:
 
     @property
     def directory(self) -> str:
-        """``V0~25.000/Omega~57.500``: the cell's directory below :data:`CELLS_DIR`."""
+        """``V0~25.000/Omega~57.500``: the cell's directory below :func:`cells_dir`."""
         return f"V0~{self.V0_label}/Omega~{self.Omega_label}"
 
     def __str__(self) -> str:
         return f"({self.V0_label} m/h, {self.Omega_label} rpm)"
 
 
-def nominal_path(cell: Cell, root: str = CELLS_DIR) -> str:
-    """Path of the nominal simulation of ``cell``."""
+def nominal_path(cell: Cell, root: str) -> str:
+    """Path of the nominal simulation of ``cell`` below the cells directory ``root``."""
     return f"{root}/{cell.directory}/nominal.nc"
 
 
-def block_path(cell: Cell, block: int, root: str = CELLS_DIR) -> str:
-    """Path of block ``block`` of realisations of ``cell``."""
+def block_path(cell: Cell, block: int, root: str) -> str:
+    """Path of block ``block`` of realisations of ``cell`` below the cells directory ``root``."""
     return f"{root}/{cell.directory}/block~{block}.nc"
 
 
@@ -219,6 +253,9 @@ class StudyPlan:
         Tolerance of the convergence verdict.
     rop_resolution, efficiency_resolution : float
         Practical resolutions of the decisions: m/s, and a fraction.
+    name : str
+        The study's name (``study.name``; :func:`study_name`): its outputs are below
+        :attr:`results_dir`.
     """
 
     efficiency_window: Window
@@ -233,6 +270,7 @@ class StudyPlan:
     convergence_rel_tol: float
     rop_resolution: float = 0.5 * M_PER_H
     efficiency_resolution: float = 0.01
+    name: str = DEFAULT_STUDY
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> StudyPlan:
@@ -275,7 +313,18 @@ class StudyPlan:
             convergence_rel_tol=float(study["convergence_rel_tol"]),
             rop_resolution=float(study["rop_resolution_m_per_h"]) * M_PER_H,
             efficiency_resolution=float(study["efficiency_resolution"]),
+            name=study_name(config),
         )
+
+    @property
+    def results_dir(self) -> str:
+        """``results/<name>``: where every output of the study is written."""
+        return results_dir(self.name)
+
+    @property
+    def cells_dir(self) -> str:
+        """``results/<name>/cells``: the per-cell simulation files."""
+        return cells_dir(self.results_dir)
 
     @property
     def nominal_cells(self) -> tuple[Cell, ...]:

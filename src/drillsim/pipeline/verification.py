@@ -27,10 +27,11 @@ from drillsim import quantities
 from drillsim.analysis.verification import CONVERGED
 from drillsim.config import ModelParameters, config_section
 from drillsim.pipeline import jobs
-from drillsim.pipeline.grids import CELLS_DIR, Cell, StudyPlan
+from drillsim.pipeline.grids import Cell, StudyPlan
+from drillsim.pipeline.grids import nominal_path as nominal_cell_path
 
-#: Where the verification runs and tables live.
-VERIFICATION_DIR = "results/verification"
+#: Where the verification runs and tables live, below the study's results directory.
+VERIFICATION_DIR = "verification"
 
 #: The checks, in report order, with the prefix of their level names.
 CHECKS = {"step_tolerance": "step", "reduced_basis": "basis", "mesh": "mesh"}
@@ -138,19 +139,19 @@ def realization_range(config: Mapping[str, Any]) -> str:
     return f"0:{settings(config)['n_realizations']}"
 
 
-def model_path(level: Level) -> str:
-    """The model file a level's runs use."""
+def model_path(level: Level, results: str) -> str:
+    """The model file a level's runs use, for the study whose outputs are in ``results``."""
     if level.needs_model:
-        return f"{VERIFICATION_DIR}/{level.name}/model.nc"
-    return "results/model/model.nc"
+        return f"{results}/{VERIFICATION_DIR}/{level.name}/model.nc"
+    return f"{results}/model/model.nc"
 
 
-def nominal_path(level: Level, cell: Cell) -> str:
-    return f"{VERIFICATION_DIR}/{level.name}/{cell.directory}/nominal.nc"
+def nominal_path(level: Level, cell: Cell, results: str) -> str:
+    return f"{results}/{VERIFICATION_DIR}/{level.name}/{cell.directory}/nominal.nc"
 
 
-def realizations_path(level: Level, cell: Cell) -> str:
-    return f"{VERIFICATION_DIR}/{level.name}/{cell.directory}/realizations.nc"
+def realizations_path(level: Level, cell: Cell, results: str) -> str:
+    return f"{results}/{VERIFICATION_DIR}/{level.name}/{cell.directory}/realizations.nc"
 
 
 def run_files(config: Mapping[str, Any], plan: StudyPlan) -> list[str]:
@@ -159,9 +160,9 @@ def run_files(config: Mapping[str, Any], plan: StudyPlan) -> list[str]:
     files = []
     for level in levels(config):
         for cell in plan.convergence_cells:
-            files.append(nominal_path(level, cell))
+            files.append(nominal_path(level, cell, plan.results_dir))
             if n:
-                files.append(realizations_path(level, cell))
+                files.append(realizations_path(level, cell, plan.results_dir))
     return files
 
 
@@ -228,7 +229,7 @@ def verification_study(
         }
         order = np.asarray(selected["realization"].values)
         first = [int(np.flatnonzero(order == i)[0]) for i in range(n)]
-        base_nominal = _open(os.path.join(root, CELLS_DIR, cell.directory, "nominal.nc"))
+        base_nominal = _open(os.path.join(root, nominal_cell_path(cell, plan.cells_dir)))
         samples = {"nominal": ({name: _values(base_nominal, name) for name in study_values}, None)}
         if n:
             samples["realisations"] = (
@@ -237,10 +238,12 @@ def verification_study(
             )
         runs = {}
         for level in all_levels:
-            runs[(level.name, "nominal")] = _open(os.path.join(root, nominal_path(level, cell)))
+            runs[(level.name, "nominal")] = _open(
+                os.path.join(root, nominal_path(level, cell, plan.results_dir))
+            )
             if n:
                 runs[(level.name, "realisations")] = _open(
-                    os.path.join(root, realizations_path(level, cell))
+                    os.path.join(root, realizations_path(level, cell, plan.results_dir))
                 )
         for sample, (base, _) in samples.items():
             for name in study_values:
