@@ -1,4 +1,4 @@
-"""drillsim.analysis.sensitivity: Sobol' indices from a least-squares polynomial chaos expansion.
+"""drillsim.analysis.pce and .sensitivity: Sobol' indices from a least-squares chaos expansion.
 
 The functions with known indices go through `sobol_indices`, the function that
 `sensitivity_map` (the pipeline's rule) calls for every cell and observable.
@@ -11,18 +11,17 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillsim.analysis import sensitivity
+from drillsim.analysis import pce, sensitivity
+from drillsim.analysis.pce import NotFittable, fit_pce, multi_indices
 from drillsim.analysis.sensitivity import (
     FIT_NONE,
     FIT_OK,
     FIT_POOR,
-    NotFittable,
     SensitivitySettings,
     check_indices,
-    fit_pce,
-    multi_indices,
     sobol_indices,
 )
+from drillsim.pipeline import tables
 from drillsim.uq.laws import (
     BitRockLaws,
     joint_distribution,
@@ -107,9 +106,9 @@ def test_basis_is_orthonormal_for_the_actual_laws():
     # Gauss quadrature of each law (chaospy, from the same recurrence) integrates the
     # products of polynomials of degree <= 4 exactly.
     bit_rock = laws(0.005, 0.01, 0.005)
-    for marginal in sensitivity.marginals(joint_distribution(bit_rock)):
+    for marginal in pce.marginals(joint_distribution(bit_rock)):
         nodes, weights = chaospy.generate_quadrature(6, marginal, rule="gaussian")
-        recurrence = sensitivity._Recurrence.of(marginal, 4)
+        recurrence = pce._Recurrence.of(marginal, 4)
         values = recurrence.evaluate(nodes[0], 4)
         np.testing.assert_allclose((values * weights) @ values.T, np.eye(5), atol=1e-8)
 
@@ -122,15 +121,15 @@ def test_degree_is_chosen_by_leave_one_out_and_bounded_by_the_samples():
     result = sobol_indices(x, y, joint_distribution(bit_rock), max_degree=5)
     assert result.degree == 2  # degree 3 has 20 terms, 4 has 35 > 30 samples
     assert result.n_terms == 10 < result.n_samples == 30
-    pce = fit_pce(x, y, joint_distribution(bit_rock), 1)
-    assert pce.loo_error > 0.05  # a plane misses the parabola
+    plane = fit_pce(x, y, joint_distribution(bit_rock), 1)
+    assert plane.loo_error > 0.05  # a plane misses the parabola
     # Closed-form LOO equals refitting without each sample.
     errors = []
     for i in range(x.shape[0]):
         keep = np.arange(x.shape[0]) != i
         refit = fit_pce(x[keep], y[keep], joint_distribution(bit_rock), 1)
         errors.append(y[i] - refit(x[i : i + 1])[0])
-    assert pce.loo_error == pytest.approx(
+    assert plane.loo_error == pytest.approx(
         np.sum(np.square(errors)) / np.sum((y - y.mean()) ** 2), rel=1e-9
     )
 
@@ -181,7 +180,7 @@ def test_multi_indices_are_graded():
     indices = multi_indices(3, 2)
     assert indices.shape == (10, 3) and indices[0].tolist() == [0, 0, 0]
     assert sorted(indices.sum(axis=1).tolist()) == indices.sum(axis=1).tolist()
-    assert sensitivity.n_terms(3, 4) == 35
+    assert pce.n_terms(3, 4) == 35
 
 
 def test_settings_from_config():
@@ -224,5 +223,5 @@ def test_sensitivity_map_on_a_synthetic_stochastic_map():
     assert (ds["fit_status"].values[:, 1, 1] == FIT_NONE).all()
     assert "2 samples" in str(ds["fit_reason"].values[0, 1, 1])
     assert ds["rop_pce_std"].attrs["units"] == "m s-1"
-    rows = sensitivity.summary_rows(ds)
-    assert len(rows) == 12 and set(rows[0]) == set(sensitivity.SUMMARY_FIELDS)
+    rows = tables.sensitivity_rows(ds)
+    assert len(rows) == 12 and set(rows[0]) == set(tables.SENSITIVITY_FIELDS)

@@ -1,5 +1,5 @@
 """Snakemake script of rule `sensitivity`: Sobol' indices per cell from a polynomial chaos
-expansion on the realisations (drillsim.analysis.sensitivity)."""
+expansion on the realisations (drillsim.analysis.sensitivity, drillsim.pipeline.tables)."""
 
 import xarray as xr
 
@@ -15,10 +15,10 @@ with jobs.job_log(snakemake.log[0]):
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         dataset = sensitivity.sensitivity_map(stochastic.load(), laws, settings)
     write_dataset_atomic(dataset, snakemake.output.dataset)
-    rows = sensitivity.summary_rows(dataset)
+    rows = tables.sensitivity_rows(dataset)
     tables.write_table(
         rows,
-        sensitivity.SUMMARY_FIELDS,
+        tables.SENSITIVITY_FIELDS,
         snakemake.output.table,
         snakemake.output.table_md,
         title="Sobol' indices per cell (polynomial chaos on the realisations)",

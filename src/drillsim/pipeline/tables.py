@@ -1,4 +1,5 @@
-"""Optima and the paper comparison as tables (CSV), from the aggregated maps."""
+"""The study's tables (CSV and Markdown): the optima and the paper comparison, from the
+aggregated maps, and the Sobol' indices per cell, from the sensitivity map."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from typing import Any
+
+import numpy as np
 
 from drillsim.io.atomic import write_text_atomic
 from drillsim.pipeline.aggregation import window_map
@@ -242,6 +245,68 @@ def comparison_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
                     "difference": math.nan,
                 }
             )
+    return rows
+
+
+#: Columns of the sensitivity summary table (results/sensitivity.csv).
+SENSITIVITY_FIELDS: tuple[str, ...] = (
+    "V0_m_per_h",
+    "Omega_rpm",
+    "observable",
+    "S_alpha",
+    "S_gamma",
+    "S_mu",
+    "ST_alpha",
+    "ST_gamma",
+    "ST_mu",
+    "sum_S",
+    "dominant",
+    "loo_error",
+    "degree",
+    "n_samples",
+    "verdict",
+)
+
+
+def sensitivity_rows(dataset) -> list[dict[str, Any]]:
+    """One row per (cell, observable) of a sensitivity map (:data:`SENSITIVITY_FIELDS`).
+
+    ``dataset`` is :func:`drillsim.analysis.sensitivity.sensitivity_map`'s
+    (``results/maps/sensitivity.nc``).
+    """
+    rows = []
+    parameters = [str(p) for p in dataset["parameter"].values]
+    v0 = (
+        dataset["V0_m_per_h"].values
+        if "V0_m_per_h" in dataset.coords
+        else dataset["V0"].values / M_PER_H
+    )
+    omega = (
+        dataset["Omega_rpm"].values
+        if "Omega_rpm" in dataset.coords
+        else dataset["Omega"].values / RPM
+    )
+    for i in range(dataset.sizes["V0"]):
+        for j in range(dataset.sizes["Omega"]):
+            for k, name in enumerate(dataset["observable"].values):
+                first = dataset["first_order"].values[k, i, j]
+                total = dataset["total_order"].values[k, i, j]
+                dominant = int(dataset["dominant_parameter"].values[k, i, j])
+                row = {
+                    "V0_m_per_h": float(v0[i]),
+                    "Omega_rpm": float(omega[j]),
+                    "observable": str(name),
+                    "sum_S": float(np.sum(first)),
+                    "dominant": parameters[dominant] if dominant >= 0 else "",
+                    "loo_error": float(dataset["loo_error"].values[k, i, j]),
+                    "degree": int(dataset["degree"].values[k, i, j]),
+                    "n_samples": int(dataset["n_samples"].values[k, i, j]),
+                    "verdict": str(dataset["fit_reason"].values[k, i, j]),
+                }
+                for p, parameter in enumerate(parameters):
+                    row[f"S_{parameter}"] = float(first[p])
+                    row[f"ST_{parameter}"] = float(total[p])
+                rows.append(row)
     return rows
 
 
