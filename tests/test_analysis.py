@@ -8,15 +8,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from drillsim.analysis.optima import (
-    COMPARISON_FIELDS,
-    PAPER_RESULTS,
-    cell_statistics,
-    compare_with_paper,
-    deterministic_optimum,
-    robust_optimum,
-    stress_margin,
-)
+from drillsim.analysis.cells import cell_statistics
+from drillsim.analysis.maps import stress_margin
+from drillsim.analysis.optima import deterministic_optimum, robust_optimum
+from drillsim.analysis.paper import COMPARISON_FIELDS, PAPER_RESULTS, compare_with_paper
 from drillsim.analysis.statistics import wilson_interval
 
 UTS = 650e6  # Pa

@@ -1,9 +1,9 @@
 """Snakemake script of rule `optimize`: optima (JSON, CSV, Markdown) and the comparison
-with the paper (drillsim.pipeline, drillsim.analysis.optima)."""
+with the paper (drillsim.pipeline, drillsim.analysis.optima, drillsim.analysis.paper)."""
 
 import xarray as xr
 
-from drillsim.analysis.optima import COMPARISON_FIELDS
+from drillsim.analysis.paper import COMPARISON_FIELDS
 from drillsim.io import atomic
 from drillsim.pipeline import grids, jobs, tables
 

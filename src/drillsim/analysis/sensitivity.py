@@ -306,7 +306,7 @@ def _fit_cells(
         ``terms``, ``samples``, ``dominant``, ``status``, ``reason`` (observable, V0,
         Omega); ``means``, ``stds``: per observable, (V0, Omega), NaN when not fitted.
     """
-    from drillsim.analysis.optima import failed_realisations
+    from drillsim.analysis.maps import failed_realisations
 
     failed = failed_realisations(stochastic).values
     inputs = np.stack(

@@ -234,7 +234,7 @@ def deterministic_map(
     """
     import xarray as xr
 
-    from drillsim.analysis.optima import stress_margin
+    from drillsim.analysis.maps import stress_margin
 
     def window(cells):
         return _combine([cell_scalars(_open(nominal_files[c])) for c in cells])
@@ -325,8 +325,8 @@ def stochastic_map(block_files: Iterable[str | os.PathLike]):
 
 
 def statistics_map(stochastic, uts: float, confidence: float = 0.95):
-    """Monte Carlo statistics per cell (:func:`drillsim.analysis.cell_statistics`)."""
-    from drillsim.analysis.optima import cell_statistics
+    """Monte Carlo statistics per cell (:func:`drillsim.analysis.cells.cell_statistics`)."""
+    from drillsim.analysis.cells import cell_statistics
 
     stats = cell_statistics(stochastic, uts, confidence=confidence)
     stats = _grid_coords_display(stats)

@@ -76,7 +76,7 @@ def convergence_study(
     """
     import xarray as xr
 
-    from drillsim.analysis.optima import failed_realisations
+    from drillsim.analysis.maps import failed_realisations
     from drillsim.analysis.statistics import (
         ConvergenceCurve,
         constraint_met,

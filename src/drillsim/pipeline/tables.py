@@ -182,16 +182,13 @@ def decision_text(entry: Mapping[str, Any], objective: str) -> str:
 
 
 def comparison_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
-    """Our optima against the paper's (:func:`drillsim.analysis.compare_with_paper`).
+    """Our optima against the paper's (:func:`drillsim.analysis.paper.compare_with_paper`).
 
     When an optimum has no feasible cell its rows have ``ours`` = NaN.
     """
-    from drillsim.analysis.optima import (
-        PAPER_RESULTS,
-        DeterministicOptimum,
-        RobustOptimum,
-        compare_with_paper,
-    )
+    from drillsim.analysis.cells import CellEstimate
+    from drillsim.analysis.optima import DeterministicOptimum, RobustOptimum
+    from drillsim.analysis.paper import PAPER_RESULTS, compare_with_paper
 
     entries = {
         name: optima[name]
@@ -204,8 +201,6 @@ def comparison_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
 
         robust_entry = dict(entries["robust_rop_optimum"])
         robust_entry.pop("feasible")
-        from drillsim.analysis.optima import CellEstimate
-
         robust = RobustOptimum(
             **{
                 **robust_entry,
