@@ -138,7 +138,7 @@ def test_cache_key_follows_the_kernel_sources_only(tmp_path):
     for name in ("plots.py", "pipeline/aggregation.py", "report.py"):
         (copy / name).write_text((copy / name).read_text() + "\n# restyled\n")
     assert _kernel_cache.source_hash(copy) == key
-    for name in ("mechanics/bitrock.py", "config.py"):
+    for name in ("mechanics/bitrock.py", "config/model_parameters.py", "config/validation.py"):
         edited = copy / name
         original = edited.read_text()
         edited.write_text(original + "\n# edited\n")

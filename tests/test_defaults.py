@@ -19,6 +19,7 @@ from drillsim.config import (
     markdown_reference,
     schema,
     schema_defaults,
+    schema_file,
 )
 from drillsim.plots import PlotOptions
 
@@ -134,15 +135,15 @@ def test_a_changed_default_is_seen(tmp_path, monkeypatch):
     assert edited != text
     scratch = tmp_path / "config.schema.yaml"
     scratch.write_text(edited)
-    monkeypatch.setattr(config_module, "SCHEMA_PATH", scratch)
-    config_module._schema_text.cache_clear()
-    config_module._cached_schema.cache_clear()
+    monkeypatch.setattr(schema_file, "SCHEMA_PATH", scratch)
+    schema_file._schema_text.cache_clear()
+    schema_file.cached_schema.cache_clear()
     try:
         with pytest.raises(AssertionError):
             test_dataclass_defaults_are_the_schema_defaults("simulation")
     finally:
-        config_module._schema_text.cache_clear()
-        config_module._cached_schema.cache_clear()
+        schema_file._schema_text.cache_clear()
+        schema_file.cached_schema.cache_clear()
 
 
 def test_config_readme_is_generated_from_the_schema():

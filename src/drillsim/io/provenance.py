@@ -124,8 +124,8 @@ def source_units(modules: Iterable[str], directory: Path) -> list[Path]:
 
     A module of a subpackage (``drillsim.fe.element``) brings every ``*.py`` of that
     subpackage, so a helper added to it or a function moved inside it is seen without a
-    list of file names; a top-level module (``drillsim.config``) brings its own file and
-    the data files named after it (``config.schema.yaml``: the defaults).
+    list of file names; a top-level module brings its own file. Both bring the data files
+    named after them (``drillsim.config`` brings ``config.schema.yaml``: the defaults).
     """
     files: set[Path] = set()
     for module in modules:
@@ -136,8 +136,8 @@ def source_units(modules: Iterable[str], directory: Path) -> list[Path]:
             path = module_path(module, directory)
             if path is not None:
                 files.add(path)
-            if parts:
-                files.update(directory.glob(f"{parts[0]}.*.yaml"))
+        if parts:
+            files.update(directory.glob(f"{parts[0]}.*.yaml"))
     return sorted(files)
 
 

@@ -1,0 +1,6 @@
+"""``python -m drillsim.config --markdown > config/README.md`` (:mod:`drillsim.config.readme`)."""
+
+from drillsim.config.readme import main
+
+if __name__ == "__main__":
+    raise SystemExit(main())
