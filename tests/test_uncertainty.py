@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from scipy.special import gammaln
 
+from drillsim.config import ConfigError, schema, schema_defaults, validate_config
 from drillsim.uq.laws import (
+    DESIGNS,
     PARAMETER_NAMES,
     BitRockLaws,
     UncertaintyStudy,
@@ -251,32 +253,76 @@ _DELETE = object()
 @pytest.mark.parametrize(
     "path, value, message",
     [
+        # The schema's rules (config.schema.yaml), one line naming the key.
         (
             ("gamma", "dispersion"),
             1.5,
-            r"uncertainty\.gamma\.dispersion: must be in \(0, 1\), got 1\.5",
+            r"^uncertainty\.gamma\.dispersion: 1\.5 is greater than or equal to the maximum of 1$",
         ),
-        (("alpha", "dispersion"), 0.0, r"uncertainty\.alpha\.dispersion: must be in \(0, 1\)"),
-        (("alpha", "mean"), -400.0, r"uncertainty\.alpha\.mean: must be > 0"),
-        (("gamma", "mean"), "30 kN", r"uncertainty\.gamma\.mean: must be a number"),
-        (("gamma", "mean"), True, r"uncertainty\.gamma\.mean: must be a number"),
-        (("alpha", "mean"), float("nan"), r"uncertainty\.alpha\.mean: must be finite"),
-        (("mu", "mean"), 1.2, r"uncertainty\.mu\.mean: must be in \(0, 1\)"),
-        (("mu",), {"mean": 0.9, "dispersion": 0.5}, r"uncertainty\.mu\.dispersion: too large"),
-        (("alpha", "sd"), 2.0, r"uncertainty\.alpha\.sd: unknown key"),
-        (("alpha", "dispersion"), _DELETE, r"uncertainty\.alpha\.dispersion: missing key"),
-        (("mu",), _DELETE, r"uncertainty\.mu: missing key"),
-        (("rho",), 1.0, r"uncertainty\.rho: unknown key"),
-        (("gamma",), 30000.0, r"uncertainty\.gamma: must be a mapping"),
-        (("seed",), -3, r"uncertainty\.seed: must be an integer >= 0"),
-        (("seed",), 1.5, r"uncertainty\.seed: must be an integer >= 0"),
-        (("design",), "grid", r"uncertainty\.design: must be one of random, sobol, lhs"),
-        (("design",), _DELETE, r"uncertainty\.design: missing key"),
+        (
+            ("alpha", "dispersion"),
+            0.0,
+            r"^uncertainty\.alpha\.dispersion: 0\.0 is less than or equal to the minimum of 0$",
+        ),
+        (("alpha", "mean"), -400.0, r"^uncertainty\.alpha\.mean: -400\.0 is less than or equal"),
+        (("gamma", "mean"), "30 kN", r"^uncertainty\.gamma\.mean: '30 kN' is not of type 'number'"),
+        (("gamma", "mean"), True, r"^uncertainty\.gamma\.mean: True is not of type 'number'"),
+        (("mu", "mean"), 1.2, r"^uncertainty\.mu\.mean: 1\.2 is greater than or equal to the max"),
+        (("alpha", "sd"), 2.0, r"^uncertainty\.alpha\.sd: unknown key"),
+        (("alpha", "dispersion"), _DELETE, r"^uncertainty\.alpha\.dispersion: missing key$"),
+        (("rho",), 1.0, r"^uncertainty\.rho: unknown key"),
+        (("gamma",), 30000.0, r"^uncertainty\.gamma: 30000\.0 is not of type 'object'$"),
+        (("seed",), -3, r"^uncertainty\.seed: -3 is less than the minimum of 0$"),
+        (("seed",), 1.5, r"^uncertainty\.seed: 1\.5 is not of type 'integer'$"),
+        (
+            ("design",),
+            "grid",
+            r"^uncertainty\.design: 'grid' is not one of \['random', 'sobol', 'lhs'\]$",
+        ),
+        # What a schema cannot say (drillsim.uq.laws).
+        (("alpha", "mean"), float("nan"), r"^uncertainty\.alpha\.mean: must be a finite number"),
+        (("mu",), {"mean": 0.9, "dispersion": 0.5}, r"^uncertainty\.mu\.dispersion: too large"),
     ],
 )
 def test_config_errors_name_the_key(path, value, message):
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(ConfigError, match=message):
         UncertaintyStudy.from_config(_broken(path, value))
+
+
+@pytest.mark.parametrize(
+    "key, value",
+    [
+        ("seed", -1),
+        ("seed", "7"),
+        ("design", "grid"),
+        ("gamma", {"mean": 0.0, "dispersion": 0.01}),
+        ("mu", {"mean": 1.0, "dispersion": 0.005}),
+        ("mu", {"mean": 0.4}),
+        ("alpha", {"mean": 400.0, "dispersion": 0.005, "sd": 2.0}),
+    ],
+)
+def test_a_bad_value_is_refused_by_the_schema_naming_the_key(key, value):
+    # The section has one validator, the schema: the pipeline's (validate_config) and the
+    # library's (UncertaintyStudy.from_config) refuse the same values with the same line.
+    config = {"uncertainty": {**PAPER_SECTION, key: value}}
+    with pytest.raises(ConfigError, match=rf"^uncertainty\.{key}[.:]") as from_schema:
+        validate_config(copy.deepcopy(config))
+    with pytest.raises(ConfigError) as from_library:
+        UncertaintyStudy.from_config(config["uncertainty"])
+    assert str(from_library.value) == str(from_schema.value)
+
+
+def test_missing_keys_take_the_schema_defaults():
+    defaults = schema_defaults()["uncertainty"]
+    study = UncertaintyStudy.from_config({"mu": {"mean": 0.3, "dispersion": 0.01}})
+    assert study.seed == defaults["seed"] and study.design == defaults["design"]
+    assert study.laws.alpha.mean == defaults["alpha"]["mean"]
+    assert study.laws.mu.mean == 0.3
+    assert UncertaintyStudy.from_config(None) == UncertaintyStudy.from_config(defaults)
+
+
+def test_the_designs_are_the_schema_designs():
+    assert DESIGNS == tuple(schema()["properties"]["uncertainty"]["properties"]["design"]["enum"])
 
 
 def test_study_from_config_accepts_the_paper_section():
@@ -286,3 +332,5 @@ def test_study_from_config_accepts_the_paper_section():
     # integer means from YAML are accepted and stored as floats
     laws = BitRockLaws.from_config(_broken(("alpha", "mean"), 400))
     assert laws.alpha.mean == 400.0 and isinstance(laws.alpha.mean, float)
+    # numbers written as strings (YAML 1.1 reads 3e4 as one) are read as the pipeline reads them
+    assert BitRockLaws.from_config(_broken(("gamma", "mean"), "3e4")).gamma.mean == 30000.0

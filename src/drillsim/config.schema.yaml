@@ -58,6 +58,23 @@ $defs:
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 1
+  beta_law:
+    type: object
+    additionalProperties: false
+    required: [mean, dispersion]
+    properties:
+      mean:
+        description: mean m of the parameter, in (0, 1) (a Beta law on [0, 1])
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+      dispersion:
+        description: >
+          dispersion delta = standard deviation / mean, in (0, 1); the Beta law needs
+          nu = m(1 - m)/(delta m)^2 - 1 > 0 (checked by drillsim.uq.laws)
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
 
 properties:
   model:
@@ -235,7 +252,7 @@ properties:
         default: {mean: 30.0e+3, dispersion: 0.01}
       mu:
         description: mu_BR (mean in (0, 1))
-        $ref: "#/$defs/law"
+        $ref: "#/$defs/beta_law"
         default: {mean: 0.4, dispersion: 0.005}
       seed:
         description: study seed; realisation i uses the stream SeedSequence([seed, i])

@@ -124,7 +124,8 @@ def describe_validation_error(error, prefix: str = "") -> str:
     """One line naming the config key of a :class:`jsonschema.ValidationError`.
 
     ``study.p_risk: 1.5 is greater than the maximum of 1``; for an unknown key
-    ``study.colour: unknown key (expected one of: ...)``; for a list item
+    ``study.colour: unknown key (expected one of: ...)``; for a missing one
+    ``uncertainty.alpha.dispersion: missing key``; for a list item
     ``model.reduced_basis.static_corrections: item 0: 'x' is not one of [...]``.
 
     Parameters
@@ -145,6 +146,10 @@ def describe_validation_error(error, prefix: str = "") -> str:
             key = f"{path}.{unknown[0]}" if path else str(unknown[0])
             expected = ", ".join(sorted(allowed))
             return f"{key}: unknown key (expected one of: {expected})"
+    if error.validator == "required" and not items and isinstance(error.instance, Mapping):
+        missing = [name for name in error.validator_value if name not in error.instance]
+        if missing:
+            return f"{path}.{missing[0]}: missing key" if path else f"{missing[0]}: missing key"
     where = "".join(f"item {index}: " for index in items)
     return f"{path or 'config'}: {where}{error.message}"
 

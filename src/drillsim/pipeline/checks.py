@@ -44,10 +44,7 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
 
     ModelParameters.from_dict(config.get("model"))
     SimulationSettings.from_dict(config.get("simulation"))
-    try:
-        UncertaintyStudy.from_config(config_section(config, "uncertainty"))
-    except ValueError as exc:
-        raise ConfigError(str(exc)) from None
+    UncertaintyStudy.from_config(config.get("uncertainty"))
     plan = StudyPlan.from_config(config)
     from drillsim.analysis.sensitivity import SensitivitySettings
 

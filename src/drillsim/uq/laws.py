@@ -13,6 +13,12 @@ variation, standard deviation / mean):
 * Gamma: shape ``k = 1/δ²``, scale ``θ = δ² m`` (eq. 18);
 * Beta: ``σ = δ m``, ``ν = m (1 − m)/σ² − 1``, ``a = m ν``, ``b = (1 − m) ν`` (eq. 22).
 
+The ``uncertainty`` config section is checked by the schema (``config.schema.yaml``:
+keys, types, ranges, designs; missing keys take its defaults,
+:func:`drillsim.config.config_section`); what it cannot say is checked here and raises
+:class:`drillsim.config.ConfigError` naming the key: finite numbers and the Beta law of
+``mu`` having a density (ν > 0, a rule on its mean and dispersion together).
+
 Realisations are reproducible one by one: for the ``random`` and ``sobol`` designs the
 value of realisation ``i`` depends only on the study seed and on ``i``, never on how many
 realisations are drawn, on the block size or on the job layout. The uniforms are drawn
@@ -24,7 +30,6 @@ numpy's global generator.
 from __future__ import annotations
 
 import inspect
-import math
 import numbers
 import warnings
 from collections.abc import Mapping
@@ -36,6 +41,8 @@ import numpy as np
 import scipy.stats
 from scipy.stats import qmc
 
+from drillsim.config import ConfigError, config_section, finite_number
+
 #: Order of the random parameters: column ``j`` of a design's uniforms feeds law ``j``.
 PARAMETER_NAMES: tuple[str, ...] = ("alpha", "gamma", "mu")
 
@@ -46,8 +53,6 @@ PARAMETER_UNITS: dict[str, str] = {"alpha": "s/m", "gamma": "N", "mu": "1"}
 DESIGNS: tuple[str, ...] = ("random", "sobol", "lhs")
 
 _SECTION = "uncertainty"
-_LAW_KEYS: tuple[str, ...] = ("mean", "dispersion")
-_STUDY_KEYS: tuple[str, ...] = ("seed", "design")
 
 
 @dataclass(frozen=True)
@@ -93,15 +98,15 @@ class BitRockLaws:
     mu: ParameterLaw
 
     @classmethod
-    def from_config(cls, section: Mapping[str, Any]) -> BitRockLaws:
+    def from_config(cls, section: Mapping[str, Any] | None) -> BitRockLaws:
         """Build and validate the laws from the ``uncertainty`` config section.
 
         Parameters
         ----------
-        section : mapping
-            The ``uncertainty`` section as loaded from YAML, with keys ``alpha``,
-            ``gamma``, ``mu`` (each ``{mean, dispersion}``) and optionally ``seed`` and
-            ``design`` (validated by :meth:`UncertaintyStudy.from_config`).
+        section : mapping or None
+            The ``uncertainty`` section as loaded from YAML: ``alpha``, ``gamma``, ``mu``
+            (each ``{mean, dispersion}``), ``seed`` and ``design``; missing keys take the
+            schema's defaults.
 
         Returns
         -------
@@ -109,14 +114,12 @@ class BitRockLaws:
 
         Raises
         ------
-        ValueError
-            On an unknown or missing key, a non-numeric value, a mean ≤ 0, a dispersion
-            outside (0, 1), a mean of mu outside (0, 1) or a Beta law with ν ≤ 0.
+        drillsim.config.ConfigError
+            One line naming the key: from the schema (an unknown or missing key, a wrong
+            type, a mean ≤ 0, a dispersion outside (0, 1), a mean of mu ≥ 1), then a
+            number that is not finite or a Beta law with ν ≤ 0.
         """
-        _require_mapping(section, _SECTION)
-        _check_keys(section, _SECTION, required=PARAMETER_NAMES, optional=_STUDY_KEYS)
-        laws = {name: _parse_law(section[name], name) for name in PARAMETER_NAMES}
-        return cls(**laws)
+        return _laws(_checked_section(section))
 
     def law(self, name: str) -> ParameterLaw:
         """Return the law of parameter ``name`` (one of :data:`PARAMETER_NAMES`)."""
@@ -144,73 +147,47 @@ class UncertaintyStudy:
     design: str
 
     @classmethod
-    def from_config(cls, section: Mapping[str, Any]) -> UncertaintyStudy:
+    def from_config(cls, section: Mapping[str, Any] | None) -> UncertaintyStudy:
         """Build and validate the study from the ``uncertainty`` config section.
 
-        All five keys (``alpha``, ``gamma``, ``mu``, ``seed``, ``design``) are required.
+        Missing keys take the schema's defaults (as every section reader).
 
         Raises
         ------
-        ValueError
-            On any invalid entry; the message names the config key.
+        drillsim.config.ConfigError
+            One line naming the key (see :meth:`BitRockLaws.from_config`).
         """
-        _require_mapping(section, _SECTION)
-        _check_keys(section, _SECTION, required=PARAMETER_NAMES + _STUDY_KEYS, optional=())
-        laws = BitRockLaws.from_config(section)
-        seed = _parse_seed(section["seed"], f"{_SECTION}.seed")
-        design = _parse_design(section["design"], f"{_SECTION}.design")
-        return cls(laws=laws, seed=seed, design=design)
+        section = _checked_section(section)
+        return cls(laws=_laws(section), seed=int(section["seed"]), design=section["design"])
 
 
 # --------------------------------------------------------------------------- validation
 
 
-def _require_mapping(value: Any, key: str) -> None:
-    if not isinstance(value, Mapping):
-        raise ValueError(f"{key}: must be a mapping, got {type(value).__name__}")
+def _checked_section(section: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The section checked by the schema (keys, types, ranges, designs), defaults filled."""
+    return config_section({_SECTION: section}, _SECTION)
 
 
-def _check_keys(
-    section: Mapping[str, Any], key: str, required: tuple[str, ...], optional: tuple[str, ...]
-) -> None:
-    allowed = set(required) | set(optional)
-    for name in section:
-        if name not in allowed:
-            raise ValueError(f"{key}.{name}: unknown key (allowed: {', '.join(sorted(allowed))})")
-    for name in required:
-        if name not in section:
-            raise ValueError(f"{key}.{name}: missing key")
+def _laws(section: Mapping[str, Any]) -> BitRockLaws:
+    """The laws of a schema-checked section; the rules beyond the schema are here."""
+    laws = {}
+    for name in PARAMETER_NAMES:
+        key = f"{_SECTION}.{name}"
+        mean = finite_number(section[name]["mean"], f"{key}.mean")
+        dispersion = finite_number(section[name]["dispersion"], f"{key}.dispersion")
+        if name == "mu":
+            nu = _beta_nu(mean, dispersion)
+            if nu <= 0.0:
+                raise ConfigError(
+                    f"{key}.dispersion: too large for mean {mean} "
+                    f"(Beta ν = m(1-m)/σ² - 1 = {nu:.4g} must be > 0)"
+                )
+        laws[name] = ParameterLaw(name=name, mean=mean, dispersion=dispersion)
+    return BitRockLaws(**laws)
 
 
-def _parse_real(value: Any, key: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{key}: must be a number, got {type(value).__name__} {value!r}")
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{key}: must be finite, got {number}")
-    return number
-
-
-def _parse_law(entry: Any, name: str) -> ParameterLaw:
-    key = f"{_SECTION}.{name}"
-    _require_mapping(entry, key)
-    _check_keys(entry, key, required=_LAW_KEYS, optional=())
-    mean = _parse_real(entry["mean"], f"{key}.mean")
-    dispersion = _parse_real(entry["dispersion"], f"{key}.dispersion")
-    if mean <= 0.0:
-        raise ValueError(f"{key}.mean: must be > 0, got {mean}")
-    if not 0.0 < dispersion < 1.0:
-        raise ValueError(f"{key}.dispersion: must be in (0, 1), got {dispersion}")
-    if name == "mu":
-        if not mean < 1.0:
-            raise ValueError(f"{key}.mean: must be in (0, 1) for a Beta law, got {mean}")
-        nu = _beta_nu(mean, dispersion)
-        if nu <= 0.0:
-            raise ValueError(
-                f"{key}.dispersion: too large for mean {mean} "
-                f"(Beta ν = m(1-m)/σ² - 1 = {nu:.4g} must be > 0)"
-            )
-    return ParameterLaw(name=name, mean=mean, dispersion=dispersion)
+# ------------------------------------------------------------- arguments of the designs
 
 
 def _parse_seed(value: Any, key: str) -> int:
