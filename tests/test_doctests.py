@@ -28,7 +28,12 @@ MODULES = sorted(
 
 
 def test_every_module_is_listed():
-    assert {"drillsim.units", "drillsim.mechanics.contact", "drillsim.plots"} <= set(MODULES)
+    assert {
+        "drillsim.units",
+        "drillsim.mechanics.contact",
+        "drillsim.plots",
+        "drillsim.plots.drawing",
+    } <= set(MODULES)
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -432,7 +432,7 @@ def test_editing_the_physics_source_reruns_the_model_and_every_cell(completed):
 
 def test_editing_the_plotting_source_reruns_only_the_plots(completed):
     workdir = completed
-    plots = workdir / "source" / "plots.py"
+    plots = workdir / "source" / "plots" / "maps.py"
     original = plots.read_text()
     try:
         plots.write_text(original + "\n# restyled\n")

@@ -258,7 +258,13 @@ def test_physics_fingerprint_follows_the_imports_of_the_cell_job(source_copy):
     before = provenance.source_fingerprint(directory=source_copy)
     optimize = REPO / "workflow" / "scripts" / "optimize.py"
     tables_before = provenance.script_fingerprint(optimize, directory=source_copy)
-    for name in ("plots.py", "cli.py", "report.py", "pipeline/tables.py", "analysis/optima.py"):
+    for name in (
+        "plots/maps.py",
+        "cli.py",
+        "report.py",
+        "pipeline/tables.py",
+        "analysis/optima.py",
+    ):
         (source_copy / name).write_text((source_copy / name).read_text() + "\n# edited\n")
     assert provenance.source_fingerprint(directory=source_copy) == before
     assert provenance.script_fingerprint(optimize, directory=source_copy) != tables_before

@@ -1,0 +1,147 @@
+"""Monte Carlo convergence of the ROP statistics, one row per checked cell: the running
+mean with its confidence band, and conv(N) against the verdict's tolerance."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import MaxNLocator
+
+from drillsim.plots.options import PlotOptions, percent, save_figure
+from drillsim.units import M_PER_H
+
+_ROLE_TITLES = {
+    "robust_optimum": "Robust optimum",
+    "configured": "Configured cell (study.convergence_cells)",
+}
+
+
+def convergence_figure(
+    dataset, verdicts: Sequence[Mapping[str, Any]], options: PlotOptions, out: str
+) -> None:
+    """Monte Carlo convergence, one row per cell.
+
+    Left: the running mean of the ROP with its confidence band (level from the
+    dataset's ``confidence``). Right: conv(N) relative to its final value, in %, with the
+    tolerance band over the last half of N that the verdict checks. (conv(N) itself is
+    within a fraction of a per cent of the running mean when the spread is small, so the
+    two are not drawn on one axis.)
+    """
+    n_cells = dataset.sizes["cell"]
+    if n_cells == 0:
+        _no_cell_figure(options, out)
+        return
+    confidence = float(dataset.attrs.get("confidence", 0.95))
+    figure, axes = plt.subplots(n_cells, 2, figsize=(11, 3.6 * n_cells), squeeze=False)
+    n = dataset["n"].values
+    for k in range(n_cells):
+        left, right = axes[k]
+        conv = dataset["conv"].values[k] / M_PER_H
+        _running_mean_panel(left, dataset, k, confidence)
+        verdict = verdicts[k] if k < len(verdicts) else {}
+        tolerance = float(verdict.get("rel_tol") or dataset.attrs.get("rel_tol", 0.01))
+        _relative_conv_curve(right, n, conv, tolerance)
+        for ax in (left, right):
+            ax.set_xlim(0.5, max(int(np.isfinite(conv).sum()), 1) + 0.5)
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        right.set_xlabel("number of realisations N")
+        right.set_ylabel("conv(N) / conv(n) − 1 (%)")
+        right.grid(alpha=0.3)
+        right.legend(
+            loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False, ncol=2
+        )
+        left.set_title(_cell_title(dataset, k, verdict, tolerance), fontsize=9, loc="left")
+    figure.tight_layout()
+    save_figure(figure, out, options)
+
+
+def _no_cell_figure(options: PlotOptions, out: str) -> None:
+    """A figure that says there is no cell to show."""
+    figure, ax = plt.subplots(figsize=(7, 3))
+    ax.text(
+        0.5,
+        0.5,
+        "no cell to show: no robust optimum and no study.convergence_cells",
+        ha="center",
+        va="center",
+    )
+    ax.set_axis_off()
+    save_figure(figure, out, options)
+
+
+def _running_mean_panel(ax, dataset, k: int, confidence: float) -> None:
+    """The running mean of the ROP of cell ``k`` (m/h) with its confidence band."""
+    n = dataset["n"].values
+    mean = dataset["running_mean"].values[k] / M_PER_H
+    low = dataset["running_mean_low"].values[k] / M_PER_H
+    high = dataset["running_mean_high"].values[k] / M_PER_H
+    ax.fill_between(
+        n,
+        low,
+        high,
+        alpha=0.25,
+        color="C0",
+        linewidth=0,
+        label=f"{100 * confidence:g} % confidence band of the mean (Student t)",
+    )
+    ax.plot(n, mean, "-o", color="C0", markersize=3, label="running mean of ROP")
+    ax.set_xlabel("number of realisations N")
+    ax.set_ylabel("ROP (m/h)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False)
+
+
+def _relative_conv_curve(ax, n: np.ndarray, conv: np.ndarray, tolerance: float) -> None:
+    """conv(N) relative to its final value (%), with the ±tolerance band over the last
+    half of N (nothing when conv has no finite value)."""
+    finite = np.isfinite(conv)
+    if not finite.any():
+        return
+    final = conv[finite][-1]
+    count = int(finite.sum())
+    relative = 100.0 * (conv / final - 1.0)
+    start = (count + 1) // 2
+    ax.axvspan(
+        start - 0.5,
+        count + 0.5,
+        color="0.9",
+        zorder=0,
+        label="last half of N (checked by the verdict)",
+    )
+    ax.fill_between(
+        [start - 0.5, count + 0.5],
+        -100 * tolerance,
+        100 * tolerance,
+        color="C2",
+        alpha=0.25,
+        linewidth=0,
+        label=f"±{100 * tolerance:g} % tolerance",
+    )
+    ax.plot(
+        n,
+        relative,
+        "-s",
+        color="C1",
+        markersize=3,
+        label="conv(N) = √(mean of ROP²) relative to conv(n)",
+    )
+    ax.axhline(0.0, color="0.4", linewidth=0.8)
+
+
+def _cell_title(dataset, k: int, verdict: Mapping[str, Any], tolerance: float) -> str:
+    """Role and coordinates of cell ``k`` and its verdict."""
+    change = verdict.get("relative_change")
+    text = "converged" if verdict.get("converged") else "not converged"
+    if change is not None and not (isinstance(change, float) and math.isnan(change)):
+        text += (
+            f" (largest change of conv(N) over the last half {percent(change)} "
+            f"{'≤' if verdict.get('converged') else '>'} {100 * tolerance:g} %)"
+        )
+    role = str(dataset["role"].values[k])
+    v0 = float(dataset["cell_V0_m_per_h"].values[k])
+    omega = float(dataset["cell_Omega_rpm"].values[k])
+    return f"{_ROLE_TITLES.get(role, role)}, V0 = {v0:g} m/h, Ω = {omega:g} rpm: {text}"

@@ -1,0 +1,235 @@
+"""The maps over the operating window, in the style of the paper's Figs. 3–6.
+
+One function per figure: the deterministic maps of the nominal parameters (efficiency,
+stress margin, rate of penetration), the stochastic ones (E[ROP], the probability of
+meeting the stress limit), the two optima side by side, and the Monte Carlo means of the
+drilling indices. :func:`map_figures` writes the first six from the aggregated maps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from drillsim import quantities
+from drillsim.pipeline.aggregation import window_map
+from drillsim.pipeline.grids import StudyPlan
+from drillsim.plots.drawing import axes_values, draw_map, mark_failed, mark_optimum
+from drillsim.plots.options import PlotOptions, optimum_entry, save_figure, window_note
+from drillsim.units import M_PER_H, MPA
+
+#: Marker style of the robust optimum (the deterministic one: the defaults, a red x).
+_ROBUST = {"color": "orange", "marker": "o", "size": 14}
+
+
+def map_figures(
+    deterministic,
+    statistics,
+    optima: Mapping[str, Any],
+    plan: StudyPlan,
+    options: PlotOptions,
+    outputs: Mapping[str, str],
+) -> None:
+    """Write the map figures.
+
+    Parameters
+    ----------
+    deterministic : xarray.Dataset
+        ``results/maps/deterministic.nc`` (union of the grids).
+    statistics : xarray.Dataset
+        ``results/maps/statistics.nc``.
+    optima : mapping
+        Contents of ``results/optima.json``.
+    plan : StudyPlan
+    options : PlotOptions
+    outputs : mapping
+        Paths by figure name: ``efficiency``, ``stress_margin``, ``rop``, ``mean_rop``,
+        ``p_constraint``, ``optima``.
+    """
+    efficiency = window_map(deterministic, plan.efficiency_window.cells)
+    rop = window_map(deterministic, plan.rop_window.cells)
+    note = window_note(deterministic)
+    det_opt = optimum_entry(optima, "deterministic_rop_optimum")
+    eff_opt = optimum_entry(optima, "efficiency_optimum")
+    rob_opt = optimum_entry(optima, "robust_rop_optimum")
+    efficiency_figure(efficiency, eff_opt, options, outputs["efficiency"], note)
+    stress_margin_figure(rop, statistics, plan, options, outputs["stress_margin"], note)
+    rop_figure(rop, det_opt, options, outputs["rop"], note)
+    mean_rop_figure(statistics, rob_opt, plan, options, outputs["mean_rop"], note)
+    p_constraint_figure(statistics, rob_opt, plan, options, outputs["p_constraint"], note)
+    optima_figure(rop, statistics, det_opt, rob_opt, plan, options, outputs["optima"], note)
+
+
+def efficiency_figure(
+    efficiency, optimum, options: PlotOptions, out: str, note: str | None = None
+) -> None:
+    """Drilling efficiency (%) of the nominal parameters over the efficiency window, with
+    its optimum and the failed runs."""
+    figure, ax = plt.subplots(figsize=(6, 4.5))
+    draw_map(ax, efficiency, 100.0 * efficiency["efficiency"].values, options, "efficiency (%)")
+    mark_failed(ax, efficiency, efficiency["status"].values == 1)
+    mark_optimum(ax, optimum, "efficiency optimum")
+    ax.set_title("Drilling efficiency, nominal parameters")
+    save_figure(figure, out, options, note)
+
+
+def stress_margin_figure(
+    rop, statistics, plan: StudyPlan, options: PlotOptions, out: str, note: str | None = None
+) -> None:
+    """UTS − max σ_VM (MPa) of the nominal parameters over the rop window, hatched where
+    negative (the UTS exceeded), labelled flat within the Monte Carlo half-width of the
+    mean stress."""
+    figure, ax = plt.subplots(figsize=(6, 4.5))
+    margin = rop["stress_margin"].values / MPA
+    # Its uncertainty: the Monte Carlo half-width of the mean stress at each cell.
+    half = _half_width(statistics, "max_von_mises", MPA)
+    draw_map(ax, rop, margin, options, "UTS − max σ_VM (MPa)", uncertainty=half)
+    infeasible = np.isfinite(margin) & (margin < 0)
+    if infeasible.any() and rop.sizes["V0"] >= 2 and rop.sizes["Omega"] >= 2:
+        v0, omega = axes_values(rop)
+        grid_v0, grid_omega = np.meshgrid(v0, omega, indexing="ij")
+        ax.contourf(
+            grid_v0,
+            grid_omega,
+            np.where(np.isfinite(margin), margin, np.nan),
+            levels=[np.nanmin(margin) - 1.0, 0.0],
+            colors="none",
+            hatches=["///"],
+        )
+        ax.contour(grid_v0, grid_omega, margin, levels=[0.0], colors="black", linewidths=1.5)
+    mark_failed(ax, rop, rop["status"].values == 1)
+    ax.set_title(f"Stress margin (UTS = {plan.uts / MPA:.0f} MPa); hatched: UTS exceeded")
+    save_figure(figure, out, options, note)
+
+
+def rop_figure(rop, optimum, options: PlotOptions, out: str, note: str | None = None) -> None:
+    """Rate of penetration (m/h) of the nominal parameters over the rop window, with the
+    deterministic optimum and the failed runs."""
+    figure, ax = plt.subplots(figsize=(6, 4.5))
+    draw_map(ax, rop, _rop(rop), options, "rate of penetration (m/h)")
+    mark_failed(ax, rop, rop["status"].values == 1)
+    mark_optimum(ax, optimum, "deterministic optimum")
+    ax.set_title("Rate of penetration, nominal parameters")
+    save_figure(figure, out, options, note)
+
+
+def mean_rop_figure(
+    statistics, optimum, plan: StudyPlan, options: PlotOptions, out: str, note: str | None = None
+) -> None:
+    """E[ROP] (m/h), the Monte Carlo mean per cell, with the robust optimum."""
+    figure, ax = plt.subplots(figsize=(6, 4.5))
+    draw_map(ax, statistics, _mean_rop(statistics), options, "E[ROP] (m/h)")
+    mark_optimum(ax, optimum, "robust optimum", **_ROBUST)
+    ax.set_title(
+        f"Expected rate of penetration E[ROP], {plan.n_realizations} realisations per cell"
+    )
+    save_figure(figure, out, options, note)
+
+
+def p_constraint_figure(
+    statistics, optimum, plan: StudyPlan, options: PlotOptions, out: str, note: str | None = None
+) -> None:
+    """P(UTS − max σ_VM ≥ 0) per cell (drawn as cells), its 1 − P_risk contour and the
+    robust optimum."""
+    figure, ax = plt.subplots(figsize=(6, 4.5))
+    probability = statistics["p_constraint"].transpose("V0", "Omega").values
+    draw_map(ax, statistics, probability, options, "P(UTS − max σ_VM ≥ 0)", 0.0, 1.0, cells=True)
+    if (
+        statistics.sizes["V0"] >= 2
+        and statistics.sizes["Omega"] >= 2
+        and np.nanmin(probability) < 1.0 - plan.p_risk <= np.nanmax(probability)
+    ):
+        v0, omega = axes_values(statistics)
+        ax.contour(
+            *np.meshgrid(v0, omega, indexing="ij"),
+            probability,
+            levels=[1.0 - plan.p_risk],
+            colors="white",
+            linewidths=1.5,
+        )
+    mark_optimum(ax, optimum, "robust optimum", **_ROBUST)
+    ax.set_title(f"Probability of meeting the stress limit (P_risk = {plan.p_risk:g})")
+    save_figure(figure, out, options, note)
+
+
+def optima_figure(
+    rop,
+    statistics,
+    deterministic_optimum,
+    robust_optimum,
+    plan: StudyPlan,
+    options: PlotOptions,
+    out: str,
+    note: str | None = None,
+) -> None:
+    """The deterministic optimum on the rop map (left) and the robust one on the E[ROP]
+    map (right), on one colour scale."""
+    rop_values, mean_rop = _rop(rop), _mean_rop(statistics)
+    both = np.concatenate([rop_values[np.isfinite(rop_values)], mean_rop[np.isfinite(mean_rop)]])
+    common = (float(both.min()), float(both.max())) if both.size else (None, None)
+    figure, (left, right) = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    draw_map(left, rop, rop_values, options, "rop (m/h)", *common)
+    mark_optimum(left, deterministic_optimum, "deterministic optimum")
+    left.set_title("Deterministic: max rop s.t. UTS − max σ_VM ≥ 0")
+    draw_map(right, statistics, mean_rop, options, "E[ROP] (m/h)", *common)
+    mark_optimum(right, robust_optimum, "robust optimum", **_ROBUST)
+    if deterministic_optimum:
+        mark_optimum(right, deterministic_optimum, "deterministic optimum")
+    right.set_title(f"Robust: max E[ROP] s.t. P ≥ {1 - plan.p_risk:g}")
+    save_figure(figure, out, options, note)
+
+
+def _rop(rop) -> np.ndarray:
+    """The nominal rate of penetration of a window map (m/h)."""
+    return rop["rop"].values / M_PER_H
+
+
+def _mean_rop(statistics) -> np.ndarray:
+    """E[ROP] per cell (m/h), dims (V0, Omega)."""
+    return statistics["mean_rop"].transpose("V0", "Omega").values / M_PER_H
+
+
+def _half_width(statistics, name: str, factor: float):
+    """Half-width of the Monte Carlo interval on the mean of ``name`` per cell (display
+    unit), or None when the statistics do not have it."""
+    if f"mean_{name}_low" not in statistics:
+        return None
+    low = statistics[f"mean_{name}_low"].transpose("V0", "Omega").values
+    high = statistics[f"mean_{name}_high"].transpose("V0", "Omega").values
+    return 0.5 * (high - low) / factor
+
+
+_INDEX_TITLES = {
+    "stick_slip_severity": "stick-slip severity (ω_max − ω_min)/2Ω",
+    "stuck_fraction": "fraction of time stuck",
+    "off_rock_fraction": "bit-bounce fraction (off the rock)",
+    "lateral_velocity_rms": "lateral vibration level (RMS lateral speed)",
+    "mechanical_specific_energy": "mechanical specific energy (Teale)",
+}
+
+
+def drilling_index_figure(statistics, optima: Mapping[str, Any], options: PlotOptions,
+                          out: str) -> None:  # fmt: skip
+    """Maps of the Monte Carlo means of the drilling indices over the rop grid (issue 20):
+    stick-slip severity, fraction of time stuck, bit-bounce fraction, lateral vibration
+    level and mechanical specific energy, each labelled flat where its range lies within
+    its own Monte Carlo half-width."""
+    names = [n for n in quantities.DRILLING_INDICES if f"mean_{n}" in statistics]
+    figure, axes = plt.subplots(2, 3, figsize=(15, 8.5), layout="constrained")
+    rob_opt = optimum_entry(optima, "robust_rop_optimum")
+    for ax, name in zip(axes.ravel(), names):
+        q = quantities.BY_NAME[name]
+        factor = q.factor if q.display else 1.0
+        values = statistics[f"mean_{name}"].transpose("V0", "Omega").values / factor
+        label = f"{name.replace('_', ' ')}" + (f" ({q.display})" if q.display else "")
+        draw_map(ax, statistics, values, options, label,
+                 uncertainty=_half_width(statistics, name, factor))  # fmt: skip
+        mark_optimum(ax, rob_opt, "robust optimum", color="orange", marker="o", size=12)
+        ax.set_title(_INDEX_TITLES.get(name, name), fontsize=9)
+    for ax in axes.ravel()[len(names) :]:
+        ax.set_axis_off()
+    figure.suptitle("Drilling indices: Monte Carlo means per cell")
+    save_figure(figure, out, options, window_note(statistics))

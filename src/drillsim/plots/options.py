@@ -1,0 +1,95 @@
+"""The ``plots`` config section and what every figure shares.
+
+:class:`PlotOptions` (resolution, colormap, contour levels, the time-history cell),
+writing a figure (:func:`save_figure`, atomic, with an optional provenance note), the
+note of the analysis window (:func:`window_note`), the optima of ``results/optima.json``
+(:func:`optimum_entry`) and percentages in titles (:func:`percent`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import matplotlib.pyplot as plt
+
+from drillsim.config import config_section, schema_default
+from drillsim.io.atomic import atomic_output
+
+
+@dataclass(frozen=True)
+class PlotOptions:
+    """The ``plots`` config section.
+
+    Attributes
+    ----------
+    dpi : int
+        Resolution of the PNG files.
+    colormap : str
+        Matplotlib colormap of the maps.
+    levels : int
+        Number of filled contour levels.
+    time_history_cell : str or tuple of float
+        ``"deterministic_optimum"`` or (V0 m/h, Ω rpm) of a simulated cell.
+    """
+
+    dpi: int = schema_default("plots.dpi")
+    colormap: str = schema_default("plots.colormap")
+    levels: int = schema_default("plots.levels")
+    time_history_cell: Any = schema_default("plots.time_history_cell")
+
+    @classmethod
+    def from_config(cls, section: Mapping[str, Any] | None) -> PlotOptions:
+        """Build from the ``plots`` section (schema-checked, defaults filled in)."""
+        section = config_section({"plots": section}, "plots")
+        choice = section["time_history_cell"]
+        if not isinstance(choice, str):
+            choice = tuple(float(v) for v in choice)
+        return cls(
+            dpi=int(section["dpi"]),
+            colormap=str(section["colormap"]),
+            levels=int(section["levels"]),
+            time_history_cell=choice,
+        )
+
+
+def save_figure(figure, path: str, options: PlotOptions, note: str | None = None) -> None:
+    """Write ``figure`` to ``path`` (PNG at ``options.dpi``, atomic) and close it; ``note``
+    is printed small in the bottom-left corner."""
+    if note:
+        figure.text(0.01, 0.005, note, fontsize=7, color="0.35", ha="left", va="bottom")
+    try:
+        with atomic_output(path) as temporary:
+            figure.savefig(temporary, dpi=options.dpi, bbox_inches="tight")
+    finally:
+        plt.close(figure)
+
+
+def window_note(ds) -> str | None:
+    """ "observables over [t_start, t_f] s" from a dataset's provenance, None if unknown."""
+    start, end = ds.attrs.get("t_start_s"), ds.attrs.get("t_final_s")
+    if start is None or end is None:
+        return None
+    return f"observables over the analysis window [{float(start):g}, {float(end):g}] s"
+
+
+def optimum_entry(optima: Mapping[str, Any], name: str) -> Mapping[str, Any] | None:
+    """The cell (``V0_m_per_h``, ``Omega_rpm``, ...) of optimum ``name`` in the contents
+    of ``results/optima.json``, None when it is missing or not feasible."""
+    entry = optima.get(name) or {}
+    if not entry.get("feasible"):
+        return None
+    return entry["optimum"] if name == "robust_rop_optimum" else entry
+
+
+def percent(value: float) -> str:
+    """A fraction as a percentage with two significant digits (``0.034 %``, ``12 %``).
+
+    >>> percent(0.00034), percent(0.1234), percent(float("nan"))
+    ('0.034 %', '12 %', 'n/a')
+    """
+    if not math.isfinite(value):
+        return "n/a"
+    return f"{float(f'{100 * value:.2g}'):g} %"
