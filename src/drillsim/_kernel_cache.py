@@ -6,7 +6,7 @@ module. Keying the whole cache directory by a hash of the *kernel sources* makes
 of them start from a fresh directory, so stale machine code is never loaded. The kernel
 sources are the modules that define compiled functions (``numba.njit``) and every
 drillsim module they import, followed through their imports (:func:`kernel_sources`):
-editing ``plots.py`` or the pipeline compiles nothing.
+editing ``plots/`` or the pipeline compiles nothing.
 
 The base directory is ``$DRILLSIM_KERNEL_CACHE`` if set, else
 ``$XDG_CACHE_HOME/drillsim/numba`` (``~/.cache/drillsim/numba``); the kernels of a source

@@ -1,5 +1,5 @@
 # Figures (Agg backend), declared for `snakemake --report report.html`. Their params are
-# the plots section and the source of drillsim/plots.py only: changing a plot option
+# the plots section and the source of drillsim/plots/ only: changing a plot option
 # reruns these rules and nothing else.
 
 PLOTS_PARAMS = provenance.canonical_json(config["plots"])
