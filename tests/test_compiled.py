@@ -133,7 +133,8 @@ def test_cache_key_follows_the_kernel_sources_only(tmp_path):
     shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__"))
     names = {p.relative_to(copy).as_posix() for p in _kernel_cache.kernel_sources(copy)}
     assert {"dynamics/integrator.py", "mechanics/contact.py", "fe/element.py"} <= names
-    assert not names & {"plots.py", "cli.py", "pipeline/verification.py", "dynamics/simulate.py"}
+    assert not names & {"plots.py", "pipeline/verification.py", "dynamics/simulate.py"}
+    assert not [name for name in names if name.startswith("cli/")]
     key = _kernel_cache.source_hash(copy)
     for name in ("plots.py", "pipeline/aggregation.py", "report.py"):
         (copy / name).write_text((copy / name).read_text() + "\n# restyled\n")

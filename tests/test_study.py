@@ -11,6 +11,7 @@ import pytest
 import xarray as xr
 import yaml
 
+from drillsim.cli.cell import cell_command
 from drillsim.config import (
     ConfigError,
     ModelParameters,
@@ -258,7 +259,10 @@ def test_physics_fingerprint_follows_the_imports_of_the_cell_job(source_copy):
     before = provenance.source_fingerprint(directory=source_copy)
     optimize = REPO / "workflow" / "scripts" / "optimize.py"
     tables_before = provenance.script_fingerprint(optimize, directory=source_copy)
-    for name in ("plots.py", "cli.py", "report.py", "pipeline/tables.py", "analysis/optima.py"):
+    # the command line's printing, arguments and summary lines are not the physics
+    cli = [f"cli/{p.name}" for p in (source_copy / "cli").glob("*.py")]
+    assert {"cli/cell.py", "cli/simulate.py", "cli/parser.py"} <= set(cli)
+    for name in ("plots.py", *cli, "report.py", "pipeline/tables.py", "analysis/optima.py"):
         (source_copy / name).write_text((source_copy / name).read_text() + "\n# edited\n")
     assert provenance.source_fingerprint(directory=source_copy) == before
     assert provenance.script_fingerprint(optimize, directory=source_copy) != tables_before
@@ -291,6 +295,22 @@ def test_physics_closure_is_the_simulation_layers(source_copy):
         "dynamics",
         "uq",
     }
+
+
+def test_the_cell_command_computes_through_the_physics_entry(source_copy):
+    # `drillsim cell` (cli/cell.py) reads its options, warns and prints its line; the work
+    # that decides the file is uq.montecarlo.write_cell, the physics entry. Whatever else of
+    # the library it calls is in the physics closure too, so an edit of it reruns the cells.
+    physics = provenance.import_closure([provenance.PHYSICS_ENTRY], source_copy)
+    called = {
+        name
+        for name in provenance.imported_modules(
+            source_copy / "cli" / "cell.py", "drillsim.cli.cell"
+        )
+        if provenance.module_path(name, source_copy) and not name.startswith("drillsim.cli")
+    }
+    assert provenance.PHYSICS_ENTRY in called
+    assert called <= physics
 
 
 def test_source_fingerprint_follows_the_environment(source_copy, monkeypatch):
@@ -486,7 +506,7 @@ def tiny_run(tmp_path_factory):
 
 def test_cell_command_writes_a_nominal_cell(tiny_run):
     out = tiny_run / "nominal.nc"
-    message = montecarlo.cell_command(
+    message = cell_command(
         str(tiny_run / "config.yaml"), str(tiny_run / "model.nc"), "25m/h", "50rpm", out=str(out)
     )
     assert message.startswith(f"wrote {out}")
@@ -499,10 +519,8 @@ def test_cell_command_writes_a_nominal_cell(tiny_run):
 
 def test_a_realisation_is_the_same_in_any_block_layout(tiny_run):
     config, model = str(tiny_run / "config.yaml"), str(tiny_run / "model.nc")
-    montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b1.nc"), block=1)
-    montecarlo.cell_command(
-        config, model, "25m/h", "50rpm", out=str(tiny_run / "r3.nc"), realizations="3:4"
-    )
+    cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b1.nc"), block=1)
+    cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "r3.nc"), realizations="3:4")
     with xr.open_dataset(tiny_run / "b1.nc") as block, xr.open_dataset(tiny_run / "r3.nc") as one:
         assert block["realization"].values.tolist() == [2, 3]
         assert "time" not in block.dims  # monte_carlo.time_series is false
@@ -513,7 +531,7 @@ def test_a_realisation_is_the_same_in_any_block_layout(tiny_run):
 
 def test_cell_command_rejects_a_block_beyond_the_study(tiny_run):
     with pytest.raises(ValueError, match="block"):
-        montecarlo.cell_command(
+        cell_command(
             str(tiny_run / "config.yaml"),
             str(tiny_run / "model.nc"),
             "25m/h",
@@ -578,8 +596,8 @@ def test_speed_warnings_beyond_drilling_practice():
 def real_cells(tiny_run):
     """A nominal file and block 0 (realisations 0, 1) written by `drillsim cell`."""
     config, model = str(tiny_run / "config.yaml"), str(tiny_run / "model.nc")
-    montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "n.nc"))
-    montecarlo.cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b0.nc"), block=0)
+    cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "n.nc"))
+    cell_command(config, model, "25m/h", "50rpm", out=str(tiny_run / "b0.nc"), block=0)
     return tiny_run / "n.nc", tiny_run / "b0.nc"
 
 

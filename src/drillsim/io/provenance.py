@@ -38,8 +38,10 @@ def provenance_attrs(parameters: ModelParameters) -> dict[str, str]:
     }
 
 
-#: The module that computes a cell file (``drillsim cell``; the ``model`` job builds the
-#: model through modules it imports): its import closure is the "physics".
+#: The module that computes a cell file (``write_cell``, the work of ``drillsim cell``,
+#: whose command line module ``drillsim.cli.cell`` only reads the options and prints; the
+#: ``model`` job builds the model through modules it imports): its import closure is the
+#: "physics".
 PHYSICS_ENTRY = "drillsim.uq.montecarlo"
 
 #: Environment variable naming another source directory to fingerprint (tests use it).

@@ -1,22 +1,23 @@
-"""Running one grid cell of the study: the code behind ``drillsim cell``.
+"""Running one grid cell of the study: the work of ``drillsim cell`` (:func:`write_cell`).
 
-Kept apart from :mod:`drillsim.pipeline` (grids, aggregation, tables) because what it does
+Kept apart from :mod:`drillsim.pipeline` (grids, aggregation, tables) and from the command
+line (:mod:`drillsim.cli.cell`: the options, the warnings and the summary line; it hands
+everything that decides the file's content to :func:`write_cell`) because what it does
 decides the content of every cell file: it is the entry of the "physics" source fingerprint
 (:data:`drillsim.io.provenance.PHYSICS_ENTRY`: its import closure), so editing it, or
 anything it imports, reruns every simulation job, while editing the post-processing in
-:mod:`drillsim.pipeline` does not.
+:mod:`drillsim.pipeline` or the command line's printing does not.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from drillsim.config import SimulationSettings, config_section
 from drillsim.io.provenance import canonical_json, source_fingerprint
-from drillsim.units import M_PER_H, RPM
 
 
 def n_blocks(n_realizations: int, block_size: int) -> int:
@@ -146,32 +147,59 @@ def run_cell(
     return dataset
 
 
-def cell_command(
+class CellRun(NamedTuple):
+    """What :func:`write_cell` did: the dataset written, its realisations, the time taken."""
+
+    dataset: Any  # xarray.Dataset
+    realizations: range | None  # None: the nominal bit-rock parameters
+    simulation_time: float  # s of wall-clock time in run_cell
+
+
+def cell_realizations(
+    config: Mapping[str, Any], block: int | None = None, realizations: str | None = None
+) -> range | None:
+    """The realisations a cell job runs: block ``block`` (``monte_carlo.block_size`` and
+    ``monte_carlo.n_realizations`` of the config, or their defaults), ``START:STOP``, or
+    neither: None, the nominal bit-rock parameters.
+
+    >>> cell_realizations({"monte_carlo": {"n_realizations": 10, "block_size": 4}}, block=2)
+    range(8, 10)
+    >>> cell_realizations({}, realizations="3:5"), cell_realizations({})
+    (range(3, 5), None)
+    """
+    if block is not None:
+        monte_carlo = config_section(config, "monte_carlo")
+        return block_realizations(block, monte_carlo["block_size"], monte_carlo["n_realizations"])
+    if realizations is not None:
+        return parse_realizations(realizations)
+    return None
+
+
+def write_cell(
     config_path: str,
     model_path: str,
-    V0: str,
-    Omega: str,
+    V0: float,
+    Omega: float,
     out: str,
     block: int | None = None,
     realizations: str | None = None,
     progress: bool = False,
     threads: int = 1,
-) -> str:
-    """``drillsim cell``: run one cell from a config file and write it atomically.
+) -> CellRun:
+    """The work of ``drillsim cell``: run one cell from a config file, write it atomically.
 
     Parameters
     ----------
     config_path : str
-        YAML config (``/dev/stdin`` when piped by the pipeline).
+        YAML config (``/dev/stdin`` when piped).
     model_path : str
         Model file of ``drillsim model``.
-    V0, Omega : str
-        Speeds with units (``25m/h``, ``50rpm``; bare numbers are SI).
+    V0, Omega : float
+        Operating point, m/s and rad/s.
     out : str
         Output NetCDF path.
     block : int, optional
-        Block index; its realisations follow ``monte_carlo.block_size`` and
-        ``monte_carlo.n_realizations`` of the config (or their defaults).
+        Block index (:func:`cell_realizations`).
     realizations : str, optional
         ``START:STOP`` realisation range (exclusive of ``block``); neither: nominal.
     progress : bool
@@ -181,44 +209,20 @@ def cell_command(
 
     Returns
     -------
-    str
-        A one-line summary for the job log.
+    CellRun
+        The dataset written to ``out``, its realisations and the simulation's wall time.
     """
     import time
 
     from drillsim.config import load_config
     from drillsim.io.atomic import write_dataset_atomic
     from drillsim.io.files import load_model
-    from drillsim.units import parse_speed
 
-    started = time.perf_counter()
     config = load_config(config_path)
-    drive_velocity = parse_speed(V0, "V0")
-    drive_speed = parse_speed(Omega, "Omega")
-    if block is not None:
-        monte_carlo = config_section(config, "monte_carlo")
-        indices = block_realizations(
-            block, monte_carlo["block_size"], monte_carlo["n_realizations"]
-        )
-    elif realizations is not None:
-        indices = parse_realizations(realizations)
-    else:
-        indices = None
+    indices = cell_realizations(config, block, realizations)
     model = load_model(model_path)
-    simulation_started = time.perf_counter()
-    dataset = run_cell(
-        model, config, drive_velocity, drive_speed, indices, progress=progress, threads=threads
-    )
-    simulation_time = time.perf_counter() - simulation_started
+    started = time.perf_counter()
+    dataset = run_cell(model, config, V0, Omega, indices, progress=progress, threads=threads)
+    simulation_time = time.perf_counter() - started
     write_dataset_atomic(dataset, out)
-    status = dataset["status"].values
-    rop = dataset["rop"].values[np.isfinite(dataset["rop"].values)]
-    mean_rop = f"{rop.mean() / M_PER_H:.3f} m/h" if rop.size else "n/a"
-    what = "nominal" if indices is None else f"realisations {indices.start}:{indices.stop}"
-    return (
-        f"wrote {out}: V0 = {drive_velocity / M_PER_H:.3f} m/h, Omega = "
-        f"{drive_speed / RPM:.3f} rpm, {what}, {int((status != 0).sum())} of {status.size} "
-        f"failed, mean rop {mean_rop}, "
-        f"simulation {simulation_time:.2f} s, "
-        f"job {time.perf_counter() - started:.2f} s"
-    )
+    return CellRun(dataset, indices, simulation_time)

@@ -1,0 +1,167 @@
+"""``drillsim cell``: one grid cell of the study, nominal or a block of realisations.
+
+The command line's side only: the options, the speed warnings and the one-line summary of
+the job log. Everything that decides the content of the cell file is
+:func:`drillsim.uq.montecarlo.write_cell`, the entry of the physics source fingerprint
+(:data:`drillsim.io.provenance.PHYSICS_ENTRY`): editing this module's printing reruns no
+simulation.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from drillsim.cli.arguments import add_out_argument, check_model_file, warn_far_speeds
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``drillsim cell``."""
+    parser.add_argument(
+        "config",
+        metavar="CONFIG",
+        help="YAML configuration file (its simulation:, uncertainty: and "
+        "monte_carlo: sections are used); /dev/stdin to pipe it in",
+    )
+    parser.add_argument(
+        "--model", required=True, metavar="MODEL.nc", help="model file written by 'drillsim model'"
+    )
+    parser.add_argument(
+        "--V0",
+        required=True,
+        metavar="SPEED",
+        help="imposed axial velocity, e.g. 25m/h (a bare number is m/s)",
+    )
+    parser.add_argument(
+        "--Omega",
+        required=True,
+        metavar="SPEED",
+        help="imposed rotation speed, e.g. 50rpm (a bare number is rad/s)",
+    )
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument(
+        "--block",
+        type=int,
+        metavar="K",
+        help="run block K of realisations (monte_carlo.block_size of CONFIG)",
+    )
+    which.add_argument(
+        "--realizations",
+        metavar="START:STOP",
+        help="run realisations START .. STOP-1; default (and without --block): "
+        "the nominal bit-rock parameters",
+    )
+    add_out_argument(parser)
+    parser.add_argument("--progress", action="store_true", help="progress bar on stderr")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        metavar="N",
+        help="realisations integrated at once (default 1; the numbers do not depend on it)",
+    )
+
+
+def cell_command(
+    config_path: str,
+    model_path: str,
+    V0: str,
+    Omega: str,
+    out: str,
+    block: int | None = None,
+    realizations: str | None = None,
+    progress: bool = False,
+    threads: int = 1,
+) -> str:
+    """Run one cell from a config file, write it atomically and say what was done.
+
+    Parameters
+    ----------
+    config_path : str
+        YAML config (``/dev/stdin`` when piped by the pipeline).
+    model_path : str
+        Model file of ``drillsim model``.
+    V0, Omega : str
+        Speeds with units (``25m/h``, ``50rpm``; bare numbers are SI).
+    out : str
+        Output NetCDF path.
+    block : int, optional
+        Block index; its realisations follow ``monte_carlo.block_size`` and
+        ``monte_carlo.n_realizations`` of the config (or their defaults).
+    realizations : str, optional
+        ``START:STOP`` realisation range (exclusive of ``block``); neither: nominal.
+    progress : bool
+        Progress bar on stderr.
+    threads : int
+        Realisations integrated at once.
+
+    Returns
+    -------
+    str
+        A one-line summary for the job log (:func:`cell_summary`).
+    """
+    import time
+
+    from drillsim.units import parse_speed
+    from drillsim.uq.montecarlo import write_cell
+
+    started = time.perf_counter()
+    drive_velocity = parse_speed(V0, "V0")
+    drive_speed = parse_speed(Omega, "Omega")
+    cell = write_cell(
+        config_path,
+        model_path,
+        drive_velocity,
+        drive_speed,
+        out,
+        block=block,
+        realizations=realizations,
+        progress=progress,
+        threads=threads,
+    )
+    return cell_summary(out, drive_velocity, drive_speed, cell, time.perf_counter() - started)
+
+
+def cell_summary(out: str, V0: float, Omega: float, cell, job_time: float) -> str:
+    """The job log's line: speeds (m/h, rpm), realisations, failures, mean rop, times.
+
+    ``cell`` is the :class:`drillsim.uq.montecarlo.CellRun` of the file written to ``out``;
+    ``job_time`` the wall time of the whole command, s.
+    """
+    from drillsim.units import M_PER_H, RPM
+
+    status = cell.dataset["status"].values
+    rop = cell.dataset["rop"].values[np.isfinite(cell.dataset["rop"].values)]
+    mean_rop = f"{rop.mean() / M_PER_H:.3f} m/h" if rop.size else "n/a"
+    indices = cell.realizations
+    what = "nominal" if indices is None else f"realisations {indices.start}:{indices.stop}"
+    return (
+        f"wrote {out}: V0 = {V0 / M_PER_H:.3f} m/h, Omega = "
+        f"{Omega / RPM:.3f} rpm, {what}, {int((status != 0).sum())} of {status.size} "
+        f"failed, mean rop {mean_rop}, "
+        f"simulation {cell.simulation_time:.2f} s, "
+        f"job {job_time:.2f} s"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """``drillsim cell``: warn about far speeds, check the model file, run, print the line."""
+    from drillsim.units import parse_speed
+
+    warn_far_speeds(parse_speed(args.V0, "V0"), parse_speed(args.Omega, "Omega"))
+    check_model_file(args.model)
+    print(
+        cell_command(
+            args.config,
+            args.model,
+            args.V0,
+            args.Omega,
+            out=args.out,
+            block=args.block,
+            realizations=args.realizations,
+            progress=args.progress,
+            threads=args.threads,
+        )
+    )
+    return 0

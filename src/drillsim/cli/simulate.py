@@ -1,0 +1,199 @@
+"""``drillsim simulate``: one operating point (V0, Ω), its scalars printed or as JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+import numpy as np
+
+from drillsim.cli.arguments import (
+    add_config_argument,
+    check_model_file,
+    hint_bare_numbers,
+    read_model_parameters,
+    warn_far_speeds,
+)
+from drillsim.config import ConfigError, SimulationSettings, load_config
+from drillsim.units import KN, M_PER_H, MPA, RPM
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``drillsim simulate``."""
+    add_config_argument(parser)
+    parser.add_argument(
+        "--V0",
+        required=True,
+        metavar="V",
+        help="imposed axial speed: m/s, or with a unit (35m/h, 0.0097m/s)",
+    )
+    parser.add_argument(
+        "--Omega",
+        required=True,
+        metavar="W",
+        help="imposed rotation speed: rad/s, or with a unit (60rpm, 6.28rad/s)",
+    )
+    parser.add_argument(
+        "--tf",
+        metavar="S",
+        help="end of the simulation and of the analysis window, s (default: simulation.t_final)",
+    )
+    parser.add_argument(
+        "--t-start",
+        metavar="S",
+        help="start of the analysis window, s (default: simulation.t_start)",
+    )
+    parser.add_argument(
+        "--model",
+        metavar="MODEL.nc",
+        help="saved model (drillsim model) to reuse instead of building one",
+    )
+    parser.add_argument(
+        "--out",
+        metavar="FILE.nc",
+        help="write the results (scalars and decimated time series) here, atomically",
+    )
+    parser.add_argument("--json", action="store_true", help="print the scalar observables as JSON")
+
+
+def read_simulation_settings(
+    path: str, t_final: str | None = None, t_start: str | None = None
+) -> SimulationSettings:
+    """The ``simulation:`` section of a config, with optional ``--tf``, ``--t-start``."""
+    section = dict(load_config(path).get("simulation") or {})
+    for flag, key, text, positive in (
+        ("--tf", "t_final", t_final, True),
+        ("--t-start", "t_start", t_start, False),
+    ):
+        if text is None:
+            continue
+        try:
+            value = float(text)
+        except ValueError:
+            raise ValueError(f"{flag}: must be a number of seconds, got {text!r}") from None
+        if not np.isfinite(value) or value < 0 or (positive and value == 0):
+            bound = "> 0" if positive else ">= 0"
+            raise ValueError(f"{flag}: must be a finite number {bound}, got {text!r}")
+        section[key] = value
+    settings = SimulationSettings.from_dict(section, prefix="simulation")
+    return settings
+
+
+def _checked_settings(args: argparse.Namespace) -> SimulationSettings:
+    """Every section of the config checked, then its simulation settings with the flags."""
+    from drillsim.config import validate_config
+
+    validate_config(load_config(args.config))  # every section: an unknown key is an error
+    try:
+        return read_simulation_settings(args.config, args.tf, args.t_start)
+    except ConfigError as error:
+        if "t_start" in str(error) and args.tf is not None:
+            raise ConfigError(f"{error} (set --t-start with --tf)") from None
+        raise
+
+
+def _model(args: argparse.Namespace, parameters):
+    """The saved ``--model`` (built from the same parameters) or a model built now."""
+    from drillsim.io.files import load_model
+    from drillsim.model.build import build_model
+
+    if not args.model:
+        return build_model(parameters)
+    model = load_model(args.model)
+    if model.parameters != parameters:
+        raise ValueError(
+            f"--model: {args.model} was built from other model parameters "
+            f"than the model: section of {args.config}"
+        )
+    return model
+
+
+def simulation_scalars(result, drive_velocity: float, drive_speed: float) -> dict[str, Any]:
+    """The scalar observables of a one-realisation run, SI, by name (the ``--json`` output).
+
+    ``result`` is a :class:`drillsim.dynamics.simulate.SimulationResult`.
+    """
+    return {
+        "V0_m_per_s": drive_velocity,
+        "Omega_rad_per_s": drive_speed,
+        "status": int(result.status[0]),
+        "failure_reason": result.failure_reason[0],
+        "rop_m_per_s": float(result.rop[0]),
+        "rop_m_per_h": float(result.rop[0] / M_PER_H),
+        "efficiency": float(result.efficiency[0]),
+        "max_von_mises_pa": float(result.max_von_mises[0]),
+        "max_von_mises_x_m": float(result.max_von_mises_position[0]),
+        "max_von_mises_t_s": float(result.max_von_mises_time[0]),
+        "off_rock_fraction": float(result.off_rock_fraction[0]),
+        "energy_residual_relative": float(result.relative_energy_residual[0]),
+        "n_impacts": float(result.n_impacts[0]),
+        "max_contact_force_n": float(result.max_contact_force[0]),
+        "max_line_load_n_per_m": float(result.max_line_load[0]),
+        "max_wall_force_n": float(result.max_wall_force[0]),
+        "mean_wall_force_n": float(result.mean_wall_force[0]),
+        "t_start_s": result.t_start,
+        "t_final_s": result.t_final,
+        "t_reached_s": float(result.t_reached[0]),
+        "n_steps": int(result.step_counts["n_steps"][0]),
+        "min_step_s": float(result.min_step[0]),
+        "max_step_s": float(result.max_step[0]),
+        "rejected_steps": {
+            k: int(v[0]) for k, v in result.step_counts.items() if k.startswith("rejected")
+        },
+        "wall_time_s": result.wall_time,
+    }
+
+
+def summary_lines(scalars: dict[str, Any], out: str | None = None) -> list[str]:
+    """The printed summary of :func:`simulation_scalars` (m/h, rpm, MPa, kN)."""
+    s = scalars
+    outcome = "ok" if s["status"] == 0 else "FAILED: " + s["failure_reason"]
+    rejected = ", ".join(
+        f"{k.removeprefix('rejected_')} {v}" for k, v in s["rejected_steps"].items()
+    )
+    return [
+        f"V0 = {s['V0_m_per_s'] / M_PER_H:.4g} m/h, Omega = {s['Omega_rad_per_s'] / RPM:.4g} rpm, "
+        f"window [{s['t_start_s']:g}, {s['t_final_s']:g}] s, {outcome}",
+        f"  rate of penetration  {s['rop_m_per_h']:.4f} m/h ({s['rop_m_per_s']:.6g} m/s)",
+        f"  efficiency           {s['efficiency']:.4f}",
+        f"  max von Mises stress {s['max_von_mises_pa'] / MPA:.3f} MPa at "
+        f"x = {s['max_von_mises_x_m']:.2f} m, t = {s['max_von_mises_t_s']:.4f} s",
+        f"  bit off the rock     {100 * s['off_rock_fraction']:.2f} % of the window",
+        f"  energy audit         residual {s['energy_residual_relative']:.2e} of the input work",
+        f"  wall impacts         {s['n_impacts']:.0f}; largest line load "
+        f"{s['max_line_load_n_per_m'] / KN:.2f} kN/m (one node: "
+        f"{s['max_contact_force_n'] / KN:.1f} kN); total wall force mean "
+        f"{s['mean_wall_force_n'] / KN:.1f} kN, largest "
+        f"{s['max_wall_force_n'] / KN:.1f} kN",
+        f"  time steps           {s['n_steps']} accepted "
+        f"({s['min_step_s']:.2g}-{s['max_step_s']:.2g} s), rejected: {rejected}",
+        f"  wall time            {s['wall_time_s']:.1f} s" + (f"; wrote {out}" if out else ""),
+    ]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate one operating point; exit status 1 if the run failed."""
+    from drillsim.dynamics.simulate import simulate
+    from drillsim.io.atomic import write_dataset_atomic
+    from drillsim.io.provenance import provenance_attrs
+    from drillsim.units import parse_speed
+
+    drive_velocity = parse_speed(args.V0, "V0")
+    drive_speed = parse_speed(args.Omega, "Omega")
+    hint_bare_numbers(args.V0, args.Omega)
+    settings = _checked_settings(args)
+    parameters = read_model_parameters(args.config)
+    check_model_file(args.model)
+    warn_far_speeds(drive_velocity, drive_speed)
+    model = _model(args, parameters)
+    result = simulate(model, drive_velocity, drive_speed, settings)
+    scalars = simulation_scalars(result, drive_velocity, drive_speed)
+    if args.out:
+        write_dataset_atomic(result.to_dataset(provenance_attrs(model.parameters)), args.out)
+    if args.json:
+        print(json.dumps(scalars, indent=1))
+    else:
+        for line in summary_lines(scalars, args.out):
+            print(line)
+    return 0 if scalars["status"] == 0 else 1
