@@ -368,13 +368,13 @@ class SimulationSettings:
     stick_threshold : float
         The bit counts as stuck while it turns slower than this fraction of Ω (the
         fraction of time stuck, a drilling index;
-        docs/model.md#observables-mechanicsobservablespy-dynamicssimulatepy).
+        docs/model.md#observables-mechanicsobservablespy-dynamicsresultpy).
     stress_points : str
         Where the largest von Mises stress is sought: ``"recovered"`` (element centres and
         nodes, nodal strains recovered from the centres: second-order in the mesh at the
         clamped drive, where the stress peaks) or ``"centres"`` (element centres only, the
         first waves': first-order there):
-        docs/model.md#observables-mechanicsobservablespy-dynamicssimulatepy.
+        docs/model.md#observables-mechanicsobservablespy-dynamicsresultpy.
     initial_velocity : str
         ``"rigid"``: the string starts moving rigidly with the drive (u̇ = V0, θ̇x = Ω);
         ``"rest"``: it starts at rest and the drive speeds up over ``drive_ramp_time``.

@@ -26,7 +26,7 @@ class Quantity:
     name : str
         Variable name in the cell files and maps.
     attribute : str
-        Attribute of :class:`drillsim.dynamics.simulate.SimulationResult`.
+        Attribute of :class:`drillsim.dynamics.result.SimulationResult`.
     units : str
         CF units (SI).
     long_name : str

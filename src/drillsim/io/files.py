@@ -335,7 +335,7 @@ _STATION_SERIES = {
 def simulation_dataset(
     result, attrs: Mapping[str, Any] | None = None, realizations=None
 ) -> xr.Dataset:
-    """CF-style Dataset of a :class:`drillsim.dynamics.simulate.SimulationResult`.
+    """CF-style Dataset of a :class:`drillsim.dynamics.result.SimulationResult`.
 
     Dims ``realization``, ``time`` and ``station``; scalar coordinates ``V0`` (m/s) and
     ``Omega`` (rad/s) so that cells combine with :func:`xarray.combine_by_coords`.

@@ -5,7 +5,7 @@
   P_out = u̇_bit⁺ (−F_BR)⁺ + ω_bit⁺ (−T_BR)⁺ and P_in = u̇(0)⁺ F_drive⁺ + θ̇x(0)⁺ T_drive⁺,
   where F_drive = −λ1 and T_drive = −λ4 are the force and torque the drive applies on the
   string (positive when pushing towards the bit and turning it forward).
-- Von Mises stress (eq. 24; docs/model.md#observables-mechanicsobservablespy-dynamicssimulatepy):
+- Von Mises stress (eq. 24; docs/model.md#observables-mechanicsobservablespy-dynamicsresultpy):
   σ_VM = √(σ_xx² + 3(τ_xy² + τ_xz²)) with
   σ_xx = E ε_xx and τ = G γ from the strain set of model.md §3, maximised over the section
   (inner and outer radius; 16 angles plus the two where bending peaks, refined by a

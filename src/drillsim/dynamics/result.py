@@ -1,0 +1,271 @@
+"""The observables of a batch of realisations: :class:`SimulationResult`, and its assembly
+from the compiled loop's flat outputs (:func:`assemble_result`).
+
+Per realisation: the rate of penetration (eq. 23), the drilling efficiency (eqs. 12–14),
+the maximum von Mises stress over x and t with where and when (eq. 24), an energy audit,
+the status of the run, and decimated time series. :meth:`SimulationResult.to_dataset`
+turns it into a CF-style xarray Dataset.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from dataclasses import dataclass
+
+import numpy as np
+
+from drillsim.config import SimulationSettings
+from drillsim.dynamics.records import (
+    INTEGRALS,
+    REASONS,
+    RUN,
+    SERIES,
+    STATION_SCALARS,
+    STATION_SERIES,
+)
+from drillsim.dynamics.system import ReducedSystem, StepControl
+from drillsim.model.build import DrillstringModel
+from drillsim.units import M_PER_H
+
+STATUS_OK, STATUS_FAILED = 0, 1
+
+#: The step counters of a run (``SimulationResult.step_counts``), as the kernel names them.
+STEP_COUNTS = (
+    "n_steps",
+    "n_iterations",
+    "n_tangents",
+    "n_factorisations",
+    "n_restarts",
+    "rejected_contact",
+    "rejected_bit",
+    "rejected_error",
+    "rejected_iteration",
+    "rejected_energy",
+)
+
+
+@dataclass
+class SimulationResult:
+    """Observables of a batch of realisations at one operating point (SI units).
+
+    Scalars have shape (B,), time series (B, n_times), station series
+    (B, n_times, n_stations). The observables are taken over the analysis window
+    [t_start, t_reached] (t_reached = t_final unless the run failed: a failed realisation
+    keeps what it computed up to its failure, NaN only if it failed before t_start); the
+    energy audit (work, dissipation, energy change, residual) over [0, t_reached].
+    ``energy_residual`` is the energy the time integration removed (its numerical
+    dissipation): work input − energy change − physical dissipation − bit work.
+    """
+
+    drive_velocity: float
+    drive_speed: float
+    alpha: np.ndarray
+    gamma: np.ndarray
+    mu: np.ndarray
+    status: np.ndarray
+    failure_reason: list
+    t_reached: np.ndarray
+    rop: np.ndarray
+    efficiency: np.ndarray
+    max_von_mises: np.ndarray
+    max_von_mises_position: np.ndarray
+    max_von_mises_time: np.ndarray
+    mean_bit_velocity: np.ndarray
+    off_rock_fraction: np.ndarray
+    work_input: np.ndarray
+    work_bit: np.ndarray
+    energy_change: np.ndarray
+    damping_dissipation: np.ndarray
+    contact_dissipation: np.ndarray
+    energy_residual: np.ndarray
+    n_impacts: np.ndarray
+    stick_slip_severity: np.ndarray
+    stuck_fraction: np.ndarray
+    lateral_velocity_rms: np.ndarray
+    mechanical_specific_energy: np.ndarray
+    max_contact_force: np.ndarray
+    max_wall_force: np.ndarray
+    max_line_load: np.ndarray
+    mean_wall_force: np.ndarray
+    contact_fraction: np.ndarray
+    station_impacts: np.ndarray
+    station_contact_fraction: np.ndarray
+    station_max_contact_force: np.ndarray
+    min_step: np.ndarray
+    max_step: np.ndarray
+    step_counts: dict
+    gap: float
+    times: np.ndarray
+    series: dict
+    station_positions: np.ndarray
+    station_series: dict
+    t_start: float
+    t_final: float
+    time_step: float
+    n_steps: int
+    n_iterations: int
+    n_rejected: int
+    wall_time: float
+
+    @property
+    def rop_m_per_h(self) -> np.ndarray:
+        """Rate of penetration in m/h."""
+        return self.rop / M_PER_H
+
+    @property
+    def relative_energy_residual(self) -> np.ndarray:
+        """Energy audit residual over ∫P_in dt (dimensionless)."""
+        return self.energy_residual / np.abs(self.work_input)
+
+    def to_dataset(self, attrs: dict | None = None, realizations=None):
+        """CF-style xarray Dataset (dims ``realization``, ``time``, ``station``).
+
+        Parameters
+        ----------
+        attrs : dict, optional
+            Extra global attributes (provenance: model version, config fingerprint).
+        realizations : array_like of int, optional
+            Realisation indices of the batch (default 0 … B−1).
+        """
+        from drillsim.io.files import simulation_dataset
+
+        return simulation_dataset(self, attrs, realizations)
+
+
+def _failure_message(code: int, time: float, step: float) -> str:
+    if code == 0:
+        return ""
+    return f"{REASONS[int(code)]} at t = {time:.6g} s (step {step:.3g} s)"
+
+
+def _energy_audit(runs: dict, total: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Energy change over [0, t_reached] and the residual: work input − energy change −
+    physical dissipation − bit work (the integration's numerical dissipation), J."""
+    energy_change = runs["last_energy"] - runs["first_energy"]
+    residual = (
+        total["p_in_full"] - energy_change - total["damping"] - total["contact"] - total["p_bit"]
+    )
+    return energy_change, residual
+
+
+def assemble_result(
+    model: DrillstringModel,
+    settings: SimulationSettings,
+    control: StepControl,
+    system: ReducedSystem,
+    drive_velocity: float,
+    drive_speed: float,
+    bit_rock: tuple[np.ndarray, np.ndarray, np.ndarray],
+    outputs: tuple[np.ndarray, ...],
+    started: float,
+) -> SimulationResult:
+    """The :class:`SimulationResult` of a batch from the compiled loop's flat outputs.
+
+    Parameters
+    ----------
+    model, settings, control, system
+        What the batch was run with (:mod:`drillsim.dynamics.operating_point`).
+    drive_velocity, drive_speed : float
+        V0 (m/s) and Ω (rad/s).
+    bit_rock : tuple of arrays
+        α_BR (s/m), Γ_BR (N), μ_BR per realisation.
+    outputs : tuple of arrays
+        The batch's ``series``, ``station_series``, ``station_scalars``, ``integrals``,
+        ``window`` and ``run`` arrays (per realisation the layouts of
+        :func:`drillsim.dynamics.records.empty_outputs`).
+    started : float
+        ``time.perf_counter()`` when the run began (for ``wall_time``).
+    """
+    series, station_series, station_scalars, integrals, window, run = outputs
+    alpha, gamma, mu = bit_rock
+    n_batch = alpha.size
+    # The kernel's flat outputs by name (their layouts are RUN, INTEGRALS, ... of records).
+    runs = {name: run[:, k] for k, name in enumerate(RUN)}
+    total = {name: integrals[:, k] for k, name in enumerate(INTEGRALS)}
+    observed = {name: window[:, k] for k, name in enumerate(INTEGRALS)}
+    at_stations = {name: station_series[:, k] for k, name in enumerate(STATION_SERIES)}
+    per_station = {name: station_scalars[:, k] for k, name in enumerate(STATION_SCALARS)}
+    failed = runs["status"] != 0
+    # A failed realisation keeps what it computed: its observables over
+    # [t_start, t_reached] (NaN if it failed before t_start), its reason and time.
+    duration = runs["t_reached"] - settings.t_start
+    reached = duration > 0.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        per_time = lambda a: np.where(reached, a / np.where(reached, duration, 1.0), np.nan)  # noqa: E731
+        efficiency = np.where(reached, observed["p_out"] / observed["p_in"], np.nan)
+    in_window = lambda a: np.where(reached, a, np.nan)  # noqa: E731
+    # Teale's mechanical specific energy: the energy delivered to the rock per volume of
+    # rock removed, ∫P_out dt / (π R_bh² ∫u̇_bit⁺ dt).
+    bit_area = np.pi * model.parameters.borehole_radius**2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mse = np.where(reached, observed["p_out"] / (bit_area * observed["rop"]), np.nan)
+    energy_change, residual = _energy_audit(runs, total)
+    fe = model.fe
+    lateral_v = at_stations["lateral_v"]
+    lateral_w = at_stations["lateral_w"]
+    stations = {
+        "lateral_displacement": np.hypot(lateral_v, lateral_w),
+        "lateral_v": lateral_v,
+        "lateral_w": lateral_w,
+        "contact_force": at_stations["contact_force"],
+    }
+    reasons = [
+        _failure_message(runs["failure"][b], runs["failure_time"][b], runs["failure_step"][b])
+        for b in range(n_batch)
+    ]
+    step_counts = {name: runs[name].astype(np.int64) for name in STEP_COUNTS}
+    station_values = lambda name: np.where(reached[:, None], per_station[name], np.nan)  # noqa: E731
+    return SimulationResult(
+        drive_velocity=float(drive_velocity),
+        drive_speed=float(drive_speed),
+        alpha=alpha,
+        gamma=gamma,
+        mu=mu,
+        status=np.where(failed, STATUS_FAILED, STATUS_OK).astype(np.int8),
+        failure_reason=reasons,
+        t_reached=runs["t_reached"].copy(),
+        rop=per_time(observed["rop"]),
+        efficiency=efficiency,
+        max_von_mises=in_window(runs["max_von_mises"]),
+        max_von_mises_position=in_window(runs["max_von_mises_point"] * 0.5 * fe.element_length),
+        max_von_mises_time=in_window(runs["max_von_mises_time"]),
+        mean_bit_velocity=per_time(observed["bit_velocity"]),
+        off_rock_fraction=per_time(observed["off_rock"]),
+        work_input=total["p_in_full"].copy(),
+        work_bit=total["p_bit"].copy(),
+        energy_change=energy_change,
+        damping_dissipation=total["damping"].copy(),
+        contact_dissipation=total["contact"].copy(),
+        energy_residual=residual,
+        stick_slip_severity=in_window(
+            (runs["max_bit_speed"] - runs["min_bit_speed"]) / (2.0 * drive_speed)
+        ),
+        stuck_fraction=per_time(observed["stuck"]),
+        lateral_velocity_rms=np.sqrt(per_time(observed["lateral"])),
+        mechanical_specific_energy=mse,
+        n_impacts=in_window(runs["n_impacts"]),
+        max_contact_force=in_window(runs["max_contact_force"]),
+        max_wall_force=in_window(runs["max_wall_force"]),
+        max_line_load=in_window(runs["max_line_load"]),
+        mean_wall_force=per_time(observed["wall_force"]),
+        contact_fraction=per_time(observed["contact_nodes"] / fe.n_nodes),
+        station_impacts=station_values("impacts"),
+        station_contact_fraction=station_values("contact_time")
+        / np.where(reached, duration, np.nan)[:, None],
+        station_max_contact_force=station_values("max_contact_force"),
+        min_step=runs["min_step"].copy(),
+        max_step=runs["max_step"].copy(),
+        step_counts=step_counts,
+        gap=float(model.parameters.gap),
+        times=np.arange(control.n_out) * control.output_interval,
+        series={name: series[:, k] for k, name in enumerate(SERIES)},
+        station_positions=fe.x[system.station_nodes],
+        station_series=stations,
+        t_start=float(settings.t_start),
+        t_final=float(settings.t_final),
+        time_step=settings.time_step,
+        n_steps=int(step_counts["n_steps"].sum()),
+        n_iterations=int(step_counts["n_iterations"].sum()),
+        n_rejected=int(sum(v.sum() for k, v in step_counts.items() if k.startswith("rejected"))),
+        wall_time=wallclock.perf_counter() - started,
+    )
