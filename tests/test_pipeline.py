@@ -442,6 +442,22 @@ def test_editing_the_plotting_source_reruns_only_the_plots(completed):
     assert jobs == {**{rule: 1 for rule in PLOT_RULES}, "all": 1}
 
 
+def test_editing_the_command_line_reruns_nothing(completed):
+    # `drillsim cell` hands the work to uq.montecarlo.write_cell (the physics entry): the
+    # command line's options and printing are not the physics.
+    workdir = completed
+    edited = [workdir / "source" / "cli" / name for name in ("cell.py", "simulate.py")]
+    originals = [path.read_text() for path in edited]
+    try:
+        for path, original in zip(edited, originals):
+            path.write_text(original + "\n# reworded\n")
+        jobs = planned_jobs(workdir)
+    finally:
+        for path, original in zip(edited, originals):
+            path.write_text(original)
+    assert jobs == {}
+
+
 def test_raising_n_realizations_adds_only_new_blocks(completed):
     workdir = completed
     config = write_variant(
