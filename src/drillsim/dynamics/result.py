@@ -148,6 +148,32 @@ def _energy_audit(runs: dict, total: dict) -> tuple[np.ndarray, np.ndarray]:
     return energy_change, residual
 
 
+def _by_name(outputs: tuple[np.ndarray, ...]) -> tuple[dict, ...]:
+    """The kernel's flat outputs of a batch by name (layouts SERIES, STATION_SERIES,
+    STATION_SCALARS, INTEGRALS (whole run and analysis window) and RUN of records)."""
+    series, station_series, station_scalars, integrals, window, run = outputs
+    return (
+        {name: series[:, k] for k, name in enumerate(SERIES)},
+        {name: station_series[:, k] for k, name in enumerate(STATION_SERIES)},
+        {name: station_scalars[:, k] for k, name in enumerate(STATION_SCALARS)},
+        {name: integrals[:, k] for k, name in enumerate(INTEGRALS)},
+        {name: window[:, k] for k, name in enumerate(INTEGRALS)},
+        {name: run[:, k] for k, name in enumerate(RUN)},
+    )
+
+
+def _station_series(at_stations: dict) -> dict:
+    """The series at the stations, with the lateral displacement √(v² + w²), m."""
+    lateral_v = at_stations["lateral_v"]
+    lateral_w = at_stations["lateral_w"]
+    return {
+        "lateral_displacement": np.hypot(lateral_v, lateral_w),
+        "lateral_v": lateral_v,
+        "lateral_w": lateral_w,
+        "contact_force": at_stations["contact_force"],
+    }
+
+
 def assemble_result(
     model: DrillstringModel,
     settings: SimulationSettings,
@@ -176,15 +202,9 @@ def assemble_result(
     started : float
         ``time.perf_counter()`` when the run began (for ``wall_time``).
     """
-    series, station_series, station_scalars, integrals, window, run = outputs
     alpha, gamma, mu = bit_rock
     n_batch = alpha.size
-    # The kernel's flat outputs by name (their layouts are RUN, INTEGRALS, ... of records).
-    runs = {name: run[:, k] for k, name in enumerate(RUN)}
-    total = {name: integrals[:, k] for k, name in enumerate(INTEGRALS)}
-    observed = {name: window[:, k] for k, name in enumerate(INTEGRALS)}
-    at_stations = {name: station_series[:, k] for k, name in enumerate(STATION_SERIES)}
-    per_station = {name: station_scalars[:, k] for k, name in enumerate(STATION_SCALARS)}
+    series, at_stations, per_station, total, observed, runs = _by_name(outputs)
     failed = runs["status"] != 0
     # A failed realisation keeps what it computed: its observables over
     # [t_start, t_reached] (NaN if it failed before t_start), its reason and time.
@@ -201,14 +221,6 @@ def assemble_result(
         mse = np.where(reached, observed["p_out"] / (bit_area * observed["rop"]), np.nan)
     energy_change, residual = _energy_audit(runs, total)
     fe = model.fe
-    lateral_v = at_stations["lateral_v"]
-    lateral_w = at_stations["lateral_w"]
-    stations = {
-        "lateral_displacement": np.hypot(lateral_v, lateral_w),
-        "lateral_v": lateral_v,
-        "lateral_w": lateral_w,
-        "contact_force": at_stations["contact_force"],
-    }
     reasons = [
         _failure_message(runs["failure"][b], runs["failure_time"][b], runs["failure_step"][b])
         for b in range(n_batch)
@@ -258,9 +270,9 @@ def assemble_result(
         step_counts=step_counts,
         gap=float(model.parameters.gap),
         times=np.arange(control.n_out) * control.output_interval,
-        series={name: series[:, k] for k, name in enumerate(SERIES)},
+        series=series,
         station_positions=fe.x[system.station_nodes],
-        station_series=stations,
+        station_series=_station_series(at_stations),
         t_start=float(settings.t_start),
         t_final=float(settings.t_final),
         time_step=settings.time_step,
