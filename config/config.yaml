@@ -80,6 +80,9 @@ simulation:
   stations: [0.25, 0.5, 0.75]    # x/L of the recorded lateral displacement and contact force
 
 study:
+  # The study's home is results/<name>/ (README "Studies"); null: the stem of the last config
+  # file given (this file alone: results/config/, --configfile config/tiny.yaml: results/tiny/).
+  name: null
   # Operating windows at the edges in m/h and rpm; n equally spaced values, edges included.
   # Cell labels have 3 decimals (V0~25.000/Omega~57.500): a point shared by both grids is
   # simulated once. Paper windows (section 4), coarse grids.
