@@ -97,7 +97,12 @@ def test_cell_files_and_logs(completed):
         assert block.sizes["realization"] == 2
         assert {"rop", "max_von_mises", "status", "alpha_br"} <= set(block.data_vars)
     log = (
-        workdir / "logs" / "cells" / cells[0].relative_to(workdir / TINY / "cells") / "nominal.log"
+        workdir
+        / "logs"
+        / "tiny"
+        / "cells"
+        / cells[0].relative_to(workdir / TINY / "cells")
+        / "nominal.log"
     ).read_text()
     assert "wrote results/tiny/cells/" in log
 
