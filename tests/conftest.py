@@ -1,7 +1,13 @@
-"""Fixtures shared by the pipeline tests."""
+"""Fixtures shared by several test files: the pipeline run, a tiny model, synthetic cells."""
 
 import pytest
+import yaml
 from pipeline_support import SNAKEMAKE, make_workdir, snakemake
+from study_support import config, rop_of, synthetic_cell, window
+
+from drillsim.config import ModelParameters
+from drillsim.pipeline import grids
+from drillsim.pipeline.grids import Cell, StudyPlan
 
 
 @pytest.fixture(scope="session")
@@ -16,3 +22,53 @@ def completed(tmp_path_factory):
     result = snakemake(workdir, "--cores", "2", "all")
     assert result.returncode == 0, result.stderr[-5000:]
     return workdir
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """A 40-element model file and a config of 0.01 s runs."""
+    from drillsim.io.files import save_model
+    from drillsim.model.build import build_model
+
+    root = tmp_path_factory.mktemp("cells")
+    model = build_model(
+        ModelParameters.from_dict({"n_elements": 40, "reduced_basis": {"n_modes": 12}})
+    )
+    save_model(model, root / "model.nc")
+    config = {
+        "simulation": {"t_final": 0.01, "time_step": 2.0e-4, "output_stride": 10},
+        "uncertainty": {
+            "alpha": {"mean": 400.0, "dispersion": 0.05},
+            "gamma": {"mean": 3.0e4, "dispersion": 0.05},
+            "mu": {"mean": 0.4, "dispersion": 0.05},
+            "seed": 7,
+            "design": "random",
+        },
+        "monte_carlo": {"n_realizations": 4, "block_size": 2},
+    }
+    (root / "config.yaml").write_text(yaml.safe_dump(config))
+    return root
+
+
+@pytest.fixture
+def written_cells(tmp_path):
+    plan = StudyPlan.from_config(
+        config(
+            rop_window=window(n_v0=2, n_omega=2), efficiency_window=window((10, 30), (45, 60), 2, 2)
+        )
+    )
+    nominal = {}
+    for cell in plan.nominal_cells:
+        path = tmp_path / grids.nominal_path(cell, plan.cells_dir)
+        path.parent.mkdir(parents=True)
+        stress = 700e6 if cell == Cell(40, 70) else 300e6  # the corner breaks the string
+        synthetic_cell(cell, [0], rop_of(cell), stress=stress).to_netcdf(path)
+        nominal[cell] = path
+    blocks = []
+    for cell in plan.stochastic_cells:
+        for k in range(plan.n_blocks):
+            indices = list(plan.block_realizations(k))
+            path = tmp_path / grids.block_path(cell, k, plan.cells_dir)
+            synthetic_cell(cell, indices, rop_of(cell)).to_netcdf(path)
+            blocks.append(path)
+    return plan, nominal, blocks

@@ -1,0 +1,49 @@
+"""drillsim.pipeline.checks: the checks of a config beyond the schema, warnings."""
+
+import json
+
+import jsonschema
+import pytest
+import yaml
+from study_support import REPO, SCHEMA, config, window
+
+from drillsim.config import ConfigError
+from drillsim.pipeline import checks
+
+
+def test_unknown_colormap_is_named():
+    repository = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    repository["plots"]["colormap"] = "viridiss"
+    with pytest.raises(
+        ConfigError, match=r"plots.colormap: unknown matplotlib colormap 'viridiss'"
+    ):
+        checks.check_config(repository)
+
+
+def test_repository_configs_pass_the_schema_and_the_checks():
+    schema = yaml.safe_load(SCHEMA.read_text())
+    validator = jsonschema.Draft202012Validator(schema)
+    base = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    for name in ("config", "tiny", "paper", "paper_coarse", "wide"):
+        merged = json.loads(json.dumps(base))
+        _update(merged, yaml.safe_load((REPO / "config" / f"{name}.yaml").read_text()))
+        validator.validate(merged)
+        plan = checks.check_config(merged)
+        assert plan.nominal_cells
+
+
+def _update(target, source):
+    for key, value in source.items():
+        if isinstance(value, dict) and isinstance(target.get(key), dict):
+            _update(target[key], value)
+        else:
+            target[key] = value
+
+
+def test_speed_warnings_beyond_drilling_practice():
+    assert checks.speed_warning(40.0, 70.0) == []
+    (line,) = checks.speed_warning(360000.0, 70.0, ("--V0", "--Omega"))
+    assert line.startswith("--V0 = 360000 m/h is far outside drilling practice (<= 200 m/h)")
+    assert checks.config_warnings(config(rop_window=window(omega=(45.0, 400.0))))[0].startswith(
+        "study.rop_window.Omega_rpm: upper edge = 400 rpm is far outside"
+    )

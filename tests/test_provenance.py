@@ -1,0 +1,69 @@
+"""drillsim.io.provenance: the source fingerprints follow the imports and the environment."""
+
+import shutil
+
+import pytest
+from study_support import REPO
+
+from drillsim.io import provenance
+
+
+@pytest.fixture
+def source_copy(tmp_path):
+    """An editable copy of the package sources."""
+    copy = tmp_path / "drillsim"
+    shutil.copytree(
+        provenance.package_source_dir(), copy, ignore=shutil.ignore_patterns("__pycache__")
+    )
+    return copy
+
+
+def test_physics_fingerprint_follows_the_imports_of_the_cell_job(source_copy):
+    before = provenance.source_fingerprint(directory=source_copy)
+    optimize = REPO / "workflow" / "scripts" / "optimize.py"
+    tables_before = provenance.script_fingerprint(optimize, directory=source_copy)
+    for name in (
+        "plots/maps.py",
+        "cli.py",
+        "report.py",
+        "pipeline/tables.py",
+        "analysis/optima.py",
+    ):
+        (source_copy / name).write_text((source_copy / name).read_text() + "\n# edited\n")
+    assert provenance.source_fingerprint(directory=source_copy) == before
+    assert provenance.script_fingerprint(optimize, directory=source_copy) != tables_before
+    # a callee two imports away, and a new file in an imported subpackage
+    contact = source_copy / "mechanics" / "contact.py"
+    contact.write_text(contact.read_text() + "\n# edited\n")
+    edited = provenance.source_fingerprint(directory=source_copy)
+    assert edited != before
+    (source_copy / "mechanics" / "helper.py").write_text("x = 1\n")
+    added = provenance.source_fingerprint(directory=source_copy)
+    assert added != edited
+    # the schema holds the defaults: part of the physics
+    schema = source_copy / "config.schema.yaml"
+    schema.write_text(schema.read_text() + "\n# edited\n")
+    assert provenance.source_fingerprint(directory=source_copy) != added
+
+
+def test_physics_closure_is_the_simulation_layers(source_copy):
+    closure = provenance.import_closure([provenance.PHYSICS_ENTRY], source_copy)
+    layers = {name.split(".")[1] for name in closure if name.count(".")}
+    assert layers == {
+        "_kernel_cache",
+        "config",
+        "units",
+        "quantities",
+        "fe",
+        "mechanics",
+        "model",
+        "io",
+        "dynamics",
+        "uq",
+    }
+
+
+def test_source_fingerprint_follows_the_environment(source_copy, monkeypatch):
+    monkeypatch.setenv(provenance.SOURCE_DIR_ENV, str(source_copy))
+    assert provenance.package_source_dir() == source_copy
+    assert provenance.source_fingerprint() == provenance.source_fingerprint(directory=source_copy)

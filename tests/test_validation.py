@@ -1,0 +1,86 @@
+"""drillsim.config.validation and the schema: defaults, errors naming the key, numbers as text."""
+
+import dataclasses
+
+import jsonschema
+import pytest
+import yaml
+from study_support import SCHEMA
+
+from drillsim.config import (
+    ConfigError,
+    ModelParameters,
+    SimulationSettings,
+    coerce_numeric_strings,
+    describe_validation_error,
+)
+
+
+def schema_defaults(node):
+    """Nested dict of the schema's default values (objects recursively)."""
+    out = {}
+    for name, sub in node.get("properties", {}).items():
+        if sub.get("type") == "object" and "properties" in sub:
+            out[name] = schema_defaults(sub)
+        elif "default" in sub:
+            out[name] = sub["default"]
+    return out
+
+
+def test_schema_defaults_mirror_the_library_defaults():
+    schema = yaml.safe_load(SCHEMA.read_text())
+    defaults = schema_defaults(schema)
+    assert defaults["model"] == ModelParameters().to_dict()
+    assert set(defaults["simulation"]) == {f.name for f in dataclasses.fields(SimulationSettings)}
+
+
+@pytest.mark.parametrize(
+    "instance, expected",
+    [
+        ({"study": {"p_risk": "high"}}, "study.p_risk: 'high' is not of type 'number'"),
+        ({"study": {"colour": 1}}, "study.colour: unknown key"),
+        ({"model": {"n_elements": 0}}, "model.n_elements: 0 is less than the minimum of 4"),
+        ({"plots": {"dpi": 1.5}}, "plots.dpi: 1.5 is not of type 'integer'"),
+    ],
+)
+def test_validation_errors_name_the_key(instance, expected):
+    schema = yaml.safe_load(SCHEMA.read_text())
+    error = jsonschema.exceptions.best_match(
+        jsonschema.Draft202012Validator(schema).iter_errors(instance)
+    )
+    assert describe_validation_error(error).startswith(expected)
+
+
+@pytest.mark.parametrize(
+    "text, number",
+    [
+        ("2e-4", 2e-4),
+        ("1E10", 1e10),
+        ("+3.5", 3.5),
+        ("nan", None),
+        ("inf", None),
+        ("two", None),
+        ("2e-4s", None),
+    ],
+)
+def test_numbers_written_as_strings_follow_the_library_rule(text, number):
+    # The schema side (drillsim.config.coerce_numeric_strings) and the library loader
+    # (drillsim.config) accept the same strings: float() reads them as a finite number.
+    schema = yaml.safe_load(SCHEMA.read_text())
+    config = {
+        "simulation": {"time_step": text},
+        "plots": {"time_history_cell": [text, "7"]},
+        "model": {"n_elements": "40"},
+    }
+    converted = coerce_numeric_strings(config, schema)
+    assert config["model"]["n_elements"] == "40"  # integers are never read from text
+    if number is None:
+        assert config["simulation"]["time_step"] == text and "simulation.time_step" not in converted
+        with pytest.raises(ConfigError, match="simulation.time_step"):
+            SimulationSettings.from_dict({"time_step": text})
+    else:
+        assert config["simulation"]["time_step"] == number
+        assert config["plots"]["time_history_cell"] == [number, 7.0]
+        assert (
+            SimulationSettings.from_dict({"time_step": text, "t_final": 1.0e11}).time_step == number
+        )
