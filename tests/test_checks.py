@@ -1,4 +1,4 @@
-"""drillsim.pipeline.checks: the checks of a config beyond the schema, warnings."""
+"""drillsim.pipeline.checks: the checks of a config beyond the schema, warnings, the report."""
 
 import json
 
@@ -47,3 +47,15 @@ def test_speed_warnings_beyond_drilling_practice():
     assert checks.config_warnings(config(rop_window=window(omega=(45.0, 400.0))))[0].startswith(
         "study.rop_window.Omega_rpm: upper edge = 400 rpm is far outside"
     )
+
+
+def test_the_report_refuses_results_made_with_another_config(tmp_path):
+    fingerprint = tmp_path / "results" / "tiny" / "report" / "fingerprint.txt"
+    missing = checks.report_mismatch(str(fingerprint), "abc", "tiny")
+    assert "holds no finished study 'tiny'" in missing
+    fingerprint.parent.mkdir(parents=True)
+    fingerprint.write_text("0123456789abcdef\n")
+    assert checks.report_mismatch(str(fingerprint), "0123456789abcdef", "tiny") is None
+    other = checks.report_mismatch(str(fingerprint), "fedcba9876543210", "tiny")
+    assert other.startswith(f"report: {tmp_path}/results/tiny was made with another config")
+    assert "0123456789ab against fedcba987654" in other

@@ -6,7 +6,7 @@ import time
 import numpy as np
 import xarray as xr
 
-from drillsim.pipeline import checks, damage
+from drillsim.pipeline import damage
 
 
 def write_netcdf(path):
@@ -56,15 +56,3 @@ def test_a_failed_run_that_rewrote_nothing_keeps_the_old_set(tmp_path):
         os.utime(path, (started - 60, started - 60))
     assert damage.discard_stale_products(products, started) == []
     assert all(path.exists() for path in products)
-
-
-def test_the_report_refuses_results_made_with_another_config(tmp_path):
-    fingerprint = tmp_path / "results" / "tiny" / "report" / "fingerprint.txt"
-    missing = checks.report_mismatch(str(fingerprint), "abc", "tiny")
-    assert "holds no finished study 'tiny'" in missing
-    fingerprint.parent.mkdir(parents=True)
-    fingerprint.write_text("0123456789abcdef\n")
-    assert checks.report_mismatch(str(fingerprint), "0123456789abcdef", "tiny") is None
-    other = checks.report_mismatch(str(fingerprint), "fedcba9876543210", "tiny")
-    assert other.startswith(f"report: {tmp_path}/results/tiny was made with another config")
-    assert "0123456789ab against fedcba987654" in other
