@@ -53,9 +53,18 @@ from drillsim.dynamics.records import (
     wall_load,
 )
 from drillsim.dynamics.step import N_TANGENT_STATE, T_MATRIX_DT, T_SINCE
-from drillsim.dynamics.system import drive_schedule, expand, physical_force, total_state
+from drillsim.dynamics.system import (
+    STRESS_R_EXT,
+    STRESS_R_INT,
+    STRESS_SHEAR,
+    STRESS_YOUNG,
+    drive_schedule,
+    expand,
+    physical_force,
+    total_state,
+)
 from drillsim.dynamics.tangent import N_CACHED
-from drillsim.fe.element import DOFS_PER_NODE
+from drillsim.fe.element import DOFS_PER_NODE, SECTION_LITERAL
 from drillsim.mechanics.forces import N_SCALARS
 from drillsim.mechanics.observables import running_max_von_mises
 
@@ -99,11 +108,11 @@ def keep_stress(system, control, q_total, t, run):
     stress, point = running_max_von_mises(
         q_total,
         system.element_length,
-        constants[0],
-        constants[1],
-        constants[2:4],
+        constants[STRESS_YOUNG],
+        constants[STRESS_SHEAR],
+        constants[STRESS_R_INT : STRESS_R_EXT + 1],
         run[R_STRESS],
-        system.section[6] != 0.0,
+        system.section[SECTION_LITERAL] != 0.0,
         control.recovered_stress,
     )
     if stress > run[R_STRESS]:

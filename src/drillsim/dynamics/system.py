@@ -23,6 +23,10 @@ import numpy as np
 from drillsim.fe.element import DOFS_PER_NODE, U
 from drillsim.mechanics.forces import total_force
 
+#: Indices of the stress constants of :class:`ReducedSystem` (``stress_constants``): Young's
+#: and shear moduli (Pa), inner and outer radii (m).
+STRESS_YOUNG, STRESS_SHEAR, STRESS_R_INT, STRESS_R_EXT = range(4)
+
 
 class ReducedSystem(NamedTuple):
     """Constants of the lifted reduced model at one operating point (SI units).
@@ -65,7 +69,7 @@ class ReducedSystem(NamedTuple):
     field_basis: np.ndarray  # rows of Φ at u, v, w, θx of every node, (4, n_nodes, m)
     field_cols: np.ndarray  # int64 (4, m): columns where each of those fields is nonzero
     field_ncols: np.ndarray  # int64 (4,)
-    stress_constants: np.ndarray  # (E, G, R_int, R_ext)
+    stress_constants: np.ndarray  # (E, G, R_int, R_ext): STRESS_YOUNG ... STRESS_R_EXT
     station_nodes: np.ndarray  # int64
     state_scale: float  # gap √(ρ A L): reduced size of a gap-sized deflection
     energy_scale: float  # J: ½V_rbᵀMV_rb + ρAgL·gap + ½ω₁²(state_scale)², datum-free

@@ -34,6 +34,18 @@ from drillsim.config import ModelParameters
 
 DOFS_PER_NODE = 6
 U, V, W, THETA_X, THETA_Y, THETA_Z = range(DOFS_PER_NODE)
+
+#: Indices of the section constants packed for the kernels (:meth:`Section.as_array`):
+#: EA, EI, GJ, κsGA, EJ, E I_r4, and the literal-strain flag (1.0: eq. 1 taken literally).
+(
+    SECTION_EA,
+    SECTION_EI,
+    SECTION_GJ,
+    SECTION_KGA,
+    SECTION_EJ,
+    SECTION_E_IR4,
+    SECTION_LITERAL,
+) = range(7)
 FIELD_NAMES = ("u", "v", "w", "theta_x", "theta_y", "theta_z")
 
 
@@ -177,20 +189,20 @@ def element_strains(q, e, h, literal=False):
     """
     i = 6 * e
     j = i + 6
-    du = (q[j] - q[i]) / h
-    dv = (q[j + 1] - q[i + 1]) / h
-    dw = (q[j + 2] - q[i + 2]) / h
-    kappa = (q[j + 3] - q[i + 3]) / h
-    dthy = (q[j + 4] - q[i + 4]) / h
-    dthz = (q[j + 5] - q[i + 5]) / h
+    du = (q[j + U] - q[i + U]) / h
+    dv = (q[j + V] - q[i + V]) / h
+    dw = (q[j + W] - q[i + W]) / h
+    kappa = (q[j + THETA_X] - q[i + THETA_X]) / h
+    dthy = (q[j + THETA_Y] - q[i + THETA_Y]) / h
+    dthz = (q[j + THETA_Z] - q[i + THETA_Z]) / h
     if literal:
-        spin = 0.5 * (q[i + 3] + q[j + 3])
+        spin = 0.5 * (q[i + THETA_X] + q[j + THETA_X])
         c, s = np.cos(spin), np.sin(spin)
-        gam_y = dv * c + dw * s - 0.5 * (q[i + 5] + q[j + 5])
-        gam_z = -dv * s + dw * c + 0.5 * (q[i + 4] + q[j + 4])
+        gam_y = dv * c + dw * s - 0.5 * (q[i + THETA_Z] + q[j + THETA_Z])
+        gam_z = -dv * s + dw * c + 0.5 * (q[i + THETA_Y] + q[j + THETA_Y])
     else:
-        gam_y = dv - 0.5 * (q[i + 5] + q[j + 5])
-        gam_z = dw + 0.5 * (q[i + 4] + q[j + 4])
+        gam_y = dv - 0.5 * (q[i + THETA_Z] + q[j + THETA_Z])
+        gam_z = dw + 0.5 * (q[i + THETA_Y] + q[j + THETA_Y])
     stretch = du + 0.5 * (du * du + dv * dv + dw * dw)
     return du, dv, dw, kappa, dthy, dthz, gam_y, gam_z, stretch
 
@@ -216,14 +228,14 @@ def internal_force(q, h, constants, force):
         Strain energy U, J.
     """
     ea, ei, gj, kga, ej, e_ir4 = (
-        constants[0],
-        constants[1],
-        constants[2],
-        constants[3],
-        constants[4],
-        constants[5],
+        constants[SECTION_EA],
+        constants[SECTION_EI],
+        constants[SECTION_GJ],
+        constants[SECTION_KGA],
+        constants[SECTION_EJ],
+        constants[SECTION_E_IR4],
     )
-    literal = constants.size > 6 and constants[6] != 0.0
+    literal = constants.size > SECTION_LITERAL and constants[SECTION_LITERAL] != 0.0
     n_el = q.shape[0] // 6 - 1
     force[:] = 0.0
     energy = 0.0
@@ -238,34 +250,34 @@ def internal_force(q, h, constants, force):
         fu = axial * (1.0 + du)
         if literal:
             # γ depends on θx at the midpoint: ∂γy/∂θx = γz − θy, ∂γz/∂θx = −(γy + θz).
-            spin = 0.5 * (q[i + 3] + q[j + 3])
+            spin = 0.5 * (q[i + THETA_X] + q[j + THETA_X])
             c, s = np.cos(spin), np.sin(spin)
             fv = axial * dv + shear_y * c - shear_z * s
             fw = axial * dw + shear_y * s + shear_z * c
-            thy_mid = 0.5 * (q[i + 4] + q[j + 4])
-            thz_mid = 0.5 * (q[i + 5] + q[j + 5])
+            thy_mid = 0.5 * (q[i + THETA_Y] + q[j + THETA_Y])
+            thz_mid = 0.5 * (q[i + THETA_Z] + q[j + THETA_Z])
             spin_force = 0.5 * h * (shear_y * (gam_z - thy_mid) - shear_z * (gam_y + thz_mid))
-            force[i + 3] += spin_force
-            force[j + 3] += spin_force
+            force[i + THETA_X] += spin_force
+            force[j + THETA_X] += spin_force
         else:
             fv = axial * dv + shear_y
             fw = axial * dw + shear_z
         my = ei * dthy
         mz = ei * dthz
-        force[i] -= fu
-        force[j] += fu
-        force[i + 1] -= fv
-        force[j + 1] += fv
-        force[i + 2] -= fw
-        force[j + 2] += fw
-        force[i + 3] -= torque
-        force[j + 3] += torque
+        force[i + U] -= fu
+        force[j + U] += fu
+        force[i + V] -= fv
+        force[j + V] += fv
+        force[i + W] -= fw
+        force[j + W] += fw
+        force[i + THETA_X] -= torque
+        force[j + THETA_X] += torque
         half_z = 0.5 * h * shear_z
         half_y = 0.5 * h * shear_y
-        force[i + 4] += -my + half_z
-        force[j + 4] += my + half_z
-        force[i + 5] += -mz - half_y
-        force[j + 5] += mz - half_y
+        force[i + THETA_Y] += -my + half_z
+        force[j + THETA_Y] += my + half_z
+        force[i + THETA_Z] += -mz - half_y
+        force[j + THETA_Z] += mz - half_y
         energy += h * (
             0.5
             * (

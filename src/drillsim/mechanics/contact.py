@@ -38,6 +38,7 @@ import numba
 import numpy as np
 
 from drillsim.config import ModelParameters
+from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
 
 #: Indices of the wall constants (:func:`wall_constants`).
 (
@@ -307,14 +308,14 @@ def wall_forces(q, qdot, constants, force, node_normal):
     gap, k1, k2 = constants[WALL_GAP], constants[WALL_K1], constants[WALL_K2]
     c_fs, mu = constants[WALL_DAMPING], constants[WALL_FRICTION]
     r_bh, eps = constants[WALL_RADIUS], constants[WALL_SIGN_VELOCITY]
-    n_nodes = q.shape[0] // 6
+    n_nodes = q.shape[0] // DOFS_PER_NODE
     potential = 0.0
     dissipation = 0.0
     n_contacts = 0
     for n in range(n_nodes):
-        i = 6 * n
-        v = q[i + 1]
-        w = q[i + 2]
+        i = DOFS_PER_NODE * n
+        v = q[i + V]
+        w = q[i + W]
         r = np.sqrt(v * v + w * w)
         delta = r - gap
         if delta <= 0.0:
@@ -323,14 +324,14 @@ def wall_forces(q, qdot, constants, force, node_normal):
         n_contacts += 1
         ny = v / r
         nz = w / r
-        delta_rate = ny * qdot[i + 1] + nz * qdot[i + 2]
+        delta_rate = ny * qdot[i + V] + nz * qdot[i + W]
         f, elastic = normal_force(delta, delta_rate, k1, k2, c_fs)
         node_normal[n] = -f if f > 0.0 else 0.0
-        force[i + 1] -= f * ny
-        force[i + 2] -= f * nz
-        axial, torque, power = wall_friction(f, qdot[i], qdot[i + 3], mu, r_bh, eps)
-        force[i] += axial
-        force[i + 3] += torque
+        force[i + V] -= f * ny
+        force[i + W] -= f * nz
+        axial, torque, power = wall_friction(f, qdot[i + U], qdot[i + THETA_X], mu, r_bh, eps)
+        force[i + U] += axial
+        force[i + THETA_X] += torque
         potential += 0.5 * k1 * delta * delta + 0.25 * k2 * delta**4
         dissipation += (f - elastic) * delta_rate + power
     return potential, dissipation, n_contacts
@@ -338,7 +339,7 @@ def wall_forces(q, qdot, constants, force, node_normal):
 
 @numba.njit(cache=True)
 def _stiffness_blocks(v, w, constants, blocks):
-    gap, k1, k2 = constants[0], constants[1], constants[2]
+    gap, k1, k2 = constants[WALL_GAP], constants[WALL_K1], constants[WALL_K2]
     for n in range(v.shape[0]):
         r = np.sqrt(v[n] * v[n] + w[n] * w[n])
         delta = r - gap

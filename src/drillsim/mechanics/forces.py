@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numba
 
-from drillsim.fe.element import internal_force
+from drillsim.fe.element import DOFS_PER_NODE, THETA_X, THETA_Y, THETA_Z, U, internal_force
 from drillsim.mechanics.bitrock import bit_force, bit_torque
 from drillsim.mechanics.contact import wall_forces
 
@@ -90,22 +90,22 @@ def total_force(
     for k in range(force.shape[0]):
         force[k] = gravity_load[k] - force[k]
     potential, dissipation, n_contacts = wall_forces(q, qd, wall, force, node_normal)
-    n_nodes = q.shape[0] // 6
-    bit = 6 * (n_nodes - 1)
-    f_br = bit_force(qd[bit], alpha, gamma)
-    t_br = bit_torque(f_br, qd[bit + 3], mu, borehole_radius)
-    force[bit] += f_br
-    force[bit + 3] += t_br
+    n_nodes = q.shape[0] // DOFS_PER_NODE
+    bit = DOFS_PER_NODE * (n_nodes - 1)
+    f_br = bit_force(qd[bit + U], alpha, gamma)
+    t_br = bit_torque(f_br, qd[bit + THETA_X], mu, borehole_radius)
+    force[bit + U] += f_br
+    force[bit + THETA_X] += t_br
     gyro = 0.0
     for n in range(n_nodes):
-        i = 6 * n
+        i = DOFS_PER_NODE * n
         rj = rho_j_nodal[n]
-        thx_d = qd[i + 3]
-        thy, thz = q[i + 4], q[i + 5]
-        force[i + 3] -= 0.5 * rj * (thz * qdd[i + 4] - thy * qdd[i + 5])
-        force[i + 4] -= rj * (thx_d * qd[i + 5] + 0.5 * qdd[i + 3] * thz)
-        force[i + 5] += rj * (thx_d * qd[i + 4] + 0.5 * qdd[i + 3] * thy)
-        gyro += 0.5 * rj * thx_d * (thz * qd[i + 4] - thy * qd[i + 5])
+        thx_d = qd[i + THETA_X]
+        thy, thz = q[i + THETA_Y], q[i + THETA_Z]
+        force[i + THETA_X] -= 0.5 * rj * (thz * qdd[i + THETA_Y] - thy * qdd[i + THETA_Z])
+        force[i + THETA_Y] -= rj * (thx_d * qd[i + THETA_Z] + 0.5 * qdd[i + THETA_X] * thz)
+        force[i + THETA_Z] += rj * (thx_d * qd[i + THETA_Y] + 0.5 * qdd[i + THETA_X] * thy)
+        gyro += 0.5 * rj * thx_d * (thz * qd[i + THETA_Y] - thy * qd[i + THETA_Z])
     scalars[STRAIN_ENERGY] = strain
     scalars[CONTACT_ENERGY] = potential
     scalars[CONTACT_DISSIPATION] = dissipation
