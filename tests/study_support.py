@@ -30,7 +30,7 @@ def config(**study_overrides):
 
 
 def synthetic_cell(cell, realizations, rop_m_per_h, stress=300e6, status=0):
-    """A cell file as drillsim.io.files.simulation_dataset writes it (scalars only)."""
+    """A cell file as drillsim.dynamics.result_dataset.simulation_dataset writes it (scalars only)."""
     n = len(realizations)
 
     def per(value, units):

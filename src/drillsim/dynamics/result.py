@@ -23,6 +23,7 @@ from drillsim.dynamics.records import (
     STATION_SCALARS,
     STATION_SERIES,
 )
+from drillsim.dynamics.result_dataset import simulation_dataset
 from drillsim.dynamics.system import ReducedSystem, StepControl
 from drillsim.model.build import DrillstringModel
 from drillsim.units import M_PER_H
@@ -127,8 +128,6 @@ class SimulationResult:
         realizations : array_like of int, optional
             Realisation indices of the batch (default 0 … B−1).
         """
-        from drillsim.io.files import simulation_dataset
-
         return simulation_dataset(self, attrs, realizations)
 
 

@@ -1,4 +1,7 @@
-"""NetCDF datasets of drillsim: the saved model, the static state, the simulation results.
+"""NetCDF datasets of drillsim: the saved model and the static state.
+
+A simulation result's dataset is written beside the result it writes
+(:mod:`drillsim.dynamics.result_dataset`).
 
 The model file holds what is expensive or solver-dependent: the reduced basis Φ with its
 ω² and mode kinds, and the static state (Q0 and the wall contact force). The finite
@@ -27,9 +30,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -43,7 +44,6 @@ from drillsim.io.atomic import write_dataset_atomic
 from drillsim.io.provenance import canonical_json, config_fingerprint, provenance_attrs
 from drillsim.model.build import DrillstringModel
 from drillsim.model.static import StaticState
-from drillsim.quantities import SCALARS
 
 #: Kind of file written by :func:`save_model`, checked by :func:`load_model`.
 MODEL_FILE_KIND = "drillsim-model"
@@ -280,160 +280,3 @@ def static_state_dataset(model: DrillstringModel) -> xr.Dataset:
             "relative_residual": float(model.static.residual),
         },
     )
-
-
-# --------------------------------------------------------------------------------------
-# Simulation results.
-
-#: The per-realisation scalars: name → (result attribute, units, long_name), from the one
-#: table of :mod:`drillsim.quantities`.
-_SCALARS = {q.name: (q.attribute, q.units, q.long_name) for q in SCALARS}
-_STEP_COUNTS = {
-    "n_steps": "accepted time steps",
-    "n_iterations": "iterations of the step equations",
-    "n_tangents": "tangent rebuilds",
-    "n_factorisations": "inversions of the iteration matrix (new step size or tangent)",
-    "n_restarts": "accelerations re-derived from the equations of motion after a step "
-    "rejected for creating energy",
-    "rejected_contact": "steps rejected by the local error with a change of the contact set",
-    "rejected_bit": "steps rejected by the local error with the bit leaving or hitting the rock",
-    "rejected_error": "steps rejected by the local error, other",
-    "rejected_iteration": "steps rejected because the iteration did not converge",
-    "rejected_energy": "steps rejected because they created energy",
-}
-_STATION_SCALARS = {
-    "station_impacts": ("station_impacts", "1", "number of wall impacts at the station node"),
-    "station_contact_fraction": (
-        "station_contact_fraction",
-        "1",
-        "fraction of the window with the station node on the wall",
-    ),
-    "station_max_contact_force": (
-        "station_max_contact_force",
-        "N",
-        "largest wall normal force at the station",
-    ),
-}
-_SERIES = {
-    "bit_velocity": ("m s-1", "bit axial velocity"),
-    "bit_speed": ("rad s-1", "bit rotation speed"),
-    "bit_force": ("N", "bit-rock axial force F_BR"),
-    "bit_torque": ("N m", "bit-rock torque T_BR"),
-    "drive_force": ("N", "axial force applied by the drive at x = 0"),
-    "drive_torque": ("N m", "torque applied by the drive at x = 0"),
-    "n_contacts": ("1", "number of nodes touching the borehole wall"),
-    "step_size": ("s", "smallest accepted time step since the previous output time"),
-}
-_STATION_SERIES = {
-    "lateral_displacement": ("m", "lateral displacement sqrt(v^2 + w^2) at the stations"),
-    "lateral_v": ("m", "lateral displacement v (horizontal, y) at the stations: orbit"),
-    "lateral_w": ("m", "lateral displacement w (vertical, z, up) at the stations: orbit"),
-    "contact_force": ("N", "wall normal force at the stations (negative: pushes inwards)"),
-}
-
-
-def simulation_dataset(
-    result, attrs: Mapping[str, Any] | None = None, realizations=None
-) -> xr.Dataset:
-    """CF-style Dataset of a :class:`drillsim.dynamics.result.SimulationResult`.
-
-    Dims ``realization``, ``time`` and ``station``; scalar coordinates ``V0`` (m/s) and
-    ``Omega`` (rad/s) so that cells combine with :func:`xarray.combine_by_coords`.
-
-    Parameters
-    ----------
-    result : SimulationResult
-    attrs : mapping, optional
-        Extra global attributes (provenance).
-    realizations : array_like of int, optional
-        Realisation indices (default 0 … B−1).
-    """
-    n_batch = result.rop.size
-    index = np.arange(n_batch) if realizations is None else np.asarray(realizations, dtype=np.int64)
-    data = {}
-    for name, (attribute, units, long_name) in _SCALARS.items():
-        data[name] = (
-            "realization",
-            np.asarray(getattr(result, attribute), dtype=float),
-            {"units": units, "long_name": long_name},
-        )
-    data["status"] = (
-        "realization",
-        np.asarray(result.status, dtype=np.int8),
-        {
-            "units": "1",
-            "long_name": "run status (0 ok, 1 failed)",
-            "flag_values": np.array([0, 1], dtype=np.int8),
-            "flag_meanings": "ok failed",
-        },
-    )
-    data["failure_reason"] = (
-        "realization",
-        np.array([str(r) for r in result.failure_reason], dtype=object),
-        {"units": "1", "long_name": "why a failed run failed (empty when ok)"},
-    )
-    for name, long_name in _STEP_COUNTS.items():
-        data[name] = (
-            "realization",
-            np.asarray(result.step_counts[name], dtype=np.int64),
-            {"units": "1", "long_name": long_name},
-        )
-    for name, (attribute, units, long_name) in _STATION_SCALARS.items():
-        data[name] = (
-            ("realization", "station"),
-            np.asarray(getattr(result, attribute), dtype=float),
-            {"units": units, "long_name": long_name},
-        )
-    for name, (units, long_name) in _SERIES.items():
-        data[name] = (
-            ("realization", "time"),
-            result.series[name],
-            {"units": units, "long_name": long_name},
-        )
-    for name, (units, long_name) in _STATION_SERIES.items():
-        data[name] = (
-            ("realization", "time", "station"),
-            result.station_series[name],
-            {"units": units, "long_name": long_name},
-        )
-    coords = {
-        "realization": (
-            "realization",
-            index,
-            {"units": "1", "long_name": "realisation index of the bit-rock parameters"},
-        ),
-        "time": ("time", result.times, {"units": "s", "long_name": "time"}),
-        "station_x": (
-            "station",
-            result.station_positions,
-            {"units": "m", "long_name": "station position x"},
-        ),
-        "V0": (
-            (),
-            result.drive_velocity,
-            {"units": "m s-1", "long_name": "imposed axial velocity V0"},
-        ),
-        "Omega": (
-            (),
-            result.drive_speed,
-            {"units": "rad s-1", "long_name": "imposed rotation speed Omega"},
-        ),
-    }
-    ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update(
-        {
-            "title": "drillsim simulation of one operating point",
-            "t_start_s": result.t_start,
-            "t_final_s": result.t_final,
-            "analysis_window": f"[{result.t_start:g}, {result.t_final:g}] s: observables; "
-            "energy audit over [0, t_final]",
-            "time_step_s": result.time_step,
-            "gap_m": result.gap,
-            "n_steps": result.n_steps,
-            "n_iterations": result.n_iterations,
-            "n_rejected_steps": result.n_rejected,
-            "drillsim_version": __version__,
-        }
-    )
-    ds.attrs.update(dict(attrs or {}))
-    return ds

@@ -99,7 +99,7 @@ def run_cell(
     Returns
     -------
     xarray.Dataset
-        :func:`drillsim.io.files.simulation_dataset` with provenance attributes:
+        :func:`drillsim.dynamics.result_dataset.simulation_dataset` with provenance attributes:
         ``config_fingerprint`` (model), ``simulation_settings`` and ``source_fingerprint``,
         and for blocks ``uncertainty`` and ``realization_range``.
     """
