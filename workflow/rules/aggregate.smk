@@ -10,7 +10,7 @@ rule aggregate:
         stochastic=f"{RESULTS}/maps/stochastic.nc",
         statistics=f"{RESULTS}/maps/statistics.nc",
     params:
-        analysis=analysis_params(),
+        config=script_config("aggregate.py"),
         source=script_source("aggregate.py"),
     log:
         f"{LOGS}/aggregate.log",

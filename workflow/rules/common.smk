@@ -15,9 +15,8 @@ import time
 from snakemake.exceptions import WorkflowError
 from snakemake_interface_executor_plugins.settings import DeploymentMethod
 
-from drillsim.pipeline import checks, damage, grids, jobs, verification
+from drillsim.pipeline import checks, damage, declarations, grids, jobs, verification
 from drillsim.io import provenance
-from drillsim.uq import montecarlo
 from drillsim.config import ConfigError, validate_config
 
 
@@ -75,9 +74,10 @@ CONDA_ENV = "../envs/drillsim.yaml"
 # Snakemake's `code` trigger sees only a rule's own text, not the library it calls: the
 # rules declare fingerprints of the library sources as params instead.
 # The fingerprints follow imports (drillsim.io.provenance): the model and cell jobs hash
-# every subpackage that drillsim.uq.montecarlo reaches, a script's rule every subpackage
-# its script reaches; an edit elsewhere reruns nothing of theirs.
-PHYSICS_SOURCE = provenance.source_fingerprint()
+# every subpackage that the module of `drillsim cell` (provenance.PHYSICS_ENTRY,
+# drillsim.uq.montecarlo) reaches, a script's rule every subpackage its script reaches; an
+# edit elsewhere reruns nothing of theirs.
+PHYSICS_SOURCE = provenance.source_fingerprint(provenance.PHYSICS_ENTRY)
 
 
 def script_source(name):
@@ -142,22 +142,12 @@ def block_range(wildcards):
     return f"{indices.start}:{indices.stop}"
 
 
-def analysis_params():
-    """Post-processing settings shared by aggregate, optimize and convergence."""
-    return provenance.canonical_json(
-        {
-            "uts_pa": PLAN.uts,
-            "p_risk": PLAN.p_risk,
-            "confidence": PLAN.confidence,
-            "efficiency_stress_limit": PLAN.efficiency_stress_limit,
-            "efficiency_window": [
-                PLAN.efficiency_window.V0_m_per_h,
-                PLAN.efficiency_window.Omega_rpm,
-            ],
-            "rop_window": [PLAN.rop_window.V0_m_per_h, PLAN.rop_window.Omega_rpm],
-            "n_realizations": PLAN.n_realizations,
-        }
-    )
+def script_config(name):
+    """The config workflow/scripts/<name> reads, as canonical JSON: the parts of the
+    validated config its script declares (drillsim.pipeline.declarations.SCRIPT_CONFIG).
+    The param `config` of its rule, and the only config the script gets
+    (jobs.script_config): a change of a declared key reruns the rule, of any other key not."""
+    return declarations.params_text(config, name)
 
 
 FIGURES = [

@@ -11,11 +11,7 @@ rule convergence:
         verdict=f"{RESULTS}/convergence/verdict.csv",
         verdict_json=f"{RESULTS}/convergence/verdict.json",
     params:
-        analysis=analysis_params(),
-        cells=provenance.canonical_json(
-            [[c.V0_m_per_h, c.Omega_rpm] for c in PLAN.convergence_cells]
-        ),
-        rel_tol=PLAN.convergence_rel_tol,
+        config=script_config("convergence.py"),
         source=script_source("convergence.py"),
     log:
         f"{LOGS}/convergence.log",

@@ -14,7 +14,7 @@ rule optimize:
         comparison=f"{RESULTS}/comparison.csv",
         comparison_md=f"{RESULTS}/comparison.md",
     params:
-        analysis=analysis_params(),
+        config=script_config("optimize.py"),
         source=script_source("optimize.py"),
     log:
         f"{LOGS}/optimize.log",

@@ -1,8 +1,6 @@
 # Figures (Agg backend), declared for `snakemake --report report.html`. Their params are
-# the plots section and the source of drillsim/plots/ only: changing a plot option
-# reruns these rules and nothing else.
-
-PLOTS_PARAMS = provenance.canonical_json(config["plots"])
+# the config their scripts declare and the sources they import: the plots section is
+# declared by these rules alone, so changing a plot option reruns them and nothing else.
 
 
 rule plot_maps:
@@ -45,8 +43,7 @@ rule plot_maps:
             category="Stochastic maps",
         ),
     params:
-        plots=PLOTS_PARAMS,
-        analysis=analysis_params(),
+        config=script_config("plot_maps.py"),
         source=script_source("plot_maps.py"),
     log:
         f"{LOGS}/plots/maps.log",
@@ -73,7 +70,7 @@ rule plot_time_histories:
             category="Dynamics",
         ),
     params:
-        plots=PLOTS_PARAMS,
+        config=script_config("plot_time_histories.py"),
         source=script_source("plot_time_histories.py"),
     log:
         f"{LOGS}/plots/time_histories.log",
@@ -100,7 +97,7 @@ rule plot_convergence:
             category="Monte Carlo convergence",
         ),
     params:
-        plots=PLOTS_PARAMS,
+        config=script_config("plot_convergence.py"),
         source=script_source("plot_convergence.py"),
     log:
         f"{LOGS}/plots/convergence.log",
@@ -127,7 +124,7 @@ rule plot_sensitivity:
             category="Global sensitivity",
         ),
     params:
-        plots=PLOTS_PARAMS,
+        config=script_config("plot_sensitivity.py"),
         source=script_source("plot_sensitivity.py"),
     log:
         f"{LOGS}/plots/sensitivity.log",

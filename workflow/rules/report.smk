@@ -6,10 +6,12 @@
 # figure's caption.
 
 # Where the results come from. The config files of this invocation go into config as
-# config["_report"] (after validation; no script reads it otherwise) rather than into the
-# params, so that the same config under another file name reruns nothing; the params hold
-# the fingerprint of the merged, validated config without its plots section (figure
-# options rerun the plot rules only).
+# config["_report"] (after validation) rather than into the params, so that the same config
+# under another file name reruns nothing: the summary script declares
+# _report.config_files, a run-context entry its job takes from Snakemake's config
+# (drillsim.pipeline.declarations.RUN_CONTEXT), not from its params. Its params hold the
+# fingerprint of the merged, validated config without its plots section (figure options
+# rerun the plot rules only).
 REPORT_FINGERPRINT = provenance.fingerprint(
     {key: value for key, value in config.items() if key not in ("plots", "_report")}
 )
@@ -49,6 +51,10 @@ rule summary:
             f"{RESULTS}/report/summary.html", caption="../report/summary.rst", category="Summary"
         ),
     params:
+        # The sections the provenance paragraph describes (the config files' names come
+        # from config["_report"], not a param), and the fingerprint of the whole config
+        # the summary writes down (so that any change of it but the plots reruns it).
+        config=script_config("summary.py"),
         fingerprint=REPORT_FINGERPRINT,
         source=script_source("summary.py"),
     log:

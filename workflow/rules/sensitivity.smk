@@ -12,9 +12,8 @@ rule sensitivity:
         table=f"{RESULTS}/sensitivity.csv",
         table_md=f"{RESULTS}/sensitivity.md",
     params:
-        # The laws are the basis of the expansion; the settings choose its degree.
-        uncertainty=provenance.canonical_json(montecarlo.uncertainty_section(config)),
-        settings=provenance.canonical_json(config.get("sensitivity") or {}),
+        # The laws (the basis of the expansion) and the settings (its degree).
+        config=script_config("sensitivity.py"),
         source=script_source("sensitivity.py"),
     log:
         f"{LOGS}/sensitivity.log",

@@ -103,11 +103,7 @@ rule verification:
         levels=f"{RESULTS}/verification/levels.csv",
         markdown=f"{RESULTS}/verification/verification.md",
     params:
-        verification=provenance.canonical_json(verification.settings(config)),
-        cells=provenance.canonical_json(
-            [[c.V0_m_per_h, c.Omega_rpm] for c in PLAN.convergence_cells]
-        ),
-        confidence=PLAN.confidence,
+        config=script_config("verification.py"),
         source=script_source("verification.py"),
     log:
         f"{LOGS}/verification.log",

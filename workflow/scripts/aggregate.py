@@ -13,7 +13,8 @@ from drillsim.io.atomic import write_dataset_atomic
 from drillsim.pipeline import aggregation, grids, jobs
 
 with jobs.job_log(snakemake.log[0]) as log:
-    plan = grids.StudyPlan.from_config(snakemake.config)
+    config = jobs.script_config(snakemake, "aggregate.py")
+    plan = grids.StudyPlan.from_config(config)
     problems = aggregation.check_cell_files(plan)
     for path, reason in problems:
         if os.path.exists(path):

@@ -10,7 +10,8 @@ from drillsim.io.atomic import write_dataset_atomic
 from drillsim.pipeline import convergence, grids, jobs, tables
 
 with jobs.job_log(snakemake.log[0]):
-    plan = grids.StudyPlan.from_config(snakemake.config)
+    config = jobs.script_config(snakemake, "convergence.py")
+    plan = grids.StudyPlan.from_config(config)
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:

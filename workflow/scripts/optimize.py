@@ -8,7 +8,8 @@ from drillsim.io import atomic
 from drillsim.pipeline import grids, jobs, tables
 
 with jobs.job_log(snakemake.log[0]):
-    plan = grids.StudyPlan.from_config(snakemake.config)
+    config = jobs.script_config(snakemake, "optimize.py")
+    plan = grids.StudyPlan.from_config(config)
     with (
         xr.open_dataset(snakemake.input.deterministic) as deterministic,
         xr.open_dataset(snakemake.input.statistics) as statistics,

@@ -9,7 +9,8 @@ from drillsim import plots
 from drillsim.pipeline import jobs
 
 with jobs.job_log(snakemake.log[0]):
-    options = plots.PlotOptions.from_config(snakemake.config["plots"])
+    config = jobs.script_config(snakemake, "plot_convergence.py")
+    options = plots.PlotOptions.from_config(config["plots"])
     with open(snakemake.input.verdict) as handle:
         verdicts = json.load(handle)["cells"]
     with xr.open_dataset(snakemake.input.dataset) as dataset:

@@ -9,8 +9,9 @@ from drillsim import plots
 from drillsim.pipeline import grids, jobs
 
 with jobs.job_log(snakemake.log[0]):
-    plan = grids.StudyPlan.from_config(snakemake.config)
-    options = plots.PlotOptions.from_config(snakemake.config["plots"])
+    config = jobs.script_config(snakemake, "plot_maps.py")
+    plan = grids.StudyPlan.from_config(config)
+    options = plots.PlotOptions.from_config(config["plots"])
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
     with (

@@ -7,12 +7,13 @@ from drillsim import plots
 from drillsim.pipeline import grids, jobs
 
 with jobs.job_log(snakemake.log[0]):
-    options = plots.PlotOptions.from_config(snakemake.config["plots"])
+    config = jobs.script_config(snakemake, "plot_time_histories.py")
+    options = plots.PlotOptions.from_config(config["plots"])
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
     cell = plots.time_history_cell(options, optima)
     plots.time_history_figure(
-        grids.nominal_path(cell, grids.StudyPlan.from_config(snakemake.config).cells_dir),
+        grids.nominal_path(cell, grids.cells_dir(grids.results_dir(grids.study_name(config)))),
         cell,
         options,
         snakemake.output[0],

@@ -10,8 +10,9 @@ from drillsim.uq import montecarlo
 from drillsim.uq.laws import UncertaintyStudy
 
 with jobs.job_log(snakemake.log[0]):
-    laws = UncertaintyStudy.from_config(montecarlo.uncertainty_section(snakemake.config)).laws
-    settings = sensitivity.SensitivitySettings.from_config(snakemake.config.get("sensitivity"))
+    config = jobs.script_config(snakemake, "sensitivity.py")
+    laws = UncertaintyStudy.from_config(montecarlo.uncertainty_section(config)).laws
+    settings = sensitivity.SensitivitySettings.from_config(config["sensitivity"])
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         dataset = sensitivity.sensitivity_map(stochastic.load(), laws, settings)
     write_dataset_atomic(dataset, snakemake.output.dataset)

@@ -11,6 +11,7 @@ from drillsim.io import atomic
 from drillsim.pipeline import jobs
 
 with jobs.job_log(snakemake.log[0]):
+    config = jobs.script_config(snakemake, "summary.py")
     with open(snakemake.input.optima) as handle:
         optima = json.load(handle)
     with open(snakemake.input.comparison, newline="") as handle:
@@ -27,9 +28,8 @@ with jobs.job_log(snakemake.log[0]):
         attrs = dict(stochastic.attrs)
     with xr.open_dataset(snakemake.input.statistics) as statistics:
         statistics = statistics.load()
-    run = snakemake.config["_report"]
     provenance = {
-        "config files": run["config_files"],
+        "config files": config["_report"]["config_files"],
         "config fingerprint (sha256 of the merged config but plots)": snakemake.params.fingerprint,
         "drillsim version": attrs.get("drillsim_version", "unknown"),
         "model fingerprint (config_fingerprint of the cell files)": attrs.get(
@@ -40,9 +40,7 @@ with jobs.job_log(snakemake.log[0]):
     text = report.summary_rst(
         optima, comparison, verdicts, sensitivity, provenance, verification, statistics
     )
-    atomic.write_text_atomic(
-        report.provenance_rst(snakemake.config, provenance), snakemake.output.provenance
-    )
+    atomic.write_text_atomic(report.provenance_rst(config, provenance), snakemake.output.provenance)
     atomic.write_text_atomic(text, snakemake.output.rst)
     atomic.write_text_atomic(snakemake.params.fingerprint + "\n", snakemake.output.fingerprint)
     atomic.write_text_atomic(report.summary_html(text), snakemake.output.html)

@@ -2,19 +2,18 @@
 the convergence cells (drillsim.pipeline.verification, drillsim.analysis.verification)."""
 
 from drillsim.io.atomic import write_dataset_atomic, write_text_atomic
-from drillsim.pipeline import aggregation, grids, jobs, tables, verification
+from drillsim.pipeline import aggregation, jobs, tables, verification
 
 with jobs.job_log(snakemake.log[0]):
-    plan = grids.StudyPlan.from_config(snakemake.config)
+    config = jobs.script_config(snakemake, "verification.py")
     stochastic = aggregation.stochastic_map(snakemake.input.blocks)
-    rows, level_rows = verification.verification_study(snakemake.config, plan, stochastic)
-    dataset = verification.verification_dataset(rows, {"confidence": plan.confidence})
+    rows, level_rows = verification.verification_study(config, stochastic)
+    confidence = float(config["study"]["confidence"])
+    dataset = verification.verification_dataset(rows, {"confidence": confidence})
     write_dataset_atomic(dataset, snakemake.output.dataset)
     tables.write_table(rows, verification.FIELDS, snakemake.output.table)
     tables.write_table(level_rows, verification.LEVEL_FIELDS, snakemake.output.levels)
-    write_text_atomic(
-        verification.verification_markdown(rows, snakemake.config), snakemake.output.markdown
-    )
+    write_text_atomic(verification.verification_markdown(rows, config), snakemake.output.markdown)
     for row in rows:
         if row["ruled"] and row["check"] == "total":
             print(

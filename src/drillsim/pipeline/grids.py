@@ -226,6 +226,35 @@ class Window:
         return np.array([Cell(self.V0_m_per_h[0], w).Omega for w in self.Omega_rpm])
 
 
+def distinct_cells(entries: Sequence[Sequence[float]]) -> tuple[Cell, ...]:
+    """The cells of ``[[V0 m/h, Ω rpm], ...]`` (``study.convergence_cells``), each once, in
+    their first order.
+
+    >>> distinct_cells([[40, 45], [10, 70], [40.0001, 45]])
+    (Cell(V0_m_per_h=40.0, Omega_rpm=45.0), Cell(V0_m_per_h=10.0, Omega_rpm=70.0))
+    """
+    cells: list[Cell] = []
+    for entry in entries:
+        cell = Cell(float(entry[0]), float(entry[1]))
+        if cell not in cells:
+            cells.append(cell)
+    return tuple(cells)
+
+
+def model_uts(config: Mapping[str, Any]) -> float:
+    """``model.ultimate_tensile_strength`` of ``config`` (its default when absent), Pa.
+
+    The one key of the model section the plan reads (when ``study.uts_pa`` is null), read
+    alone: a change of any other model key is not a change of the plan (the pipeline
+    declares what each script reads: :mod:`drillsim.pipeline.declarations`). The rest of
+    the model section is checked by :func:`drillsim.pipeline.checks.check_config`.
+    """
+    model = config.get("model")
+    key = "ultimate_tensile_strength"
+    given = {key: model[key]} if model is not None and key in model else {}
+    return ModelParameters.from_dict(given).ultimate_tensile_strength
+
+
 @dataclass(frozen=True)
 class StudyPlan:
     """What the pipeline computes, from the ``study`` and ``monte_carlo`` config sections.
@@ -286,20 +315,17 @@ class StudyPlan:
         rop = Window.from_config(study["rop_window"], "study.rop_window")
         uts = study["uts_pa"]
         if uts is None:
-            uts = ModelParameters.from_dict(config.get("model")).ultimate_tensile_strength
+            uts = model_uts(config)
         if not math.isfinite(uts):
             raise ConfigError(f"study.uts_pa: must be a stress > 0 Pa, got {uts!r}")
-        convergence_cells = []
+        convergence_cells = distinct_cells(study["convergence_cells"])
         on_rop_grid = set(rop.cells)
-        for entry in study["convergence_cells"]:
-            cell = Cell(float(entry[0]), float(entry[1]))
+        for cell in convergence_cells:
             if cell not in on_rop_grid:
                 raise ConfigError(
                     f"study.convergence_cells: {cell} is not a cell of study.rop_window "
                     f"(V0 in {list(rop.V0_m_per_h)} m/h, Omega in {list(rop.Omega_rpm)} rpm)"
                 )
-            if cell not in convergence_cells:
-                convergence_cells.append(cell)
         return cls(
             efficiency_window=efficiency,
             rop_window=rop,

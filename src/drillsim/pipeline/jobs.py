@@ -50,6 +50,30 @@ class job_log:
         return False
 
 
+def script_config(job, script: str) -> Mapping[str, Any]:
+    """The config a ``workflow/scripts/*.py`` job reads: the parts its script declares.
+
+    Parameters
+    ----------
+    job
+        The ``snakemake`` object of the script: its ``params.config`` is the rule's
+        ``script_config("<script>")`` (:func:`drillsim.pipeline.declarations.params_text`),
+        its ``config`` gives the declared run-context entries (the summary's config files).
+    script : str
+        The script's file name, its key in
+        :data:`drillsim.pipeline.declarations.SCRIPT_CONFIG`.
+
+    Returns
+    -------
+    drillsim.pipeline.declarations.DeclaredConfig
+        Read-only; a read outside the declaration raises
+        :class:`~drillsim.pipeline.declarations.UndeclaredConfigError`.
+    """
+    from drillsim.pipeline.declarations import job_config
+
+    return job_config(job.params.config, job.config, script)
+
+
 def model_section(config: Mapping[str, Any]) -> dict[str, Any]:
     """The complete, normalised ``model`` section (every key, defaults filled in)."""
     return ModelParameters.from_dict(config.get("model")).to_dict()

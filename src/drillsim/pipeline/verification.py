@@ -27,7 +27,14 @@ from drillsim import quantities
 from drillsim.analysis.verification import CONVERGED
 from drillsim.config import ModelParameters, config_section
 from drillsim.pipeline import jobs
-from drillsim.pipeline.grids import Cell, StudyPlan
+from drillsim.pipeline.grids import (
+    Cell,
+    StudyPlan,
+    cells_dir,
+    distinct_cells,
+    results_dir,
+    study_name,
+)
 from drillsim.pipeline.grids import nominal_path as nominal_cell_path
 
 #: Where the verification runs and tables live, below the study's results directory.
@@ -181,7 +188,6 @@ def _values(dataset, name: str) -> np.ndarray:
 
 def verification_study(
     config: Mapping[str, Any],
-    plan: StudyPlan,
     stochastic,
     root: str = ".",
 ):
@@ -190,8 +196,10 @@ def verification_study(
     Parameters
     ----------
     config : mapping
-        The pipeline config (``verification`` section).
-    plan : StudyPlan
+        The validated pipeline config: its ``verification`` section and
+        ``study.convergence_cells``, ``study.name`` (where the runs are) and
+        ``study.confidence``, all it reads (``SCRIPT_CONFIG["verification.py"]`` of
+        :mod:`drillsim.pipeline.declarations`).
     stochastic : xarray.Dataset
         The study's per-realisation observables at (at least) the convergence cells
         (:func:`~drillsim.pipeline.aggregation.stochastic_map` of their block files): the
@@ -215,8 +223,11 @@ def verification_study(
     section = settings(config)
     n = int(section["n_realizations"])
     all_levels = levels(config)
+    cells = distinct_cells(config["study"]["convergence_cells"])
+    results = results_dir(study_name(config))
+    confidence = float(config["study"]["confidence"])
     rows, level_rows = [], []
-    for cell in plan.convergence_cells:
+    for cell in cells:
         selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
         study_values = {
             name: np.where(
@@ -229,7 +240,7 @@ def verification_study(
         }
         order = np.asarray(selected["realization"].values)
         first = [int(np.flatnonzero(order == i)[0]) for i in range(n)]
-        base_nominal = _open(os.path.join(root, nominal_cell_path(cell, plan.cells_dir)))
+        base_nominal = _open(os.path.join(root, nominal_cell_path(cell, cells_dir(results))))
         samples = {"nominal": ({name: _values(base_nominal, name) for name in study_values}, None)}
         if n:
             samples["realisations"] = (
@@ -239,15 +250,15 @@ def verification_study(
         runs = {}
         for level in all_levels:
             runs[(level.name, "nominal")] = _open(
-                os.path.join(root, nominal_path(level, cell, plan.results_dir))
+                os.path.join(root, nominal_path(level, cell, results))
             )
             if n:
                 runs[(level.name, "realisations")] = _open(
-                    os.path.join(root, realizations_path(level, cell, plan.results_dir))
+                    os.path.join(root, realizations_path(level, cell, results))
                 )
         for sample, (base, _) in samples.items():
             for name in study_values:
-                mc = rules.half_width(study_values[name], plan.confidence)
+                mc = rules.half_width(study_values[name], confidence)
                 base_mean = (
                     float(np.nanmean(base[name])) if np.isfinite(base[name]).any() else math.nan
                 )
@@ -291,7 +302,7 @@ def verification_study(
                             diff,
                             mc,
                             bound,
-                            plan.confidence,
+                            confidence,
                         )
                     )
                 total = rules.combined(errors)
@@ -306,7 +317,7 @@ def verification_study(
                         total,
                         mc,
                         bound,
-                        plan.confidence,
+                        confidence,
                     )
                 )
     return rows, level_rows
