@@ -313,6 +313,40 @@ def test_physics_closure_is_the_simulation_layers(source_copy):
     }
 
 
+def test_the_physics_entry_is_the_module_drillsim_cell_hands_its_job_to(tmp_path):
+    # The function the command line calls with the job's config file, found by watching
+    # the calls out of the CLI (a module drillsim.cli or a package of that name) during a
+    # `drillsim cell` whose config file cannot be read: its module is the physics entry.
+    import sys
+
+    from drillsim import cli
+
+    job = tmp_path / "job.yaml"
+    job.write_text("model: [not yaml\n")
+    model = tmp_path / "model.nc"
+    model.write_bytes(b"")
+    handed = set()
+
+    def from_cli(frame):
+        name = frame.f_globals.get("__name__", "") if frame is not None else ""
+        return name == "drillsim.cli" or name.startswith("drillsim.cli.")
+
+    def watch(frame, event, arg):
+        module = frame.f_globals.get("__name__", "")
+        if event == "call" and module.startswith("drillsim.") and not from_cli(frame):
+            if from_cli(frame.f_back) and str(job) in frame.f_locals.values():
+                handed.add(module)
+
+    argv = ["cell", str(job), "--model", str(model), "--V0", "25m/h", "--Omega", "50rpm"]
+    sys.setprofile(watch)
+    try:
+        status = cli.main([*argv, "--out", str(tmp_path / "cell.nc")])
+    finally:
+        sys.setprofile(None)
+    assert status == 2  # the config error, after the hand-over
+    assert handed == {provenance.PHYSICS_ENTRY}
+
+
 def test_source_fingerprint_follows_the_environment(source_copy, monkeypatch):
     monkeypatch.setenv(provenance.SOURCE_DIR_ENV, str(source_copy))
     assert provenance.package_source_dir() == source_copy

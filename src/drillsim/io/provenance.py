@@ -39,7 +39,9 @@ def provenance_attrs(parameters: ModelParameters) -> dict[str, str]:
 
 
 #: The module that computes a cell file (``drillsim cell``; the ``model`` job builds the
-#: model through modules it imports): its import closure is the "physics".
+#: model through modules it imports): its import closure is the "physics". The one name
+#: of it: ``tests/test_study.py`` checks that it is the module of the function the
+#: ``drillsim cell`` command hands its job's config file to.
 PHYSICS_ENTRY = "drillsim.uq.montecarlo"
 
 #: Environment variable naming another source directory to fingerprint (tests use it).
