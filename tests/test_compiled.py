@@ -136,10 +136,10 @@ def test_cache_key_follows_the_kernel_sources_only(tmp_path):
     assert not names & {
         "plots/__init__.py",
         "plots/maps.py",
-        "cli.py",
         "pipeline/verification.py",
         "dynamics/simulate.py",
     }
+    assert not [name for name in names if name.startswith("cli/")]
     key = _kernel_cache.source_hash(copy)
     for name in ("plots/maps.py", "pipeline/aggregation.py", "report.py"):
         (copy / name).write_text((copy / name).read_text() + "\n# restyled\n")
