@@ -416,6 +416,24 @@ def test_changing_the_uts_reruns_no_simulation(completed):
     assert planned_jobs(workdir, config) == {rule: 1 for rule in DOWNSTREAM}
 
 
+def test_changing_a_decision_resolution_reruns_the_post_processing(completed):
+    # The optima and the convergence verdicts read it through the study plan (which reads
+    # the whole study section, declared by their scripts): left out of a hand-kept list of
+    # params, it once reran nothing.
+    workdir = completed
+    config = write_variant(
+        workdir, "resolution", lambda c: c["study"].update(rop_resolution_m_per_h=1.0)
+    )
+    assert planned_jobs(workdir, config) == {rule: 1 for rule in DOWNSTREAM}
+
+
+def test_the_same_config_under_another_file_name_reruns_nothing(completed):
+    # The names of the config files reach the summary from config["_report"], not its params.
+    workdir = completed
+    config = write_variant(workdir, "renamed", lambda c: None)
+    assert planned_jobs(workdir, config) == {}
+
+
 def test_editing_the_physics_source_reruns_the_model_and_every_cell(completed):
     workdir = completed
     forces = workdir / "source" / "mechanics" / "forces.py"

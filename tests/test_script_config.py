@@ -322,9 +322,11 @@ def test_a_whole_read_needs_the_whole_section_declared():
     config = guarded()
     assert copy.deepcopy(config["model"]) == {"ultimate_tensile_strength": 6.5e8}
     assert json.loads(json.dumps(config["study"]["rop_window"])) == {"n_V0": 2}
-    for whole in (copy.deepcopy, dict, list, lambda s: {**s}, json.dumps):
+    for whole in (copy.deepcopy, copy.copy, dict, list, lambda s: {**s}, lambda s: s | {}):
         with pytest.raises(UndeclaredConfigError, match="reads whole study,"):
             whole(config["study"])
+    with pytest.raises(UndeclaredConfigError, match="reads whole study,"):
+        json.dumps(config["study"])
     # a section reader fills in defaults: a partial section given to it is an error
     with pytest.raises(UndeclaredConfigError):
         grids.StudyPlan.from_config(guarded())

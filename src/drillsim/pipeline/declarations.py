@@ -214,6 +214,14 @@ class DeclaredConfig(dict):
 
     __copy__ = copy
 
+    def __or__(self, other):
+        self._read_whole()
+        return _plain(self) | other
+
+    def __ror__(self, other):
+        self._read_whole()
+        return other | _plain(self)
+
     # ---------------------------------------------------------------- no writes
     def _read_only(self, *args, **kwargs):
         raise TypeError(f"the config of {self._script or 'a script'} is read-only")
