@@ -41,20 +41,39 @@ def element_strain_measures(q, e, h, literal=False):
     return stretch, kappa, dthy, dthz, gam_y, gam_z
 
 
+#: How a stress point's strain measures come from the element centres
+#: (:func:`point_elements`): an element's own, extrapolated to an end node, or the mean of
+#: the two elements of an interior node.
+POINT_OWN, POINT_END, POINT_MEAN = range(3)
+
+
 @numba.njit(cache=True)
-def point_strain_measures(q, k, h, literal=False):
-    """Strain measures at stress point k (see the module docstring): an element centre's
-    own, or a node's recovered from the neighbouring element centres."""
-    n_el = q.size // DOFS_PER_NODE - 1
+def point_elements(k, n_el):
+    """(near, far, kind) of stress point k: the elements whose centres give its strains.
+
+    An element centre (k odd), or the single element of a one-element mesh: its own
+    (``POINT_OWN``, far = near); an end node: extrapolated from the two nearest centres
+    (``POINT_END``, 1.5 near − 0.5 far); an interior node: the mean of its two elements
+    (``POINT_MEAN``).
+    """
     if k % 2 == 1:
-        return element_strain_measures(q, (k - 1) // 2, h, literal)
+        return (k - 1) // 2, (k - 1) // 2, POINT_OWN
     node = k // 2
     if n_el == 1:
-        return element_strain_measures(q, 0, h, literal)
-    if node == 0 or node == n_el:
-        near, far = (0, 1) if node == 0 else (n_el - 1, n_el - 2)
-        a = element_strain_measures(q, near, h, literal)
-        b = element_strain_measures(q, far, h, literal)
+        return 0, 0, POINT_OWN
+    if node == 0:
+        return 0, 1, POINT_END
+    if node == n_el:
+        return n_el - 1, n_el - 2, POINT_END
+    return node - 1, node, POINT_MEAN
+
+
+@numba.njit(cache=True)
+def recovered_measures(a, b, kind):
+    """The strain measures of a point of ``kind`` from its elements' ``a`` (near), ``b``."""
+    if kind == POINT_OWN:
+        return a
+    if kind == POINT_END:
         return (
             1.5 * a[0] - 0.5 * b[0],
             1.5 * a[1] - 0.5 * b[1],
@@ -63,8 +82,6 @@ def point_strain_measures(q, k, h, literal=False):
             1.5 * a[4] - 0.5 * b[4],
             1.5 * a[5] - 0.5 * b[5],
         )
-    a = element_strain_measures(q, node - 1, h, literal)
-    b = element_strain_measures(q, node, h, literal)
     return (
         0.5 * (a[0] + b[0]),
         0.5 * (a[1] + b[1]),
@@ -73,6 +90,37 @@ def point_strain_measures(q, k, h, literal=False):
         0.5 * (a[4] + b[4]),
         0.5 * (a[5] + b[5]),
     )
+
+
+@numba.njit(cache=True)
+def point_strain_measures(q, k, h, literal=False):
+    """Strain measures at stress point k (see the module docstring): an element centre's
+    own, or a node's recovered from the neighbouring element centres."""
+    near, far, kind = point_elements(k, q.size // DOFS_PER_NODE - 1)
+    a = element_strain_measures(q, near, h, literal)
+    if kind == POINT_OWN:
+        return a
+    return recovered_measures(a, element_strain_measures(q, far, h, literal), kind)
+
+
+@numba.njit(cache=True)
+def _row(measures, e):
+    return (
+        measures[e, 0],
+        measures[e, 1],
+        measures[e, 2],
+        measures[e, 3],
+        measures[e, 4],
+        measures[e, 5],
+    )
+
+
+@numba.njit(cache=True)
+def _tabled_point_measures(measures, k):
+    """:func:`point_strain_measures` from the elements' measures computed once (``measures``,
+    shape (n_el, 6)): the same arithmetic, the same numbers."""
+    near, far, kind = point_elements(k, measures.shape[0])
+    return recovered_measures(_row(measures, near), _row(measures, far), kind)
 
 
 @numba.njit(cache=True)
@@ -243,6 +291,12 @@ def running_max_von_mises(q, h, young, shear, radii, running, literal=False, rec
     cosines = np.cos(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
     sines = np.sin(2.0 * np.pi * np.arange(N_ANGLES) / N_ANGLES)
     running2 = running * running
+    # Each element's strain measures once (a node's come from two elements).
+    measures = np.empty((n_el, 6))
+    for e in range(n_el):
+        row = element_strain_measures(q, e, h, literal)
+        for c in range(6):
+            measures[e, c] = row[c]
     best_sampled = 0.0
     candidates = np.empty(n_points, dtype=np.int64)
     sampled = np.empty(n_points)
@@ -252,7 +306,7 @@ def running_max_von_mises(q, h, young, shear, radii, running, literal=False, rec
     for e in range(n_points):
         if not recovered and e % 2 == 0:
             continue
-        strains = point_strain_measures(q, e, h, literal)
+        strains = _tabled_point_measures(measures, e)
         if section_stress_bound(strains, radii[1], young, shear) ** 2 < running2:
             continue
         value, phi, rad = sampled_section_max(strains, radii, e2, g2, cosines, sines)
@@ -272,7 +326,7 @@ def running_max_von_mises(q, h, young, shear, radii, running, literal=False, rec
         e = candidates[k]
         value = np.sqrt(
             refined_section_max(
-                point_strain_measures(q, e, h, literal), value, angle[k], radius[k], e2, g2
+                _tabled_point_measures(measures, e), value, angle[k], radius[k], e2, g2
             )
         )
         if value > best:
