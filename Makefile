@@ -15,7 +15,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 # Pipeline jobs call the `drillsim` command found on PATH (README "Pipeline"): the venv's.
 export PATH := $(CURDIR)/$(BIN):$(PATH)
 
-.PHONY: all install test test-slow test-all lint check cluster-test slurm-up slurm-down bench clean-venv
+.PHONY: all install test test-slow test-defaults test-all lint check cluster-test slurm-up slurm-down bench clean-venv
 
 # The whole study with the default config (a few minutes on 2 cores): README "Pipeline".
 all: install
@@ -35,7 +35,12 @@ test: install
 
 # The tests marked slow (long physics checks, whole pipeline runs): what `make test` leaves out.
 test-slow: install
-	$(BIN)/pytest -q -m slow
+	$(BIN)/pytest -q -m "slow and not defaults"
+
+# The default config's solution verification, the verdicts docs/model.md states (≈ 6 min on
+# 2 cores): on demand and after any change of the defaults, not in CI.
+test-defaults: install
+	$(BIN)/pytest -q -m defaults
 
 # Every test in one run (tests/test_cluster.py skips without SLURM).
 test-all: install

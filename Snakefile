@@ -56,6 +56,31 @@ rule all:
         rules.summary.output,
 
 
+# ------------------------------------------------------------------------ damaged files
+# Before the jobs are planned (drillsim.pipeline.damage): every cached NetCDF file of the
+# study that exists (models, cells, verification runs) is opened; a damaged one is named on
+# one line and removed with the products made from it (Snakemake does not rebuild a missing
+# intermediate whose products are up to date), so that this run redoes it. Only in the main
+# process (not again in each cluster job); a dry run too, so that its plan shows the redo.
+# The model is a target of `all` itself.
+RUN_STARTED = time.time()
+if workflow.is_main_process:
+    _models = [rules.model.output[0]] + [
+        verification.model_path(level, RESULTS)
+        for level in VERIFY_LEVELS.values()
+        if level.needs_model
+    ]
+    _verification = rules.verification.output if VERIFY_LEVELS else []
+    for _message in damage.remove_damaged(
+        [
+            (_models, []),
+            (nominal_files() + block_files(), [*rules.aggregate.output, *_verification]),
+            (verification.run_files(config, PLAN), _verification),
+        ]
+    ):
+        print(_message, file=sys.stderr)
+
+
 # The post-processing products: written by several jobs, kept as one set (a failed run
 # that rewrote some of them removes the older ones: drillsim.pipeline.damage).
 PRODUCTS = [

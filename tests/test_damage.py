@@ -22,19 +22,25 @@ def test_a_sound_file_passes_and_a_missing_one_is_not_damaged(tmp_path):
     assert damage.damaged_files([sound, tmp_path / "absent.nc"]) == []
 
 
-def test_truncated_and_empty_files_are_named_and_removed(tmp_path):
+def test_truncated_and_empty_files_are_named_and_removed_with_their_products(tmp_path):
     cut = write_netcdf(tmp_path / "cut.nc")
     data = cut.read_bytes()
     cut.write_bytes(data[: len(data) // 2])  # a copy cut short
     empty = tmp_path / "empty.nc"
     empty.write_bytes(b"")
     sound = write_netcdf(tmp_path / "sound.nc")
-    messages = damage.remove_damaged([cut, empty, sound, cut])  # a path listed twice: once
+    maps, other = tmp_path / "maps.nc", tmp_path / "other.nc"
+    maps.write_text("made from the cells")
+    other.write_text("made from sound files only")
+    messages = damage.remove_damaged(
+        [([cut, empty, sound, cut], [maps]), ([sound], [other])]  # a path listed twice: once
+    )
     assert len(messages) == 2
     assert messages[0].startswith(f"drillsim: damaged {cut} (unreadable (")
     assert messages[0].endswith("): removed, to be redone")
     assert messages[1] == f"drillsim: damaged {empty} (empty file): removed, to be redone"
     assert not cut.exists() and not empty.exists() and sound.exists()
+    assert not maps.exists() and other.exists()
 
 
 def test_a_failed_run_leaves_no_stale_product_beside_a_new_one(tmp_path):

@@ -5,7 +5,7 @@ the fixed-free string has the same value φ(L)² = 2/(ρJL) there, so under the 
 mass-proportional damping alone every torsional vector of a basis grows at the same rate
 and the limit cycle depends on where the basis stops (issue 18). A stiffness-proportional
 part β[K] damps the higher ones. That the default study's torsional dynamics are then
-basis-converged is checked by the pipeline's verification rules (the slow
+basis-converged is checked by the pipeline's verification rules (`make test-defaults`:
 tests/test_pipeline.py::test_default_config_verification_as_documented).
 """
 

@@ -738,7 +738,11 @@ def test_a_run_without_drillsim_on_path_stops_before_any_job(tmp_path):
     assert not (workdir / "results").exists()
 
 
-@pytest.mark.slow  # the default config's convergence cell and its verification (≈ 4 min)
+# The default config's convergence cell and its verification (≈ 6 min on 2 quiet cores, 18
+# under load): `make test-defaults`, on demand and after a change of the defaults; not in
+# `make test-slow` and CI (whose time it would take past 20 min).
+@pytest.mark.slow
+@pytest.mark.defaults
 def test_default_config_verification_as_documented(tmp_path):
     # docs/model.md, "The accuracy decision": at (25 m/h, 57.5 rpm) rop and efficiency meet
     # the accuracy rule; the stress's mesh error is 1.35 × the bound ("not converged").

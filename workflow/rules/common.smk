@@ -211,27 +211,3 @@ VERIFY_RANGE = verification.realization_range(config)
 
 def verification_model(wildcards):
     return verification.model_path(VERIFY_LEVELS[wildcards.level], RESULTS)
-
-
-# ------------------------------------------------------------------------ damaged files
-# Before the jobs are planned (drillsim.pipeline.damage): every cached NetCDF file of the
-# study that exists (models, cells, verification runs) is opened; a damaged one is named on
-# one line and removed, so that this run redoes it. Only in the main process (not again in
-# each cluster job); a dry run too, so that its plan shows the jobs that redo them.
-
-RUN_STARTED = time.time()
-
-
-def cached_files():
-    """Every cached NetCDF file of the study: model files, cell files, verification runs."""
-    models = [f"{RESULTS}/model/model.nc"] + [
-        verification.model_path(level, RESULTS)
-        for level in VERIFY_LEVELS.values()
-        if level.needs_model
-    ]
-    return models + nominal_files() + block_files() + verification.run_files(config, PLAN)
-
-
-if workflow.is_main_process:
-    for _message in damage.remove_damaged(cached_files()):
-        print(_message, file=sys.stderr)

@@ -5,8 +5,8 @@ atomically (:mod:`drillsim.io.atomic`), so a damaged one comes from outside: a f
 copy cut short, a file edited by hand. Before Snakemake plans its jobs, the Snakefile checks
 every cached NetCDF file of the study that exists (:func:`damaged_files`: its header opens,
 which a truncated HDF5 file fails), names each damaged one on one line, and removes it
-(:func:`remove_damaged`), so that the same run plans and redoes it (a dry run too: its
-plan then shows the jobs that redo it). The rule ``aggregate``
+(:func:`remove_damaged`) with the products made from it, so that the same run redoes it
+(a dry run too: its plan then shows the jobs that redo it). The rule ``aggregate``
 still reads every cell file whole before it writes a map
 (:func:`drillsim.pipeline.aggregation.check_cell_file`).
 
@@ -63,16 +63,21 @@ def damaged_files(paths: Iterable[str | os.PathLike]) -> list[tuple[str, str]]:
     return problems
 
 
-def remove_damaged(paths: Iterable[str | os.PathLike]) -> list[str]:
-    """Remove the damaged files of ``paths`` (:func:`damaged_files`); one line for each.
+def remove_damaged(
+    groups: Iterable[tuple[Iterable[str | os.PathLike], Iterable[str | os.PathLike]]],
+) -> list[str]:
+    """Remove the damaged cached files, and what was made from them; one line for each.
 
-    A dry run removes them too: a damaged file is of no use, and its plan then shows the
-    jobs that redo it.
+    Snakemake does not rebuild a missing intermediate file whose products are up to date:
+    with a damaged file, the products made from it are removed too, so that the same run
+    remakes them and, to do so, redoes the removed file. A dry run removes them too: a
+    damaged file is of no use, and the plan then shows the jobs that redo it.
 
     Parameters
     ----------
-    paths : iterable of path
-        The cached files to check (those that do not exist are skipped).
+    groups : iterable of (paths, products)
+        The cached files to check (those that do not exist are skipped) and the products
+        made from them (e.g. the cell files and the maps).
 
     Returns
     -------
@@ -81,9 +86,15 @@ def remove_damaged(paths: Iterable[str | os.PathLike]) -> list[str]:
         (unreadable (NetCDF: HDF error)): removed, to be redone``.
     """
     messages = []
-    for path, reason in damaged_files(paths):
-        os.remove(path)
-        messages.append(f"drillsim: damaged {path} ({reason}): removed, to be redone")
+    for paths, products in groups:
+        damaged = damaged_files(paths)
+        for path, reason in damaged:
+            os.remove(path)
+            messages.append(f"drillsim: damaged {path} ({reason}): removed, to be redone")
+        if damaged:
+            for product in products:
+                if os.path.isfile(product):
+                    os.remove(product)
     return messages
 
 
