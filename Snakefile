@@ -98,7 +98,7 @@ onsuccess:
     print(
         f"drillsim: done; the optima: {RESULTS}/optima.md, the report's tables: "
         f"{RESULTS}/report/summary.html, the HTML report: `snakemake all --report "
-        f"{STUDY}-report.html{checks.configfile_arguments(workflow.overwrite_configfiles)}`",
+        f"{STUDY}-report.html{checks.configfile_option(workflow.overwrite_configfiles)}`",
         file=sys.stderr,
     )
 

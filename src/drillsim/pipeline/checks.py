@@ -209,11 +209,11 @@ def nominal_mismatch(config: Mapping[str, Any]) -> str | None:
     )
 
 
-def configfile_arguments(config_files) -> str:
+def configfile_option(config_files) -> str:
     """`` --configfile a.yaml b.yaml`` for the config files given (empty when none): the
     arguments a follow-up command needs to address the same study.
 
-    >>> configfile_arguments([]), configfile_arguments(["config/tiny.yaml"])
+    >>> configfile_option([]), configfile_option(["config/tiny.yaml"])
     ('', ' --configfile config/tiny.yaml')
     """
     if not config_files:
