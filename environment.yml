@@ -1,5 +1,5 @@
 # Conda environment for drillsim: the library's dependencies, Snakemake (the workflow extra)
-# and pytest, with their bounds in pyproject.toml, the one source of them
+# and pytest (with pytest-xdist, which `make test` uses), with their bounds in pyproject.toml, the one source of them
 # (tests/test_dependencies.py fails when this list differs from it). Snakemake comes from
 # PyPI (conda's is bioconda's), so that conda-forge is the only channel.
 #   conda env create -f environment.yml && conda activate drillsim
@@ -18,6 +18,7 @@ dependencies:
   - matplotlib>=3.8
   - pyyaml>=6
   - pytest>=7
+  - pytest-xdist>=3.5
   - pip:
       - snakemake>=8.4.9
       - -e .

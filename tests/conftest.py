@@ -10,6 +10,24 @@ from drillsim.pipeline import grids
 from drillsim.pipeline.grids import Cell, StudyPlan
 
 
+def pytest_configure(config):
+    """With pytest-xdist (``make test`` runs two workers), compile the kernels once, here in
+    the controller, before the workers start: two workers would otherwise both compile them
+    into the same cache. Nothing happens when the cache of these sources is already full."""
+    if getattr(config.option, "numprocesses", None) and not hasattr(config, "workerinput"):
+        from drillsim.dynamics.simulate import compile_kernels_once
+
+        compile_kernels_once()
+
+
+def pytest_collection_modifyitems(config, items):
+    """The tests that read the tiny pipeline run share one xdist worker (``--dist
+    loadgroup``), so that the run (a minute) is made once per session, not once per worker."""
+    for item in items:
+        if "completed" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("tiny_pipeline"))
+
+
 @pytest.fixture(scope="session")
 def completed(tmp_path_factory):
     """The tiny pipeline run to completion once, locally; returns its directory.

@@ -1,7 +1,7 @@
 """One source of the dependencies: pyproject.toml; the conda environments repeat it exactly.
 
 environment.yml (the user's environment) holds the library's dependencies, the
-``workflow`` extra (Snakemake) and pytest; workflow/envs/drillsim.yaml (every pipeline
+``workflow`` extra (Snakemake) and pytest (with pytest-xdist); workflow/envs/drillsim.yaml (every pipeline
 job's environment) the library's dependencies and the build backend, no Snakemake. Each
 entry, conda or pip-only (under ``pip:``), has pyproject.toml's bound; names compare as
 pip compares them (case-insensitive, ``-``, ``_`` and ``.`` alike). Snakemake itself is
@@ -51,7 +51,7 @@ class Environment:
 
 
 ENVIRONMENTS = (
-    Environment("environment.yml", extras=("workflow",), also=("pytest",)),
+    Environment("environment.yml", extras=("workflow",), also=("pytest", "pytest-xdist")),
     Environment("workflow/envs/drillsim.yaml", also=("setuptools",)),
 )
 

@@ -34,7 +34,7 @@ def test_vertical_equilibrium_and_wall_share(equilibrium, record_property):
     reactions = residual[fe.dof(0, W)] + residual[fe.dof(-1, W)]  # supports at x = 0, L
     assert wall_lift + reactions == pytest.approx(weight, rel=1e-3)
     share = wall_lift / weight
-    record_property("wall_share_of_weight", share)
+    record_property("wall_share_of_weight", float(share))
     assert share > 0.8, f"the wall carries only {share:.1%} of the weight"
     # The free DOFs are in equilibrium (the solver's own criterion, checked independently).
     assert np.abs(residual[fe.free_dofs]).max() < 1e-6 * weight
