@@ -87,7 +87,7 @@ class SensitivitySettings:
         Raises
         ------
         ConfigError
-            A ValueError naming the key.
+            One line naming the key (the schema's check).
         """
         section = config_section({"sensitivity": section}, "sensitivity")
         return cls(

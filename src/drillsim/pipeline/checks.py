@@ -48,10 +48,7 @@ def check_config(config: Mapping[str, Any]) -> StudyPlan:
     plan = StudyPlan.from_config(config)
     from drillsim.analysis.sensitivity import SensitivitySettings
 
-    try:
-        SensitivitySettings.from_config(config.get("sensitivity"))
-    except ValueError as exc:
-        raise ConfigError(str(exc)) from None
+    SensitivitySettings.from_config(config.get("sensitivity"))  # the schema's ConfigError
     plots = config_section(config, "plots")
     choice = plots["time_history_cell"]
     if choice != "deterministic_optimum":
