@@ -2,7 +2,7 @@
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_simulate.py [--tf 1.0] [--quick]
 
-At the paper's fidelity (500 elements, 49 modes + 4 static corrections) and the default
+At the default model (500 elements, the verified basis of 127 vectors) and the default
 step control, reports for one realisation:
 - the static start (resting on the wall) at (20 m/h, 60 rpm) and (35 m/h, 60 rpm);
 - the straight start (released centred, the impact regime) at (35 m/h, 60 rpm);
@@ -159,7 +159,9 @@ def profile(model):
         "tangent, resting pipe (≈ 425 nodes on the wall)": microseconds(
             _loop_tangent, system, state, velocity, 100, m, repeats=100
         ),
-        "iteration matrix S⁻¹ (53 × 53)": microseconds(_loop_matrix, system, 500, m, repeats=500),
+        f"iteration matrix S⁻¹ ({m} × {m})": microseconds(
+            _loop_matrix, system, 500, m, repeats=500
+        ),
         "stress, full evaluation": microseconds(_loop_stress, state, 500, 0.0, repeats=500),
         "stress, skipped by the bound": microseconds(_loop_stress, state, 500, 1e9, repeats=500),
     }
@@ -212,7 +214,10 @@ def main() -> None:
         print(f"  block of {batch}, {label} start, 35 m/h, 60 rpm: {describe(result, wall, batch)}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"  peak resident memory of this process: {peak:.0f} MiB")
-    print("cost of the pieces (inside compiled loops, 500 elements, 53 vectors):")
+    print(
+        "cost of the pieces (inside compiled loops, "
+        f"{resting.parameters.n_elements} elements, {resting.basis.size} vectors):"
+    )
     profile(resting)
     if not args.quick:
         print("scaling with elements (static start, 35 m/h, 60 rpm):")
