@@ -512,6 +512,23 @@ def start_tiny_run(workdir):
     )
 
 
+#: The block the interrupted-run tests take away from a copy of the complete run (not of the
+#: convergence cell, so no verification run depends on it).
+INTERRUPTED_BLOCK = "results/tiny/cells/V0~40.000/Omega~70.000/block~1.nc"
+
+
+def copy_without_one_block(completed, workdir):
+    """A copy of the complete tiny run without one block file and without every product
+    (maps, optima, tables, figures, report): a run of it redoes that block and the
+    post-processing (about 15 jobs instead of 40), which is where a run can be stopped
+    while a block job runs and before the optima are written."""
+    shutil.copytree(completed, workdir, symlinks=True)
+    for name in (INTERRUPTED_BLOCK, *OUTPUTS):
+        if name != "results/tiny/model/model.nc":
+            (workdir / name).unlink()
+    return workdir
+
+
 def wait_for_a_running_block_job(process):
     """Block until a `drillsim cell ... --realizations` job of the run is running (no time
     limit: the run ending first fails the test, a busy machine only makes it wait)."""
@@ -528,13 +545,12 @@ def wait_for_a_running_block_job(process):
         time.sleep(0.02)
 
 
-@pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
-def test_a_killed_run_completes_after_unlock(tmp_path):
-    workdir = make_workdir(tmp_path / "work")
+@pytest.mark.slow  # a partial pipeline run and its completion: `make check`, not `make test`
+def test_a_killed_run_completes_after_unlock(completed, tmp_path):
+    workdir = copy_without_one_block(completed, tmp_path / "work")
     process = start_tiny_run(workdir)
-    cells = workdir / TINY / "cells"
     try:
-        while not list(cells.glob("*/*/block~*.nc")):
+        while not (workdir / INTERRUPTED_BLOCK).exists():
             assert process.poll() is None, "the run ended before it could be killed"
             time.sleep(0.05)
     finally:
@@ -554,11 +570,11 @@ def test_a_killed_run_completes_after_unlock(tmp_path):
     assert planned_jobs(workdir) == {}
 
 
-@pytest.mark.slow  # a whole pipeline run each (35-45 s)
+@pytest.mark.slow  # a partial pipeline run each and its completion
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop):
     """SIGINT or SIGTERM to the Snakemake PID while a block job runs, then a plain rerun."""
-    workdir = make_workdir(tmp_path / "work")
+    workdir = copy_without_one_block(completed, tmp_path / "work")
     process = start_tiny_run(workdir)
     try:
         wait_for_a_running_block_job(process)
