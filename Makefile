@@ -29,9 +29,9 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -e '.[test,workflow,cluster]'
 	touch $@
 
-# The fast suite (about 4 min on 2 quiet cores with the kernels compiled): everything but the tests marked slow, on
-# TEST_WORKERS pytest-xdist workers; the tests of the tiny pipeline run share one
-# (tests/conftest.py). `make test TEST_WORKERS=0` runs them in one process.
+# The fast suite (about 4 min on 2 quiet cores with the kernels compiled): everything but
+# the tests marked slow, on TEST_WORKERS pytest-xdist workers; the tests of the tiny
+# pipeline run share one (tests/conftest.py). `make test TEST_WORKERS=0`: one process.
 TEST_WORKERS ?= 2
 test: install
 	$(BIN)/pytest -q -m "not slow" -n $(TEST_WORKERS) --dist loadgroup

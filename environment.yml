@@ -1,7 +1,7 @@
 # Conda environment for drillsim: the library's dependencies, Snakemake (the workflow extra)
-# and pytest (with pytest-xdist, which `make test` uses), with their bounds in pyproject.toml, the one source of them
-# (tests/test_dependencies.py fails when this list differs from it). Snakemake comes from
-# PyPI (conda's is bioconda's), so that conda-forge is the only channel.
+# and pytest with pytest-xdist (`make test` uses it), with their bounds in pyproject.toml,
+# the one source of them (tests/test_dependencies.py fails when this list differs from it).
+# Snakemake comes from PyPI (conda's is bioconda's), so that conda-forge is the only channel.
 #   conda env create -f environment.yml && conda activate drillsim
 name: drillsim
 channels:

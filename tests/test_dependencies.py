@@ -1,8 +1,8 @@
 """One source of the dependencies: pyproject.toml; the conda environments repeat it exactly.
 
 environment.yml (the user's environment) holds the library's dependencies, the
-``workflow`` extra (Snakemake) and pytest (with pytest-xdist); workflow/envs/drillsim.yaml (every pipeline
-job's environment) the library's dependencies and the build backend, no Snakemake. Each
+``workflow`` extra (Snakemake), pytest and pytest-xdist; workflow/envs/drillsim.yaml (every
+pipeline job's environment) the library's dependencies and the build backend, no Snakemake. Each
 entry, conda or pip-only (under ``pip:``), has pyproject.toml's bound; names compare as
 pip compares them (case-insensitive, ``-``, ``_`` and ``.`` alike). Snakemake itself is
 an extra: neither ``import drillsim`` nor any of its modules imports it, and ``drillsim

@@ -512,9 +512,9 @@ def start_tiny_run(workdir):
     )
 
 
-#: The block the interrupted-run tests take away from a copy of the complete run (not of the
-#: convergence cell, so no verification run depends on it).
-INTERRUPTED_BLOCK = "results/tiny/cells/V0~40.000/Omega~70.000/block~1.nc"
+#: The block the interrupted-run and damaged-file tests take away from (or cut short in) a
+#: copy of the complete run: not of the convergence cell, so no verification run depends on it.
+REDONE_BLOCK = "results/tiny/cells/V0~40.000/Omega~70.000/block~1.nc"
 
 
 def copy_without_one_block(completed, workdir):
@@ -523,8 +523,8 @@ def copy_without_one_block(completed, workdir):
     post-processing (about 15 jobs instead of 40), which is where a run can be stopped
     while a block job runs and before the optima are written."""
     shutil.copytree(completed, workdir, symlinks=True)
-    for name in (INTERRUPTED_BLOCK, *OUTPUTS):
-        if name != "results/tiny/model/model.nc":
+    for name in (REDONE_BLOCK, *OUTPUTS):
+        if name != f"{TINY}/model/model.nc":
             (workdir / name).unlink()
     return workdir
 
@@ -550,7 +550,7 @@ def test_a_killed_run_completes_after_unlock(completed, tmp_path):
     workdir = copy_without_one_block(completed, tmp_path / "work")
     process = start_tiny_run(workdir)
     try:
-        while not (workdir / INTERRUPTED_BLOCK).exists():
+        while not (workdir / REDONE_BLOCK).exists():
             assert process.poll() is None, "the run ended before it could be killed"
             time.sleep(0.05)
     finally:
@@ -607,7 +607,7 @@ def test_a_truncated_cell_file_is_named_removed_and_redone_in_one_run(completed,
     any job, removes it, redoes that cell only and completes (issue 20: damage in one run)."""
     workdir = tmp_path / "work"
     shutil.copytree(completed, workdir, symlinks=True)
-    name = "results/tiny/cells/V0~40.000/Omega~70.000/block~1.nc"
+    name = REDONE_BLOCK
     victim = workdir / name
     data = victim.read_bytes()
     victim.write_bytes(data[: len(data) // 2])  # a full disk, a copy cut short
