@@ -1,12 +1,16 @@
 """Tables of a finished study's maps beside the paper's Figs. 3-6 (docs/reproduction.md).
 
-Run after `snakemake --cores 2 all --configfile config/paper_coarse.yaml`:
+Run after `snakemake --cores 2 all --configfile config/paper_coarse.yaml` (or
+``config/paper_grids.yaml``):
 
-    python benchmarks/paper_study_tables.py [RESULTS_DIR] [--update-docs]
+    python benchmarks/paper_study_tables.py results/paper_coarse [--update-docs]
 
-prints (and with --update-docs writes into docs/reproduction.md between the
-`paper-study` markers) the efficiency, rop, stress-margin, E[ROP] and P(constraint) maps per
-cell, the optima against the paper's, and copies the study's figures to docs/figures/.
+prints (and with --update-docs writes into docs/reproduction.md between the study's
+markers, ``<!-- paper_coarse:begin -->`` ... ``<!-- paper_coarse:end -->``) the efficiency,
+rop, stress-margin, E[ROP] and P(constraint) maps per cell — a grid wider than
+:data:`MAX_COLUMNS` values of V0 as its range and extreme cells instead, the whole map being
+the study's figures and ``maps/*.csv`` — and the optima against the paper's, and copies the
+study's figures to ``docs/figures/<study>/``.
 """
 
 from __future__ import annotations
@@ -24,7 +28,8 @@ from drillsim.units import M_PER_H, MPA, RPM
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "reproduction.md"
-FIGURES = ROOT / "docs" / "figures" / "paper_coarse"
+#: A map with more values of V0 than this is summarised (range, extreme cells), not tabled.
+MAX_COLUMNS = 6
 #: The study's figures that stand beside the paper's Figs. 3-6, and its time histories.
 FIGURE_NAMES = (
     "efficiency.png",
@@ -36,9 +41,9 @@ FIGURE_NAMES = (
 )
 
 
-def replace_block(text: str, body: str) -> str:
-    """``text`` with the part between the paper-study markers replaced by ``body``."""
-    begin, end = "<!-- paper-study:begin -->", "<!-- paper-study:end -->"
+def replace_block(text: str, body: str, study: str) -> str:
+    """``text`` with the part between the study's markers replaced by ``body``."""
+    begin, end = f"<!-- {study}:begin -->", f"<!-- {study}:end -->"
     if begin not in text or end not in text:
         raise SystemExit(f"docs/reproduction.md: markers {begin} ... {end} missing")
     head, rest = text.split(begin, 1)
@@ -46,10 +51,31 @@ def replace_block(text: str, body: str) -> str:
     return f"{head}{begin}\n{body}\n{end}{tail}"
 
 
+def grid_summary(values: xr.DataArray, scale: float, fmt: str, cells) -> str:
+    """One line for a map too wide to table: its range over the cells and where."""
+    found = []
+    for v0, omega in cells:
+        value = values.sel(V0=v0 * M_PER_H, Omega=omega * RPM, method="nearest").item()
+        if np.isfinite(value):
+            found.append((value / scale, v0, omega))
+    if not found:
+        return "no finite value"
+    low, high = min(found), max(found)
+    v0s, omegas = {c[0] for c in cells}, {c[1] for c in cells}
+    return (
+        f"{len(v0s)} × {len(omegas)} cells ({len(found)} finite): from "
+        f"{format(low[0], fmt)} at ({low[1]:g}, {low[2]:g}) to {format(high[0], fmt)} at "
+        f"({high[1]:g}, {high[2]:g}) (V0 m/h, Ω rpm)."
+    )
+
+
 def grid_table(values: xr.DataArray, scale: float, fmt: str, cells) -> str:
-    """Markdown table of a map over the cells of one window (rows Ω, columns V0)."""
+    """Markdown table of a map over the cells of one window (rows Ω, columns V0), or its
+    summary when it has more than :data:`MAX_COLUMNS` values of V0."""
     v0s = sorted({c[0] for c in cells})
     omegas = sorted({c[1] for c in cells})
+    if len(v0s) > MAX_COLUMNS:
+        return grid_summary(values, scale, fmt, cells)
     head = "| Ω (rpm) \\ V0 (m/h) | " + " | ".join(f"{v:g}" for v in v0s) + " |"
     lines = [head, "|---" * (len(v0s) + 1) + "|"]
     for omega in omegas:
@@ -112,22 +138,24 @@ def tables(results: Path) -> str:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("results", nargs="?", default="results")
+    parser.add_argument("results", help="the study's home, results/<study>")
     parser.add_argument("--update-docs", action="store_true")
     args = parser.parse_args(argv)
     results = Path(args.results)
+    study = results.resolve().name
     text = tables(results)
     comparison = (results / "comparison.md").read_text().strip()
     comparison = "\n".join(line for line in comparison.splitlines() if not line.startswith("# "))
     comparison = comparison.strip()
-    block = text + "\n\nOptima against the paper (`results/comparison.md`):\n\n" + comparison
+    block = f"{text}\n\nOptima against the paper (`results/{study}/comparison.md`):\n\n{comparison}"
     print(block)
     if args.update_docs:
-        write_text_atomic(replace_block(DOC.read_text(), block), DOC)
-        FIGURES.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(replace_block(DOC.read_text(), block, study), DOC)
+        figures = ROOT / "docs" / "figures" / study
+        figures.mkdir(parents=True, exist_ok=True)
         for name in FIGURE_NAMES:
-            shutil.copyfile(results / "figures" / name, FIGURES / name)
-        print(f"updated {DOC} and {FIGURES}")
+            shutil.copyfile(results / "figures" / name, figures / name)
+        print(f"updated {DOC} and {figures}")
 
 
 if __name__ == "__main__":
