@@ -2,9 +2,10 @@
 # V0 10-30 m/h, Omega 45-60 rpm) and its rate-of-penetration window on 4 x 3 cells
 # (Figs. 4-6), t_f = 10 s from t = 0, with the verified physics and discretisation of
 # config/config.yaml (objective strains, the resting start, 127 vectors, Rayleigh damping,
-# step tolerance 2.5e-8), run whole in one sitting on 2 cores (issue 19, item 6). 2
-# realisations per rop cell: the Monte Carlo means of Fig. 6 and the robust optimum are
-# shown, not converged. docs/reproduction.md, "The paper's grids at the paper's resolution".
+# step tolerance 2.5e-8); 2 realisations per rop cell (Fig. 6's means and the robust optimum
+# shown, not converged). Tried for issue 19, item 6: it did not finish in one sitting on 2
+# cores (1 h 50 min for 124 of the 180 cells; docs/reproduction.md, "The paper's grids at the
+# paper's resolution").
 #   snakemake --cores 2 all --configfile config/paper_grids.yaml
 simulation:
   t_final: 10.0                  # the paper's analysis window, s
