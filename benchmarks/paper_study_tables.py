@@ -9,7 +9,7 @@ prints (and with --update-docs writes into docs/reproduction.md between the stud
 markers, ``<!-- paper_coarse:begin -->`` ... ``<!-- paper_coarse:end -->``) the efficiency,
 rop, stress-margin, E[ROP] and P(constraint) maps per cell — a grid wider than
 :data:`MAX_COLUMNS` values of V0 as its range and extreme cells instead, the whole map being
-the study's figures and ``maps/*.csv`` — and the optima against the paper's, and copies the
+the study's figures and ``maps/*.nc`` — and the optima against the paper's, and copies the
 study's figures to ``docs/figures/<study>/``.
 """
 

@@ -119,7 +119,6 @@ def run_newmark(model, settings, v0, omega):
         "steps": counts["n_steps"],
         "residuals": counts["n_iterations"],
         "jacobians": counts["n_tangents"],
-        "factorisations": counts["n_factorisations"],
         "wall": wall,
     }
 
@@ -223,9 +222,8 @@ def main():
     print("|---" * 9 + "|")
     gap = model.parameters.borehole_radius - model.parameters.outer_radius
     for name, r in rows:
-        steps = r["steps"]
         per = 1e6 * r["wall"] / r["residuals"]
-        print(f"| {name} | {steps} | {r['residuals']} | {r['jacobians']} | {r['wall']:.2f} | "
+        print(f"| {name} | {r['steps']} | {r['residuals']} | {r['jacobians']} | {r['wall']:.2f} | "
               f"{per:.0f} | "
               f"{abs(r['rop'] / ref['rop'] - 1):.2e} | "
               f"{abs(r['bit_speed'] / ref['bit_speed'] - 1):.2e} | "
