@@ -15,7 +15,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 # Pipeline jobs call the `drillsim` command found on PATH (README "Pipeline"): the venv's.
 export PATH := $(CURDIR)/$(BIN):$(PATH)
 
-.PHONY: all install test test-slow test-defaults test-all lint check cluster-test slurm-up slurm-down bench clean-venv
+.PHONY: all install test test-slow test-defaults test-install test-all lint check cluster-test slurm-up slurm-down bench clean-venv
 
 # The whole study with the default config (a few minutes on 2 cores): README "Pipeline".
 all: install
@@ -34,7 +34,7 @@ $(STAMP): pyproject.toml
 # pipeline run share one (tests/conftest.py). `make test TEST_WORKERS=0`: one process.
 TEST_WORKERS ?= 2
 test: install
-	$(BIN)/pytest -q -m "not slow" -n $(TEST_WORKERS) --dist loadgroup
+	$(BIN)/pytest -q -m "not slow and not install" -n $(TEST_WORKERS) --dist loadgroup
 
 # The tests marked slow (long physics checks, whole pipeline runs): what `make test` leaves out.
 test-slow: install
@@ -44,6 +44,11 @@ test-slow: install
 # 2 cores): on demand and after any change of the defaults, not in CI.
 test-defaults: install
 	$(BIN)/pytest -q -m defaults
+
+# The library installed alone (no extras) into a fresh venv runs `drillsim modes`,
+# `simulate` and says in one line that `drillsim pipeline` needs Snakemake (≈ 1.5 min).
+test-install: install
+	$(BIN)/pytest -q -m install
 
 # Every test in one run (tests/test_cluster.py skips without SLURM).
 test-all: install
@@ -58,7 +63,7 @@ lint: install
 	$(BIN)/snakemake --lint --configfile config/tiny.yaml
 
 # What CI runs (.ci/run, which also brings up SLURM for the cluster test): every test once.
-check: lint test test-slow
+check: lint test-install test test-slow
 
 # The tiny study through a single-node SLURM cluster on this machine (README "Cluster"):
 # brings SLURM up (installing it with apt-get, as root) unless one is already up, runs

@@ -51,34 +51,12 @@ rule all:
         rules.optimize.output,
         rules.convergence.output,
         rules.verification.output if VERIFY_LEVELS else [],
+        # The convergence cells' verification runs, known before the optima (a dry run
+        # lists them; the optima's own come after the checkpoint answer_cells).
+        verification.run_files(config, PLAN),
         rules.sensitivity.output,
         rules.plots.input,
         rules.summary.output,
-
-
-# ------------------------------------------------------------------------ damaged files
-# Before the jobs are planned (drillsim.pipeline.damage): every cached NetCDF file of the
-# study that exists (models, cells, verification runs) is opened; a damaged one is named on
-# one line and removed with the products made from it (Snakemake does not rebuild a missing
-# intermediate whose products are up to date), so that this run redoes it. Only in the main
-# process (not again in each cluster job); a dry run too, so that its plan shows the redo.
-# The model is a target of `all` itself.
-RUN_STARTED = time.time()
-if workflow.is_main_process:
-    _models = [rules.model.output[0]] + [
-        verification.model_path(level, RESULTS)
-        for level in VERIFY_LEVELS.values()
-        if level.needs_model
-    ]
-    _verification = rules.verification.output if VERIFY_LEVELS else []
-    for _message in damage.remove_damaged(
-        [
-            (_models, []),
-            (nominal_files() + block_files(), [*rules.aggregate.output, *_verification]),
-            (verification.run_files(config, PLAN), _verification),
-        ]
-    ):
-        print(_message, file=sys.stderr)
 
 
 # The post-processing products: written by several jobs, kept as one set (a failed run
@@ -94,11 +72,46 @@ PRODUCTS = [
 ]
 
 
+# ------------------------------------------------------------------------ damaged files
+# Before the jobs are planned (drillsim.pipeline.damage): every NetCDF file of the study
+# that exists (models, cells, verification runs, and the products: maps, statistics,
+# convergence, sensitivity, verification) is opened; a damaged one is named on one line and
+# removed with the products made from it (Snakemake does not rebuild a missing intermediate
+# whose products are up to date), so that this run redoes it and what depends on it. Only
+# in the main process (not again in each cluster job); a dry run too, so that its plan
+# shows the redo. The model and the products are targets of `all` themselves.
+RUN_STARTED = time.time()
+if workflow.is_main_process:
+    _models = [rules.model.output[0]] + [
+        verification.model_path(level, RESULTS)
+        for level in VERIFY_LEVELS.values()
+        if level.needs_model
+    ]
+    _verification = rules.verification.output if VERIFY_LEVELS else []
+    for _message in damage.remove_damaged(
+        [
+            ([path for path in PRODUCTS if path.endswith(".nc")], []),
+            (_models, []),
+            (nominal_files() + block_files(), [*rules.aggregate.output, *_verification]),
+            (
+                verification.run_files(
+                    config,
+                    PLAN,
+                    verification.read_answer_cells(f"{RESULTS}/{verification.ANSWER_CELLS}"),
+                ),
+                _verification,
+            ),
+        ]
+    ):
+        print(_message, file=sys.stderr)
+
+
 onsuccess:
     print(
         f"drillsim: done; the optima: {RESULTS}/optima.md, the report's tables: "
-        f"{RESULTS}/report/summary.html, the HTML report: `snakemake all --report "
-        f"{STUDY}-report.html{checks.configfile_option(workflow.overwrite_configfiles)}`",
+        f"{RESULTS}/report/summary.html, the HTML report: `{checks.snakemake_command()} all "
+        f"--report {RESULTS}/report.html"
+        f"{checks.configfile_option(workflow.overwrite_configfiles)}`",
         file=sys.stderr,
     )
 

@@ -26,8 +26,9 @@ Each side runs with ITS OWN ``config/config.yaml`` (and ``paper.yaml``): the ``m
 ``simulation:`` sections of that revision, so the old code runs at its old defaults and the
 new code at its new, verified defaults (the issue asks for the new at equal or better
 verified accuracy). Only ``simulation.t_final`` is replaced by ``--tf`` and, where the
-revision has it, ``simulation.t_start`` by 0 (the window of the observables from t = 0,
-as the old revision, which has no ``t_start``, always computes them). The basis, step
+revision has it, ``simulation.t_start`` by 0 and ``simulation.window`` by ``fixed`` (the
+window of the observables over the whole run, as the old revision, which has neither,
+always computes them). The basis, step
 tolerance and damping of each side are printed with the table.
 
 How
@@ -102,8 +103,11 @@ model_section = dict(config.get("model") or {})
 model_section.update(args["model"])
 simulation_section = dict(config.get("simulation") or {})
 simulation_section["t_final"] = args["tf"]
-if "t_start" in {f.name for f in dataclasses.fields(SimulationSettings)}:
+fields = {f.name for f in dataclasses.fields(SimulationSettings)}
+if "t_start" in fields:
     simulation_section["t_start"] = 0.0
+if "window" in fields:  # a fixed window over the whole run, as revisions without it have
+    simulation_section.update({"window": "fixed", "window_length": 0.0})
 settings = SimulationSettings.from_dict(simulation_section)
 model = build_model(ModelParameters.from_dict(model_section))
 v0, omega = args["v0"] * M_PER_H, args["omega"] * RPM

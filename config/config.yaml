@@ -39,12 +39,13 @@ model:
     mu: 0.4                      # mu_BR, bit-rock friction coefficient
   # --- reduced basis, paper section 2.5 ---
   reduced_basis:
-    n_modes: 98                  # lowest normal modes kept (the paper: 49; 98 meets the accuracy
-                                 # rule on the stress, docs/model.md "The accuracy decision")
+    n_modes: 49                  # lowest normal modes kept (the paper's 49; with the axial and
+                                 # torsional modes below and the corrections, 67 vectors meet
+                                 # the accuracy rule: docs/model.md "The accuracy rule")
     cutoff_hz: null              # Hz; if set, keep every mode below it instead of n_modes
     # [choice] also every axial and torsional mode below this (Hz): the modes the bit force
     # and torque drive; with them the torsional dynamics are basis-converged (docs/model.md)
-    axial_torsional_cutoff_hz: 320.0
+    axial_torsional_cutoff_hz: 160.0
     # [choice] static responses to a unit bit force / torque and to a unit axial load /
     # torque per length (the wall friction) appended to the modes (modes alone converge
     # slowly for these loads, docs/model.md); [] = the paper's basis
@@ -56,16 +57,23 @@ model:
 # few minutes on 2 cores (README.md, "Pipeline"); config/paper.yaml is the paper's study.
 
 simulation:
-  t_final: 4.0                   # t_f, s (the paper: 10 s; see config/paper.yaml)
-  t_start: 2.0                   # s: observables over [t_start, t_final], the start-up transient
-                                 # left out (rop within 0.06 % of V0 from 1.5 s at 10 m/h;
-                                 # docs/model.md, "Analysis window"); the paper's configs: 0
+  # The analysis window [choice] (docs/model.md, "Windows that reach stationarity"): it slides
+  # by window_length from t_start, and each cell's nominal run ends when its last two windows
+  # agree within the accuracy rule (rop, efficiency, max von Mises stress; the bit speed's
+  # oscillation not growing); its realisations share that window. t_final is the cap.
+  t_final: 14.0                  # s: the cap (the paper: a fixed 10 s; see config/paper.yaml)
+  t_start: 2.0                   # s: the earliest window start, after the start-up transient
+                                 # (rop within 0.06 % of V0 from 1.5 s at 10 m/h)
+  window: stationary             # stationary (sliding, stopping rule) | fixed ([t_start, t_final])
+  window_length: 2.0             # s: the window; 2 s holds 16 stick-slip cycles
+  window_weight: hann            # hann | uniform (the paper's plain means): Hann-weighted time
+                                 # means have no leakage from a non-integer number of cycles
   time_step: 2.0e-4              # first Newmark step (adaptive) or the step (fixed), s
   step_control: adaptive         # adaptive | fixed (time_step, halved where a step fails)
   max_time_step: 1.0e-3          # s
   min_time_step: 1.0e-8          # s; a step that must go below fails the run
-  step_tolerance: 2.5e-8         # local displacement error per step / (gap sqrt(rho A L)); 2.5e-8
-                                 # meets the accuracy rule on rop (docs/model.md)
+  step_tolerance: 3.0e-6         # local displacement error per step / (gap sqrt(rho A L)); 3e-6
+                                 # meets the accuracy rule 30x over (docs/model.md)
   energy_tolerance: 0.05         # a step may not create more than 5 % of the energy flowing in it
   iteration: newton              # newton | fixed_point (the paper's)
   tolerance: 1.0e-6              # iteration: correction / step increment
@@ -76,6 +84,7 @@ simulation:
   initial_velocity: rigid        # rigid (moving with the drive) | rest (drive ramped over drive_ramp_time)
   drive_ramp_time: 0.0           # s (> 0 with rest)
   stick_threshold: 0.1           # stuck while the bit turns slower than 0.1 Omega (drilling index)
+  whirl_offset: 0.5              # the whirl ratio counts the orbit angle at >= 0.5 x gap off the axis
   stress_points: recovered       # max von Mises at element centres and (recovered) nodes | centres
   stations: [0.25, 0.5, 0.75]    # x/L of the recorded lateral displacement and contact force
 
@@ -104,6 +113,7 @@ study:
   convergence_rel_tol: 0.01
   rop_resolution_m_per_h: 0.5    # a rop lead smaller than this is "not distinguishable"
   efficiency_resolution: 0.01    # one percentage point of efficiency
+  stress_resolution_pa: 5.0e+6   # 5 MPa (0.8 % of the UTS): the stress matters only through its margin
 
 uncertainty:
   # Paper section 3: Gamma (alpha, gamma) and Beta (mu) laws by mean and dispersion.
@@ -131,8 +141,11 @@ verification:
   step_tolerance_factors: [0.25, 0.0625]  # tol/4 and the reference tol/16
   basis_factor: 2.0              # the richer basis: twice the modes and cut-offs
   mesh_factors: [0.5, 2.0]       # n_elements halved and doubled (the reference)
-  rel_tol: 0.01                  # accuracy rule: error <= 1 % of the value ...
-  half_width_fraction: 0.5       # ... and <= half the 95 % Monte Carlo half-width of the mean
+  window: true                   # and over the window after the study's (the window check)
+  # The accuracy rule (docs/model.md): a numerical error <= min(rel_tol |value|,
+  # max(half_width_fraction x the 95 % Monte Carlo half-width, half the study's resolution))
+  rel_tol: 0.01
+  half_width_fraction: 0.5
 
 plots:
   dpi: 150

@@ -20,6 +20,9 @@ model:
 simulation:
   t_final: 10.0                  # the paper's analysis window, s
   t_start: 0.0                   # the paper's whole window, from t = 0
+  window: fixed                  # the paper's fixed window, plain time means (eqs. 12-14, 23);
+  window_weight: uniform         # its stationarity verdict compares the last two 2.5 s
+  window_length: 2.5             # segments (docs/model.md, "Windows that reach stationarity")
   time_step: 2.0e-4              # first step of the adaptive control, unit of the output grid
   output_stride: 25              # 5 ms (200 Hz: the stick-slip and its harmonics)
 

@@ -9,6 +9,9 @@ model:                           # as config/paper.yaml (docs/reproduction.md)
 simulation:
   t_final: 10.0
   t_start: 0.0
+  window: fixed                  # the paper's fixed window and plain means, with the
+  window_weight: uniform         # stationarity verdict on the last two 2.5 s segments
+  window_length: 2.5
 study:
   efficiency_window: {V0_m_per_h: [10.0, 30.0], Omega_rpm: [45.0, 60.0], n_V0: 3, n_Omega: 3}
   rop_window: {V0_m_per_h: [10.0, 40.0], Omega_rpm: [45.0, 70.0], n_V0: 4, n_Omega: 3}

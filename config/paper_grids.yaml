@@ -10,6 +10,9 @@
 simulation:
   t_final: 10.0                  # the paper's analysis window, s
   t_start: 0.0                   # the paper's whole window, from t = 0
+  window: fixed                  # the paper's fixed window and plain means, with the
+  window_weight: uniform         # stationarity verdict on the last two 2.5 s segments
+  window_length: 2.5
 
 study:
   efficiency_window:             # Fig. 3: V0 steps of 10/7 m/h, Omega steps of 15/11 rpm

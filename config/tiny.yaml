@@ -8,8 +8,9 @@ model:
     n_modes: 12
 
 simulation:
-  t_final: 0.04
-  t_start: 0.0                   # the whole (short) window
+  t_final: 0.04                  # the cap of the sliding window
+  t_start: 0.0
+  window_length: 0.01            # four windows of 10 ms at most
   time_step: 2.0e-4
   output_stride: 10
 

@@ -23,6 +23,11 @@ def test_deterministic_map_joins_both_windows_and_flags_unsimulated_cells(writte
     assert int(det["in_rop_window"].sum()) == 4 and int(det["in_efficiency_window"].sum()) == 4
     for name in ("rop", "efficiency", "max_von_mises", "stress_margin", "status"):
         assert "units" in det[name].attrs, name
+    # every simulated cell's window is counted once: stationary, not, or untested
+    counts = [det.attrs[f"n_cells_{k}"] for k in ("stationary", "not_stationary")]
+    untested = det.attrs["n_cells_stationarity_untested"]
+    assert sum(counts) + untested == int((det["status"] >= 0).sum())
+    assert untested == int((det["status"] >= 0).sum())  # synthetic cells: no test
     rop = aggregation.window_map(det, plan.rop_window.cells)
     assert rop.sizes == {"V0": 2, "Omega": 2}
     np.testing.assert_allclose(rop["rop"].values / M_PER_H, [[14.5, 17.0], [44.5, 47.0]])

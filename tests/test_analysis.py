@@ -10,7 +10,7 @@ import xarray as xr
 
 from drillsim.analysis.cells import cell_statistics
 from drillsim.analysis.maps import stress_margin
-from drillsim.analysis.optima import deterministic_optimum, robust_optimum
+from drillsim.analysis.optima import NoFeasibleCell, deterministic_optimum, robust_optimum
 from drillsim.analysis.paper import COMPARISON_FIELDS, PAPER_RESULTS, compare_with_paper
 from drillsim.analysis.statistics import wilson_interval
 
@@ -111,14 +111,15 @@ def test_efficiency_optimum_without_stress_limit():
 
 def test_deterministic_optimum_all_infeasible_is_an_error():
     ds = deterministic_map(_plane_rop(), max_von_mises=np.full((7, 6), 651e6))
-    with pytest.raises(ValueError, match="no feasible cell"):
+    with pytest.raises(NoFeasibleCell, match="no feasible cell"):
         deterministic_optimum(ds, UTS)
 
 
 def test_deterministic_optimum_rejects_malformed_maps():
     ds = deterministic_map(_plane_rop())
-    with pytest.raises(ValueError, match="missing variable 'rop'"):
+    with pytest.raises(ValueError, match="missing variable 'rop'") as malformed:
         deterministic_optimum(ds.drop_vars("rop"), UTS)
+    assert not isinstance(malformed.value, NoFeasibleCell)
     with pytest.raises(ValueError, match="realization"):
         deterministic_optimum(ds.expand_dims(realization=2), UTS)
     with pytest.raises(ValueError, match="objective"):
@@ -240,7 +241,7 @@ def test_robust_optimum_not_decisive_when_intervals_overlap():
 def test_robust_optimum_all_infeasible_is_an_error():
     mean_rop = _plane_rop()
     stats = synthetic_stats(mean_rop, np.full(mean_rop.shape, 0.2), np.full(mean_rop.shape, 0.5))
-    with pytest.raises(ValueError, match="no cell satisfies"):
+    with pytest.raises(NoFeasibleCell, match="no cell satisfies"):
         robust_optimum(stats)
     with pytest.raises(ValueError, match="p_risk"):
         robust_optimum(stats, p_risk=1.2)

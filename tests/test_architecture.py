@@ -1,5 +1,6 @@
 """The package's layers (docs/architecture.md): imports flow one way, from top to bottom."""
 
+import re
 from pathlib import Path
 
 import pytest
@@ -42,9 +43,37 @@ def modules():
         yield path, ".".join(["drillsim", *parts])
 
 
+#: A row of docs/architecture.md's table of layers: ``| 5 | `dynamics/` | ...``.
+LAYER_ROW = re.compile(r"^\| (\d+) \| ([^|]+) \|")
+
+
+def documented_layers():
+    """{top-level module or subpackage: layer} of docs/architecture.md's table."""
+    text = (PACKAGE_DIR.parents[1] / "docs" / "architecture.md").read_text()
+    out = {}
+    for line in text.splitlines():
+        match = LAYER_ROW.match(line)
+        if match:
+            for name in re.findall(r"`([\w]+)/?`", match.group(2)):
+                out[name] = int(match.group(1))
+    return out
+
+
+def unlayered(names):
+    """The modules among ``names`` whose top-level module has no layer."""
+    return [m for m in names if (m.split(".") + [""])[1] not in LAYERS and m != "drillsim"]
+
+
 def test_every_module_has_a_layer():
-    for _, module in modules():
-        assert layer(module) >= 0, module
+    names = [module for _, module in modules()]
+    assert len(names) > 60 and unlayered(names) == []
+    # ... the layer the documentation gives it (docs/architecture.md), and a new
+    # subpackage without one is seen (once the test asserted layer >= 0 of every entry).
+    documented = documented_layers()
+    assert {k: v for k, v in LAYERS.items() if k not in ("drillsim", "__main__")} == documented
+    assert unlayered(["drillsim.newpackage.module", "drillsim.fe.element"]) == [
+        "drillsim.newpackage.module"
+    ]
 
 
 @pytest.mark.parametrize("path, module", list(modules()), ids=lambda v: str(v))

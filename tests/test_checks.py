@@ -59,3 +59,15 @@ def test_the_report_refuses_results_made_with_another_config(tmp_path):
     other = checks.report_mismatch(str(fingerprint), "fedcba9876543210", "tiny")
     assert other.startswith(f"report: {tmp_path}/results/tiny was made with another config")
     assert "0123456789ab against fedcba987654" in other
+
+
+def test_the_follow_up_command_runs_from_a_fresh_shell(tmp_path, monkeypatch):
+    # The run's last hint once said `snakemake all --report ...`: not found in a shell
+    # without the venv on PATH. It names the venv's script, relative to the work tree.
+    venv = tmp_path / ".venv" / "bin"
+    venv.mkdir(parents=True)
+    (venv / "snakemake").write_text("#!/bin/sh\n")
+    monkeypatch.chdir(tmp_path)
+    assert checks.snakemake_command(venv / "python") == ".venv/bin/snakemake"
+    elsewhere = tmp_path / "python-without-snakemake" / "bin" / "python"
+    assert checks.snakemake_command(elsewhere) == f"{elsewhere} -m snakemake"

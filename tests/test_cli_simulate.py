@@ -7,6 +7,8 @@ import sys
 import pytest
 import xarray as xr
 
+from drillsim import quantities
+
 CONFIG = """\
 model:
   n_elements: 60
@@ -41,12 +43,17 @@ def test_simulate_writes_cf_dataset_and_prints_scalars(config, tmp_path):
     assert result.returncode == 0, result.stderr
     scalars = json.loads(result.stdout)
     assert scalars["status"] == 0
-    assert scalars["V0_m_per_s"] == pytest.approx(35 / 3600)
-    assert scalars["rop_m_per_h"] == pytest.approx(3600 * scalars["rop_m_per_s"])
+    assert scalars["V0"] == pytest.approx(35 / 3600) and scalars["units"]["V0"] == "m s-1"
     with xr.open_dataset(out) as ds:
         assert float(ds["V0"]) == pytest.approx(35 / 3600)
         assert float(ds["Omega"]) == pytest.approx(2 * 3.141592653589793)
-        assert float(ds["rop"][0]) == pytest.approx(scalars["rop_m_per_s"])
+        # The JSON names every scalar as the cell file does, with the file's units
+        # (issue 27: once its own keys, max_von_mises_x_m beside the file's max_von_mises_x).
+        for q in quantities.SCALARS:
+            assert scalars[q.name] == pytest.approx(float(ds[q.name][0]), nan_ok=True), q.name
+            assert scalars["units"][q.name] == ds[q.name].attrs["units"]
+        for q in quantities.STEP_COUNTS:
+            assert scalars["step_counts"][q.name] == int(ds[q.name][0])
         for name, variable in ds.variables.items():
             if (
                 name not in ("realization", "failure_reason", "station_x")

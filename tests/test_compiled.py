@@ -9,6 +9,7 @@ cache directory.
 
 from __future__ import annotations
 
+import ast
 import json
 import os
 import shutil
@@ -77,15 +78,35 @@ def test_kernel_cache_directory_follows_every_source_file(tmp_path):
     assert _kernel_cache.source_hash(copy) != before
 
 
-def test_package_import_sets_the_keyed_cache_directory():
-    import numba
+IMPORT_PROBE = (
+    "import numba, drillsim; from drillsim import _kernel_cache;"
+    "print(repr(drillsim.KERNEL_CACHE_DIR)); print(repr(numba.config.CACHE_DIR));"
+    "print(_kernel_cache.source_hash()[:16])"
+)
 
-    import drillsim
-    from drillsim import _kernel_cache
 
-    if drillsim.KERNEL_CACHE_DIR:
-        assert numba.config.CACHE_DIR == drillsim.KERNEL_CACHE_DIR
-        assert Path(drillsim.KERNEL_CACHE_DIR).name == _kernel_cache.source_hash()[:16]
+def _import_in(base):
+    """(KERNEL_CACHE_DIR, numba's CACHE_DIR, the hash) of a fresh import with this base."""
+    env = dict(os.environ, DRILLSIM_KERNEL_CACHE=str(base))
+    env.pop("NUMBA_CACHE_DIR", None)
+    out = subprocess.run(
+        [sys.executable, "-c", IMPORT_PROBE], env=env, capture_output=True, text=True, check=True
+    )
+    directory, numba_dir, digest = out.stdout.splitlines()
+    return ast.literal_eval(directory), ast.literal_eval(numba_dir), digest
+
+
+def test_package_import_sets_the_keyed_cache_directory(tmp_path):
+    # A writable base: numba caches under <base>/<hash of the kernel sources> ...
+    directory, numba_dir, digest = _import_in(tmp_path / "cache")
+    assert directory == numba_dir == str(tmp_path / "cache" / digest)
+    assert Path(directory).is_dir()
+    # ... an unwritable one (a file in its way): "" and numba's own default (in memory),
+    # never a directory of other sources (once this case asserted nothing).
+    (tmp_path / "blocked").write_text("not a directory")
+    directory, numba_dir, _ = _import_in(tmp_path / "blocked")
+    assert directory == "" and numba_dir != str(tmp_path / "blocked")
+    assert not list((tmp_path / "blocked").parent.glob("blocked/*"))
 
 
 def test_edited_callee_is_recompiled_not_loaded_stale(tmp_path):

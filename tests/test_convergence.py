@@ -44,3 +44,24 @@ def test_convergence_counts_failures_as_the_statistics_do(written_cells):
     assert verdicts[0]["n_realizations"] == stochastic.sizes["realization"] - 1
     assert verdicts[1]["n_realizations"] == 0 and not verdicts[1]["converged"]
     assert np.isnan(verdicts[1]["mean_rop_m_per_h"])
+
+
+def test_the_verdict_and_the_dataset_are_their_own_functions(written_cells):
+    # convergence_study is the curve, the verdict and the dataset of each cell (issue 27:
+    # once one 186-line function); a verdict says its own reason.
+    plan, _, blocks = written_cells
+    stochastic = aggregation.stochastic_map(blocks).load()
+    cells = [(Cell(40, 70), "robust_optimum"), (Cell(10, 45), "configured")]
+    dataset, verdicts = convergence.convergence_study(stochastic, cells, uts=650e6)
+    for (cell, role), verdict in zip(cells, verdicts):
+        selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
+        curve = convergence.cell_curve(selected)
+        assert convergence.cell_verdict(curve, selected, cell, role, uts=650e6) == verdict
+    # Ten realisations all meeting the limit: P's Wilson interval [0.72, 1] straddles 0.9.
+    assert not verdicts[0]["converged"] and verdicts[0]["conv_converged"]
+    assert verdicts[0]["reason"] == (
+        "P(constraint met) in [0.722, 1.000] straddles 1 - P_risk = 0.9: feasibility not settled"
+    )
+    assert list(dataset["role"].values) == ["robust_optimum", "configured"]
+    empty = convergence.convergence_dataset([], [], 0.01, 0.95, stochastic.attrs)
+    assert empty.sizes == {"cell": 0, "n": 0}

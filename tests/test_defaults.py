@@ -104,12 +104,16 @@ def test_config_yaml_writes_out_the_schema_defaults():
     defaults = flatten(schema_defaults())
     # config.yaml may leave a key out (the schema fills it in) but never differs; the
     # values it sets on purpose are the example convergence cell of the default study and
-    # its analysis window [2, 4] s (the library's default window is the whole simulation,
-    # [0, 2] s: docs/model.md, "Analysis window").
+    # its analysis window: sliding 2 s Hann-weighted windows from 2 s, capped at 14 s (the
+    # library's default window is the whole simulation, [0, 2] s, fixed, plain means:
+    # docs/model.md, "Windows that reach stationarity").
     on_purpose = {
         "study.convergence_cells": [[25.0, 57.5]],
         "simulation.t_start": 2.0,
-        "simulation.t_final": 4.0,
+        "simulation.t_final": 14.0,
+        "simulation.window": "stationary",
+        "simulation.window_length": 2.0,
+        "simulation.window_weight": "hann",
     }
     differ = {
         key: (value, defaults.get(key))

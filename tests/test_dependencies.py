@@ -1,7 +1,7 @@
 """One source of the dependencies: pyproject.toml; the conda environments repeat it exactly.
 
 environment.yml (the user's environment) holds the library's dependencies, the
-``workflow`` extra (Snakemake), pytest and pytest-xdist; workflow/envs/drillsim.yaml (every
+``workflow`` extra (Snakemake), pytest, pytest-xdist and psutil (the tests); workflow/envs/drillsim.yaml (every
 pipeline job's environment) the library's dependencies and the build backend, no Snakemake. Each
 entry, conda or pip-only (under ``pip:``), has pyproject.toml's bound; names compare as
 pip compares them (case-insensitive, ``-``, ``_`` and ``.`` alike). Snakemake itself is
@@ -9,6 +9,9 @@ an extra: neither ``import drillsim`` nor any of its modules imports it, and ``d
 pipeline`` says in one line how to install it when it is missing.
 """
 
+import ast
+import importlib.metadata
+import os
 import re
 import subprocess
 import sys
@@ -20,6 +23,7 @@ import pytest
 import yaml
 
 from drillsim import cli
+from drillsim.cli.pipeline import NEEDS_SNAKEMAKE
 
 REPO = Path(__file__).resolve().parents[1]
 PROJECT = "drillsim"
@@ -51,7 +55,7 @@ class Environment:
 
 
 ENVIRONMENTS = (
-    Environment("environment.yml", extras=("workflow",), also=("pytest", "pytest-xdist")),
+    Environment("environment.yml", extras=("workflow",), also=("pytest", "pytest-xdist", "psutil")),
     Environment("workflow/envs/drillsim.yaml", also=("setuptools",)),
 )
 
@@ -168,10 +172,10 @@ def test_environment_files_list_the_pyproject_dependencies(environment):
 
 
 def test_the_dependency_lists_are_what_we_think():
-    # The comparison sees real lists: the library's eight, Snakemake only as an extra.
+    # The comparison sees real lists: the library's eleven, Snakemake only as an extra.
     project = pyproject(REPO / "pyproject.toml")
     runtime = bounds(project["project"]["dependencies"], project)
-    assert len(runtime) == 8 and runtime["netcdf4"] == ">=1.6"
+    assert len(runtime) == 11 and runtime["netcdf4"] == ">=1.6"
     assert "snakemake" not in runtime
     assert bounds(optional(project)["cluster"], project)["snakemake"] == ">=8.4.9"
     have, python = environment_entries(REPO / "environment.yml")
@@ -271,3 +275,186 @@ def test_pipeline_without_snakemake_is_one_line(monkeypatch, capsys):
     assert captured.err == (
         "drillsim: error: the pipeline needs Snakemake: pip install 'drillsim[workflow]'\n"
     )
+
+
+# ------------------------------------------------- every third-party import declared, by extra
+
+
+@dataclass(frozen=True)
+class Scope:
+    """Code whose third-party imports one part of pyproject.toml must declare.
+
+    Attributes
+    ----------
+    name : str
+        How the failures name it.
+    paths : tuple of str
+        Files and directories (searched for ``*.py``, ``*.smk`` and ``Snakefile``).
+    extras : tuple of str
+        The extras that code may use besides ``[project].dependencies``.
+    """
+
+    name: str
+    paths: tuple[str, ...]
+    extras: tuple[str, ...] = ()
+
+
+SCOPES = (
+    # The library and its examples: `pip install drillsim` alone (README, Quick start).
+    Scope("the library", ("src/drillsim", "docs/examples")),
+    # The pipeline's own code: the workflow extra.
+    Scope("the workflow", ("Snakefile", "workflow"), extras=("workflow",)),
+    # The tests run the pipeline too (`make install` installs both extras).
+    Scope("the tests", ("tests",), extras=("test", "workflow")),
+    Scope("the benchmarks", ("benchmarks",), extras=("test", "workflow")),
+)
+
+#: Imports that need no declaration of their own, with the reason: Snakemake's interface
+#: packages are Snakemake's (its release pins them; the Snakefile uses their public
+#: names), and one benchmark study says how to install its solver.
+UNDECLARED = {
+    "snakemake-interface-executor-plugins": "part of Snakemake (pinned by its release)",
+    "sksundae": "benchmarks/study_ida.py alone, which says `pip install scikit-sundae`",
+}
+
+IMPORT_LINE = re.compile(r"^\s*(?:from\s+([A-Za-z_][\w.]*)\s+import\b|import\s+([\w., ]+))")
+
+
+def scope_files(scope):
+    """The source files of a scope, sorted."""
+    out = []
+    for entry in scope.paths:
+        path = REPO / entry
+        if path.is_file():
+            out.append(path)
+            continue
+        for candidate in sorted(path.rglob("*")):
+            if candidate.suffix in (".py", ".smk") or candidate.name == "Snakefile":
+                if "data" not in candidate.relative_to(REPO).parts:
+                    out.append(candidate)
+    return out
+
+
+def imports_of(path):
+    """{top-level module: first line} of every absolute import in a file (also inside
+    functions); Snakefiles, which are not Python, line by line."""
+    text = path.read_text()
+    found = {}
+    if path.suffix == ".py":
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom) and not node.level:
+                names = [node.module]
+            else:
+                continue
+            for name in names:
+                found.setdefault(name.split(".")[0], node.lineno)
+    else:
+        for number, line in enumerate(text.splitlines(), 1):
+            match = IMPORT_LINE.match(line)
+            if match:
+                for name in (match.group(1) or match.group(2)).split(","):
+                    found.setdefault(name.split()[0].split(".")[0], number)
+    return found
+
+
+def undeclared_imports(pyproject_path, scope, distributions):
+    """``file:line: module (distribution) ...`` for each third-party import of a scope that
+    its part of pyproject.toml does not declare.
+
+    ``distributions`` is :func:`importlib.metadata.packages_distributions`'s map of a
+    module to the distributions that install it.
+    """
+    project = pyproject(pyproject_path)
+    declared = set(bounds(project["project"]["dependencies"], project))
+    for extra in scope.extras:
+        declared |= set(bounds(optional(project)[extra], project))
+    files = scope_files(scope)
+    local = {"drillsim"} | {path.stem for path in files}
+    where = " and the extras " + ", ".join(scope.extras) if scope.extras else ""
+    out = []
+    for path in files:
+        for module, line in sorted(imports_of(path).items()):
+            if module in sys.stdlib_module_names or module in local or module in UNDECLARED:
+                continue
+            names = [normalized(d) for d in distributions.get(module, [module])]
+            if not set(names) & (declared | set(UNDECLARED)):
+                out.append(
+                    f"{path.relative_to(REPO)}:{line}: {module} ({', '.join(names)}) is not "
+                    f"declared in [project].dependencies{where} ({scope.name})"
+                )
+    return out
+
+
+@pytest.mark.parametrize("scope", SCOPES, ids=lambda s: s.name)
+def test_every_third_party_import_is_declared(scope):
+    distributions = importlib.metadata.packages_distributions()
+    assert undeclared_imports(REPO / "pyproject.toml", scope, distributions) == []
+
+
+def test_an_undeclared_import_is_seen(tmp_path):
+    # The check can fail: jsonschema (the config's validation) taken out of the library's
+    # dependencies, psutil (the pipeline tests) out of the test extra.
+    distributions = importlib.metadata.packages_distributions()
+    library, _, tests, _ = SCOPES
+    edited = scratch(tmp_path, "pyproject.toml", '    "jsonschema>=4",\n', "")
+    (problem,) = undeclared_imports(edited, library, distributions)
+    assert problem.startswith("src/drillsim/config/validation.py:")
+    assert problem.endswith(
+        ": jsonschema (jsonschema) is not declared in [project].dependencies (the library)"
+    )
+    edited = scratch(tmp_path, "pyproject.toml", ', "psutil>=5.9"', "")
+    assert [p.split(": ", 1)[1] for p in undeclared_imports(edited, tests, distributions)] == [
+        "psutil (psutil) is not declared in [project].dependencies and the extras test, "
+        "workflow (the tests)"
+    ]
+
+
+# ---------------------------------------------------------- the library alone, in a fresh venv
+
+
+@pytest.mark.install
+def test_the_library_alone_runs_its_commands(tmp_path):
+    # README: `pip install -e .` (no extras) runs every command but `drillsim pipeline`,
+    # which says in one line how to get Snakemake. In a fresh venv, as a new user has it.
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", venv], check=True)
+    python = venv / "bin" / "python"
+    install = subprocess.run(
+        [python, "-m", "pip", "install", "--quiet", "-e", REPO],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert install.returncode == 0, install.stderr[-3000:]
+    env = {**os.environ, "PATH": f"{venv / 'bin'}:/usr/bin:/bin", "OPENBLAS_NUM_THREADS": "1"}
+    env.pop("VIRTUAL_ENV", None)
+
+    def drillsim(*args):
+        return subprocess.run(
+            [venv / "bin" / "drillsim", *args], capture_output=True, text=True, cwd=REPO, env=env
+        )
+
+    probe = "import importlib.util as u; print(u.find_spec('snakemake') is None)"
+    assert subprocess.run([python, "-c", probe], capture_output=True, text=True).stdout == "True\n"
+    modes = drillsim("modes", "config/tiny.yaml", "--count", "3")
+    assert modes.returncode == 0, modes.stderr
+    assert modes.stdout.splitlines()[1].split() == ["mode", "frequency_hz", "kind"]
+    run = drillsim(
+        "simulate", "config/tiny.yaml", "--V0", "35m/h", "--Omega", "60rpm", "--tf", "0.1"
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.startswith("V0 = 35 m/h, Omega = 60 rpm, window [0, 0.1] s, ok\n")
+    assert "rate of penetration" in run.stdout
+    pipeline = drillsim("pipeline", "-n", "--configfile", "config/tiny.yaml")
+    assert (pipeline.returncode, pipeline.stdout) == (1, "")
+    assert pipeline.stderr == f"drillsim: error: {NEEDS_SNAKEMAKE}\n"
+    # Every module imports (the walk of test_no_drillsim_module_imports_snakemake).
+    walk = (
+        "import importlib, pkgutil, drillsim\n"
+        "for module in pkgutil.walk_packages(drillsim.__path__, 'drillsim.'):\n"
+        "    importlib.import_module(module.name)\n"
+    )
+    imported = subprocess.run([python, "-c", walk], capture_output=True, text=True, env=env)
+    assert imported.returncode == 0, imported.stderr

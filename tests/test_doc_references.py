@@ -121,7 +121,7 @@ def test_github_anchors_of_real_headings():
     assert "6-static-state" in found
     assert "4-wall-shock-and-friction-paper-eqs-24" in found  # the en dash goes
     assert "forces-paper-eq-10-mechanicsforcespy-mechanicscontactpy-mechanicsbitrockpy" in found
-    assert "analysis-window-simulationt_start" in found  # the underscore stays
+    assert "windows-that-reach-stationarity-simulationwindow-window_length" in found  # "_" stays
     assert numbered_sections(text) == set(range(1, 9))
     assert slug("See [the paper](https://example.org) *now*") == "see-the-paper-now"
 

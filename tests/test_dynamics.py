@@ -421,7 +421,7 @@ def test_window_observables_add_up_over_adjacent_windows(small_model):
         parts = getattr(head, name)[0] * 0.02 + getattr(tail, name)[0] * 0.03
         assert parts == pytest.approx(total, rel=1e-12), name
     assert whole.max_von_mises[0] == max(head.max_von_mises[0], tail.max_von_mises[0])
-    assert tail.max_von_mises_time[0] >= 0.02
+    assert tail.max_von_mises_t[0] >= 0.02
     # The energy audit covers the whole simulation in both.
     assert tail.work_input[0] == whole.work_input[0]
     np.testing.assert_array_equal(tail.series["bit_speed"], whole.series["bit_speed"])

@@ -293,7 +293,7 @@ def test_diverging_case_is_reported_failed(straight_model):
     assert f"t = {t_reached:.6g} s" in result.failure_reason[0]
     assert np.isfinite(result.rop[0]) and result.rop[0] > 0.0
     assert np.isfinite(result.max_von_mises[0]) and result.max_von_mises[0] > 0.0
-    assert result.max_von_mises_time[0] <= t_reached
+    assert result.max_von_mises_t[0] <= t_reached
     # The last output before the failure holds a state; the outputs after it none.
     last = int(np.flatnonzero(finite)[-1])
     assert last * 5 * settings.time_step <= t_reached + 1e-12

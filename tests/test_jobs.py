@@ -65,3 +65,45 @@ def test_runtime_has_a_start_up_budget_and_grows_with_the_attempt():
     assert jobs.runtime_minutes(300.0, attempt=2) == 32
     with pytest.raises(ValueError, match="attempt"):
         jobs.runtime_minutes(1.0, attempt=0)
+
+
+def test_the_window_test_depends_on_rel_tol_not_on_the_decisions_resolutions():
+    """A nominal run's stationarity test reads the accuracy rule's relative part alone: a
+    change of a study resolution reruns no simulation, one of rel_tol every cell."""
+    base = {"simulation": {"window": "stationary", "window_length": 2.0, "t_start": 2.0,
+                           "t_final": 14.0}}  # fmt: skip
+    coarser = {**base, "study": {"rop_resolution_m_per_h": 2.0, "stress_resolution_pa": 1e7}}
+    looser = {**base, "verification": {"rel_tol": 0.02}}
+    assert jobs.nominal_job_config(coarser) == jobs.nominal_job_config(base)
+    assert jobs.nominal_job_config(base)["accuracy"] == {"rel_tol": 0.01}
+    assert jobs.nominal_job_config(looser)["accuracy"] == {"rel_tol": 0.02}
+    # without a window test the rule is not part of the job
+    assert "accuracy" not in jobs.nominal_job_config({})
+
+
+def test_a_script_job_error_is_one_line_and_its_traceback_in_the_log(tmp_path, capsys):
+    # A damaged input met by a script (issue 27: once, ~40 lines of traceback on the
+    # terminal): one line on the job's stderr, the traceback in the log, exit status 1.
+    log = tmp_path / "logs" / "optimize.log"
+    with pytest.raises(SystemExit) as stop, jobs.job_log(log):
+        print("reading the maps")
+        raise OSError("[Errno -101] NetCDF: HDF error: 'results/tiny/maps/statistics.nc'")
+    assert stop.value.code == 1
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err == (
+        "drillsim: error: OSError: [Errno -101] NetCDF: HDF error: "
+        f"'results/tiny/maps/statistics.nc' (the traceback: {log})\n"
+    )
+    text = log.read_text()
+    assert text.startswith("reading the maps\nTraceback (most recent call last):\n")
+    assert text.endswith(
+        "OSError: [Errno -101] NetCDF: HDF error: 'results/tiny/maps/statistics.nc'\n"
+    )
+
+
+def test_a_script_jobs_own_exit_passes_unchanged(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop, jobs.job_log(tmp_path / "aggregate.log"):
+        raise SystemExit("drillsim: 1 damaged cell file(s) removed, no map written")
+    assert stop.value.code == "drillsim: 1 damaged cell file(s) removed, no map written"
+    assert capsys.readouterr().err == ""

@@ -22,6 +22,7 @@ import pytest
 import xarray as xr
 import yaml
 from pipeline_support import (
+    BIN,
     OUTPUTS,
     SNAKEMAKE,
     TINY,
@@ -32,12 +33,15 @@ from pipeline_support import (
     make_workdir,
     pipeline_env,
     planned_jobs,
+    result_files,
     snakemake,
 )
 
 PLOT_RULES = {"plot_maps", "plot_time_histories", "plot_convergence", "plot_sensitivity"}
 DOWNSTREAM = {
     "aggregate",
+    "answer_cells",  # the optima's cells: the verification's second pass reads them
+    "verification",
     "optimize",
     "convergence",
     "sensitivity",
@@ -45,9 +49,11 @@ DOWNSTREAM = {
     *PLOT_RULES,
     "all",
 }
-#: The verification jobs of the tiny config (its one convergence cell, 5 levels: tol/4,
-#: tol/16, a richer basis, a halved and a doubled mesh; 3 of them with a model of their own).
-VERIFY_RUNS = {"verification_nominal": 5, "verification_realizations": 5, "verification": 1}
+#: The verification jobs of the tiny config a dry run plans: its one convergence cell's, 6
+#: levels (tol/4, tol/16, a richer basis, a halved and a doubled mesh, the window after the
+#: study's; 3 of them with a model of their own). The optima's cells are verified after the
+#: checkpoint answer_cells, so a dry run that must rerun it does not list their runs.
+VERIFY_RUNS = {"verification_nominal": 6, "verification_realizations": 6}
 VERIFY_MODELS = {"verification_model": 3}
 TINY_CELLS = {"nominal": 7, "stochastic": 4, "blocks_per_cell": 2}
 
@@ -493,6 +499,34 @@ def test_raising_n_realizations_adds_only_new_blocks(completed):
     assert jobs == {"simulate_block": 4, "verification": 1, **{rule: 1 for rule in DOWNSTREAM}}
 
 
+def test_the_estimate_counts_the_jobs_snakemake_will_run(completed, tmp_path):
+    """`drillsim pipeline --estimate` counts what the run will run, not the whole study
+    (issue 27: once 67 jobs printed before a 20-job rerun)."""
+    workdir = tmp_path / "work"
+    shutil.copytree(completed, workdir, symlinks=True)
+
+    def estimate_line():
+        command = [str(BIN / "drillsim"), "pipeline", "--estimate", "--cores", "2", "all"]
+        result = subprocess.run(
+            [*command, "--configfile", "config/tiny.yaml"],
+            cwd=workdir,
+            env=pipeline_env(workdir),
+            capture_output=True,
+            text=True,
+        )
+        assert result.returncode == 0, result.stderr[-3000:]
+        return result.stdout
+
+    assert estimate_line() == "estimate: nothing to run (the 40 jobs are up to date)\n"
+    for name in (REDONE_BLOCK, f"{TINY}/maps/statistics.nc"):
+        (workdir / name).unlink()
+    planned = planned_jobs(workdir)
+    assert planned["simulate_block"] == 1 and "simulate_nominal" not in planned
+    assert estimate_line().startswith(
+        f"estimate: {sum(planned.values())} jobs to run of the study's 40 (1 simulation), "
+    )
+
+
 # ------------------------------------------------------------------------ interruption
 
 
@@ -601,16 +635,16 @@ def test_a_signalled_run_completes_with_a_plain_rerun(completed, tmp_path, stop)
     assert planned_jobs(workdir) == {}
 
 
-@pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
-def test_a_truncated_cell_file_is_named_removed_and_redone_in_one_run(completed, tmp_path):
-    """A cell file cut short after a complete run: the next run names it on one line before
-    any job, removes it, redoes that cell only and completes (issue 20: damage in one run)."""
+def rerun_with_a_file_cut_short(completed, tmp_path, name, keep=None):
+    """A copy of the complete tiny run with ``name`` cut short (to ``keep`` bytes, by
+    default half: a full disk, a copy cut short) and a plain run of it, which must end well
+    and name that file alone as damaged, on one line. Returns (workdir, the run's job
+    stats)."""
     workdir = tmp_path / "work"
     shutil.copytree(completed, workdir, symlinks=True)
-    name = REDONE_BLOCK
     victim = workdir / name
     data = victim.read_bytes()
-    victim.write_bytes(data[: len(data) // 2])  # a full disk, a copy cut short
+    victim.write_bytes(data[: len(data) // 2 if keep is None else keep])
     run = snakemake(workdir, "--cores", "2", "all")
     assert run.returncode == 0, run.stderr[-5000:]
     damaged = [line for line in run.stderr.splitlines() if line.startswith("drillsim: damaged")]
@@ -618,7 +652,14 @@ def test_a_truncated_cell_file_is_named_removed_and_redone_in_one_run(completed,
         f"drillsim: damaged {name} (unreadable ([Errno -101] NetCDF: HDF error: '{name}')): "
         "removed, to be redone"
     ]
-    stats = job_stats(run.stdout + run.stderr)
+    return workdir, job_stats(run.stdout + run.stderr)
+
+
+@pytest.mark.slow  # a whole pipeline run (25-55 s): `make check`, not `make test`
+def test_a_truncated_cell_file_is_named_removed_and_redone_in_one_run(completed, tmp_path):
+    """A cell file cut short after a complete run: the next run names it on one line before
+    any job, removes it, redoes that cell only and completes (issue 20: damage in one run)."""
+    workdir, stats = rerun_with_a_file_cut_short(completed, tmp_path, REDONE_BLOCK)
     assert stats["simulate_block"] == 1 and "simulate_nominal" not in stats
     assert_every_netcdf_opens(workdir)
     assert_same_numbers(completed, workdir)
@@ -641,6 +682,42 @@ def test_a_truncated_model_file_is_named_and_replanned(completed, tmp_path):
     assert stats["model"] == 1 and stats["simulate_nominal"] == 7 and stats["simulate_block"] == 8
 
 
+@pytest.mark.slow  # the aggregation and the post-processing rerun (about 10 jobs)
+def test_a_truncated_map_is_named_and_the_answer_restored_in_one_run(completed, tmp_path):
+    """The Monte Carlo statistics cut short after a complete run (issue 27): the next plain
+    run names the file on one line, remakes the maps from the cells and the optima from
+    the maps, and ends with the same numbers (once, rule optimize failed on it, Snakemake
+    removed the optima, and every plain rerun failed the same way)."""
+    name = f"{TINY}/maps/statistics.nc"
+    workdir, stats = rerun_with_a_file_cut_short(completed, tmp_path, name, keep=1000)
+    assert stats["aggregate"] == 1 and stats["optimize"] == 1
+    assert not {"simulate_nominal", "simulate_block", "model"} & set(stats)
+    for table in ("optima.json", "comparison.csv"):
+        assert (workdir / TINY / table).read_text() == (completed / TINY / table).read_text()
+    assert_same_numbers(completed, workdir)
+    assert planned_jobs(workdir) == {}
+
+
+def test_every_netcdf_file_of_a_study_is_checked_for_damage(completed, tmp_path):
+    """Each NetCDF file of the study's home (model, cells, maps, statistics, convergence,
+    sensitivity, verification and its runs) cut short: a dry run names every one, on one
+    line each, and removes it (so that the plan redoes it)."""
+    workdir = tmp_path / "work"
+    shutil.copytree(completed, workdir, symlinks=True)
+    names = result_files(workdir)
+    assert {"maps", "convergence", "verification", "cells", "model"} <= {
+        Path(name).parts[2] for name in names
+    }
+    for name in names:
+        (workdir / name).write_bytes((workdir / name).read_bytes()[:1000])
+    result = snakemake(workdir, "all", "--dry-run")
+    assert result.returncode == 0, result.stderr[-5000:]
+    damaged = [line for line in result.stderr.splitlines() if line.startswith("drillsim: damaged")]
+    assert sorted(line.split()[2] for line in damaged) == names
+    assert all(line.endswith(": removed, to be redone") for line in damaged)
+    assert result_files(workdir) == []
+
+
 def test_deleted_cells_are_redone_when_asked_for(completed, tmp_path):
     """Removing results/tiny/cells is "Nothing to be done" for `all` (Snakemake does not
     rebuild missing intermediates of up-to-date outputs); the README's commands redo them."""
@@ -658,6 +735,28 @@ def test_deleted_cells_are_redone_when_asked_for(completed, tmp_path):
 
 
 # ------------------------------------------------------------------------ bad configs
+
+
+def test_a_new_home_beside_one_of_the_same_physics_is_said(completed, tmp_path):
+    """A config copied under another file name is another study (results/<stem>/): the
+    run says so, naming the home with the same model and simulation sections; a run of
+    the study itself, or one with other physics, says nothing (issue 27)."""
+    workdir = tmp_path / "work"
+    shutil.copytree(completed, workdir, symlinks=True)
+    shutil.copy(workdir / "config/tiny.yaml", workdir / "config/tiny-copy.yaml")
+    copy = snakemake(workdir, "all", "--dry-run", config="config/tiny-copy.yaml")
+    assert copy.returncode == 0, copy.stderr[-3000:]
+    (note,) = [line for line in copy.stderr.splitlines() if line.startswith("drillsim: note")]
+    assert note.startswith(
+        "drillsim: note: results/tiny-copy is a new study home (study.name 'tiny-copy'; "
+        "by default the last --configfile's stem), beside results/tiny with the same model "
+        "and simulation sections"
+    )
+    itself = snakemake(workdir, "all", "--dry-run")
+    assert "drillsim: note" not in itself.stderr
+    finer = lambda c: c["model"].update(n_elements=60)  # noqa: E731
+    other = write_variant(workdir, "tiny-finer", finer, study=None)
+    assert "drillsim: note" not in snakemake(workdir, "all", "--dry-run", config=other).stderr
 
 
 @pytest.mark.parametrize(
@@ -754,37 +853,33 @@ def test_a_run_without_drillsim_on_path_stops_before_any_job(tmp_path):
     assert not (workdir / "results").exists()
 
 
-# The default config's convergence cell and its verification (≈ 6 min on 2 quiet cores, 18
-# under load): `make test-defaults`, on demand and after a change of the defaults; not in
-# `make test-slow` and CI (whose time it would take past 20 min).
+# The default study and its verification at its convergence cell and its optima's (≈ 1 h on
+# 2 loaded cores): `make test-defaults`, on demand and after a change of the defaults; not
+# in `make test-slow` and CI (whose time it would take past 20 min).
 @pytest.mark.slow
 @pytest.mark.defaults
 def test_default_config_verification_as_documented(tmp_path):
-    # docs/model.md, "The accuracy decision": at (25 m/h, 57.5 rpm) rop and efficiency meet
-    # the accuracy rule; the stress's mesh error is 1.35 × the bound ("not converged").
+    # docs/model.md, "The accuracy decision": every ruled observable (rop, efficiency,
+    # max von Mises stress) meets the accuracy rule at every verified cell, the window
+    # check included, and every window the nominal runs chose is stationary but at
+    # (10 m/h, 70 rpm), whose stick-slip still grows at the cap.
     import csv
 
+    import xarray as xr
+
     workdir = make_workdir(tmp_path / "work")
-    result = snakemake(
-        workdir,
-        "--cores",
-        "2",
-        "results/config/verification/verification.csv",
-        config="config/config.yaml",
-    )
+    result = snakemake(workdir, "--cores", "2", "all", config="config/config.yaml")
     assert result.returncode == 0, result.stderr[-5000:]
-    rows = list(
-        csv.DictReader(open(workdir / "results" / "config" / "verification" / "verification.csv"))
-    )
-    total = {
-        r["observable"]: r for r in rows if r["sample"] == "realisations" and r["check"] == "total"
-    }
-    assert total["rop"]["verdict"] == "converged"
-    assert (
-        total["efficiency"]["verdict"] == "converged" and float(total["efficiency"]["ratio"]) < 0.1
-    )
-    stress = total["max_von_mises"]
-    assert stress["verdict"] == "not converged" and 1.0 < float(stress["ratio"]) < 2.5
-    assert float(stress["relative_error"]) < 1e-3  # ≤ 1 %, by 10×
-    # Only the convergence cell was simulated for it.
-    assert len(list((workdir / "results" / "config" / "cells").glob("*/*"))) == 1
+    home = workdir / "results" / "config"
+    rows = list(csv.DictReader(open(home / "verification" / "verification.csv")))
+    ruled = [r for r in rows if r["ruled"] == "True"]
+    assert {r["check"] for r in ruled} == {
+        "step_tolerance", "reduced_basis", "mesh", "window", "total"
+    }  # fmt: skip
+    assert len({r["cell"] for r in ruled}) >= 2  # the convergence cell and the optima's
+    for row in ruled:
+        assert row["verdict"] == "converged", row
+    totals = [r for r in ruled if r["check"] == "total"]
+    assert max(float(r["ratio"]) for r in totals) < 0.5  # the rule met with room
+    deterministic = xr.open_dataset(home / "maps" / "deterministic.nc")
+    assert deterministic.attrs["n_cells_not_stationary"] <= 1

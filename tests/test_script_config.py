@@ -37,7 +37,7 @@ PLOT_SCRIPTS = {name for name in SCRIPTS if name.startswith("plot_")}
 #: which those calls read their config and do nothing else.
 STAND_INS = {
     "summary.py": {"provenance": {"config files": "config/config.yaml", "fingerprint": "0" * 64}},
-    "verification.py": {"stochastic": None, "rows": []},
+    "verification.py": {"stochastic": None, "rows": [], "answer": ()},
 }
 
 #: Scripts run here on a config without convergence cells: verification_study reads its

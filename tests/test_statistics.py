@@ -193,3 +193,23 @@ def test_convergence_rejects_unusable_input():
         convergence_curve(np.ones((2, 2)))
     with pytest.raises(ValueError, match="at least 2"):
         convergence_verdict(convergence_curve([1.0]))
+
+
+def test_the_binomial_intervals_are_scipys():
+    # Issue 27: the library's own (scipy.stats.binomtest(...).proportion_ci), not formulas
+    # of ours beside it (they differed by up to 1.7e-16 and 4.8e-13).
+    for n in (1, 2, 7, 16, 128):
+        for k in range(n + 1):
+            for confidence in (0.9, 0.95, 0.99):
+                ci = scipy.stats.binomtest(k, n)
+                for ours, method in (
+                    (wilson_interval, "wilson"),
+                    (clopper_pearson_interval, "exact"),
+                ):
+                    expected = ci.proportion_ci(confidence_level=confidence, method=method)
+                    assert tuple(map(float, ours(k, n, confidence))) == (
+                        expected.low,
+                        expected.high,
+                    )
+    low, high = wilson_interval(np.array([[3, 0], [5, 8]]), np.array([[8, 0], [8, 8]]))
+    assert low.shape == (2, 2) and np.isnan(low[0, 1]) and high[1, 1] == 1.0

@@ -13,7 +13,6 @@ from drillsim.analysis.verification import (
     combined,
     half_width,
     paired_difference,
-    threshold,
     verdict,
 )
 from drillsim.pipeline.verification import Level, levels, model_section, reference
@@ -28,12 +27,6 @@ def test_paired_difference_leaves_out_failed_pairs():
     assert diff.standard_error == pytest.approx(np.std([0.1, 0.3], ddof=1) / math.sqrt(2))
     assert paired_difference([1.0], [1.5]) == Difference(0.5, 0.0, 1)  # deterministic
     assert paired_difference([np.nan], [1.0]).n == 0
-
-
-def test_threshold_is_the_stricter_of_the_two_rules():
-    assert threshold(100.0, 10.0, 0.01, 0.5) == 1.0  # 1 % of the value
-    assert threshold(100.0, 1.0, 0.01, 0.5) == 0.5  # half the half-width
-    assert threshold(100.0, math.nan, 0.01, 0.5) == 1.0  # no interval: the relative rule
 
 
 def test_verdict_widens_the_error_by_its_own_interval():
@@ -65,11 +58,17 @@ def test_levels_and_their_models():
         "basis~2",
         "mesh~0.5",
         "mesh~2",
+        "window~1",
     ]
     assert reference("step_tolerance", found) == Level("step_tolerance", 0.0625)
+    assert reference("window", found) == Level("window", 1.0)
+    assert not Level("window", 1.0).needs_model
+    assert Level("window", 1.0).window_option(False, "n.nc") == "--window-from n.nc --later-window"
+    assert Level("mesh", 2.0).window_option(True, "n.nc") == "--window-from n.nc"
+    assert Level("mesh", 2.0).window_option(False, "n.nc") == ""
     assert reference("mesh", found) == Level("mesh", 2.0)
     richer = model_section(config, Level("reduced_basis", 2.0))
     assert richer["reduced_basis"]["n_modes"] == 24
-    assert richer["reduced_basis"]["axial_torsional_cutoff_hz"] == 640.0
+    assert richer["reduced_basis"]["axial_torsional_cutoff_hz"] == 320.0
     assert model_section(config, Level("mesh", 0.5))["n_elements"] == 20
     assert levels({"verification": {"enabled": False}}) == []

@@ -36,7 +36,7 @@ def main(t_final: float = T_FINAL) -> dict:
         "rop_m_per_h": float(result.rop_m_per_h[0]),
         "efficiency": float(result.efficiency[0]),
         "max_von_mises_mpa": float(result.max_von_mises[0] / 1e6),
-        "max_von_mises_x_m": float(result.max_von_mises_position[0]),
+        "max_von_mises_x_m": float(result.max_von_mises_x[0]),
         "energy_residual": float(result.relative_energy_residual[0]),
         "bit_speed_range_rad_s": (
             float(np.nanmin(result.series["bit_speed"][0])),

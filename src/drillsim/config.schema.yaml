@@ -126,9 +126,9 @@ properties:
         default: {}
         additionalProperties: false
         properties:
-          n_modes: {description: "number of lowest normal modes kept (the paper: 49; docs/model.md: the accuracy decision)", type: integer, minimum: 1, default: 98}
+          n_modes: {description: "number of lowest normal modes kept (the paper: 49; docs/model.md: the accuracy decision)", type: integer, minimum: 1, default: 49}
           cutoff_hz: {description: "Hz; if set, every mode below it instead of n_modes", type: ["number", "null"], exclusiveMinimum: 0, default: null}
-          axial_torsional_cutoff_hz: {description: "Hz; if set, also every axial and torsional mode below it (the modes the bit drives; docs/model.md: basis convergence)", type: ["number", "null"], exclusiveMinimum: 0, default: 320.0}
+          axial_torsional_cutoff_hz: {description: "Hz; if set, also every axial and torsional mode below it (the modes the bit drives; docs/model.md: basis convergence)", type: ["number", "null"], exclusiveMinimum: 0, default: 160.0}
           static_corrections:
             description: static correction vectors appended to the modes
             type: array
@@ -145,12 +145,15 @@ properties:
     additionalProperties: false
     properties:
       t_final: {description: "end of the simulation and of the analysis window t_f, s", $ref: "#/$defs/positive_number", default: 2.0}
+      window: {description: "fixed: the analysis window is [t_start, t_final]; stationary: it slides by window_length from t_start and the run ends when two successive windows agree within the accuracy rule (docs/model.md: windows that reach stationarity), t_final the cap", enum: [fixed, stationary], default: fixed}
+      window_weight: {description: "uniform: plain time means over the analysis window (the paper's eqs. 12-14, 23); hann: weighted by sin^2(pi (t - a)/T) over the window [a, a + T], the same long-time mean without the leakage of a window holding a non-integer number of stick-slip cycles (docs/model.md); maxima are not weighted", enum: [uniform, hann], default: uniform}
+      window_length: {description: "s, a multiple of output_stride x time_step: the length of the sliding window (window stationary) and of the segments of the stationarity test from t_start (both windows; 0: no test)", $ref: "#/$defs/non_negative_number", default: 0.0}
       t_start: {description: "start of the analysis window, s (< t_final): observables over [t_start, t_final], the start-up transient left out (docs/model.md: analysis window); config/config.yaml sets 2 s", $ref: "#/$defs/non_negative_number", default: 0.0}
       time_step: {description: "Newmark time step of step_control fixed, first step of adaptive, s (<= t_final); the output grid is output_stride x time_step", $ref: "#/$defs/positive_number", default: 2.0e-4}
       step_control: {description: "adaptive (local error of the Newmark displacement) or fixed", enum: [adaptive, fixed], default: adaptive}
       max_time_step: {description: "largest adaptive step, s", $ref: "#/$defs/positive_number", default: 1.0e-3}
       min_time_step: {description: "smallest adaptive step, s; below it the run fails", $ref: "#/$defs/positive_number", default: 1.0e-8}
-      step_tolerance: {description: "adaptive control: local displacement error per step over the state scale gap sqrt(rho A L) (docs/model.md: the accuracy decision)", $ref: "#/$defs/positive_number", default: 2.5e-8}
+      step_tolerance: {description: "adaptive control: local displacement error per step over the state scale gap sqrt(rho A L) (docs/model.md: the accuracy decision)", $ref: "#/$defs/positive_number", default: 3.0e-6}
       energy_tolerance: {description: "a step creating more energy than this fraction of the energy that flowed in it is rejected", $ref: "#/$defs/positive_number", default: 0.05}
       iteration: {description: "newton (consistent wall, friction and bit tangent) or fixed_point (the paper's)", enum: [newton, fixed_point], default: newton}
       tolerance: {description: "convergence of the iteration, relative to the step increment", $ref: "#/$defs/positive_number", default: 1.0e-6}
@@ -161,6 +164,7 @@ properties:
       initial_velocity: {description: "rigid (moving with the drive at t = 0) or rest (the drive ramps up over drive_ramp_time)", enum: [rigid, rest], default: rigid}
       drive_ramp_time: {description: "s; with initial_velocity rest the drive speeds follow (1 - cos(pi t / tau)) / 2 up to tau; 0 with rigid", type: number, minimum: 0, default: 0.0}
       stick_threshold: {description: "the bit counts as stuck while it turns slower than this fraction of Omega (fraction of time stuck)", type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.1}
+      whirl_offset: {description: "the orbit angle of a station counts for the whirl ratio while the section is at least this fraction of the gap off the hole axis (near the axis the angle means nothing)", type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5}
       stress_points: {description: "where max von Mises is sought: recovered (element centres and nodes, nodal strains recovered from the centres: second order in the mesh at the clamped drive) or centres (element centres only: first order there)", enum: [recovered, centres], default: recovered}
       stations:
         description: positions x/L in [0, 1] where lateral displacement and contact force are recorded
@@ -240,6 +244,15 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.01
+      stress_resolution_pa:
+        description: >
+          practical resolution of the largest von Mises stress, Pa: the stress enters the
+          study's decisions only through the margin UTS - max sigma_VM, and 5 MPa (0.8 % of
+          the 650 MPa UTS) is below the scatter of a steel grade's strength (docs/model.md,
+          "The accuracy rule")
+        type: number
+        exclusiveMinimum: 0
+        default: 5.0e+6
 
   uncertainty:
     description: >
@@ -365,13 +378,25 @@ properties:
         items: {type: number, exclusiveMinimum: 0}
         minItems: 1
         default: [0.5, 2.0]
+      window:
+        description: >
+          the window check: the nominal run and the realisations rerun over the window of
+          the same length right after the study's (level window~1), with the study's
+          discretisation; the difference is the error of reading a transient
+        type: boolean
+        default: true
       rel_tol:
-        description: accuracy rule, relative part (the discretisation error of an observable <= rel_tol x its value)
+        description: >
+          accuracy rule, relative part: a discretisation error of an observable must be
+          <= min(rel_tol x |value|, max(half_width_fraction x MC half-width, resolution / 2))
         type: number
         exclusiveMinimum: 0
         default: 0.01
       half_width_fraction:
-        description: accuracy rule, Monte Carlo part (error <= this x the half-width of the study's interval on the mean)
+        description: >
+          accuracy rule, Monte Carlo part: an error below this fraction of the half-width of
+          the study's 95 % interval on the mean is accepted up to rel_tol (above half the
+          study's resolution of the observable, study.*_resolution*)
         type: number
         exclusiveMinimum: 0
         default: 0.5

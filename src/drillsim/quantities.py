@@ -39,6 +39,9 @@ class Quantity:
         ``mean_<name>_high`` in statistics.nc).
     factor, display : float, str
         Display unit: value / factor in ``display``.
+    label : str
+        A short name for figures and dataset long names (``"rate of penetration"``);
+        empty: the name.
     """
 
     name: str
@@ -50,6 +53,7 @@ class Quantity:
     statistics: bool = False
     factor: float = 1.0
     display: str = ""
+    label: str = ""
 
 
 SCALARS: tuple[Quantity, ...] = (
@@ -62,7 +66,45 @@ SCALARS: tuple[Quantity, ...] = (
         "t_reached",
         "t_reached",
         "s",
-        "end of the integrated time (t_final, or the failure time of a failed run)",
+        "end of the integrated time and of the analysis window (t_final; the failure time "
+        "of a failed run; the first stationary segment boundary of a sliding window)",
+        "run",
+    ),
+    Quantity(
+        "window_start",
+        "window_start",
+        "s",
+        "start of the analysis window (t_start, or the last segment's of a sliding window)",
+        "run",
+    ),
+    Quantity(
+        "stationary",
+        "stationary",
+        "1",
+        "stationarity test: 1 when the last two segments of window_length agree within the "
+        "accuracy rule (rop, efficiency, max von Mises stress), 0 when not, NaN untested",
+        "run",
+    ),
+    Quantity("n_segments", "n_segments", "1", "segments of window_length completed", "run"),
+    Quantity(
+        "segment_change_rop",
+        "segment_change_rop",
+        "m s-1",
+        "rate of penetration over the last segment minus the one before",
+        "run",
+    ),
+    Quantity(
+        "segment_change_efficiency",
+        "segment_change_efficiency",
+        "1",
+        "drilling efficiency over the last segment minus the one before",
+        "run",
+    ),
+    Quantity(
+        "segment_change_max_von_mises",
+        "segment_change_max_von_mises",
+        "Pa",
+        "maximum von Mises stress over the last segment minus the one before",
         "run",
     ),
     Quantity(
@@ -72,6 +114,7 @@ SCALARS: tuple[Quantity, ...] = (
         "rate of penetration, time mean of the positive bit velocity (eq. 23)",
         factor=M_PER_H,
         display="m/h",
+        label="rate of penetration",
     ),
     Quantity(
         "efficiency",
@@ -79,6 +122,7 @@ SCALARS: tuple[Quantity, ...] = (
         "1",
         "drilling efficiency, output over input work (eq. 12)",
         statistics=True,
+        label="drilling efficiency",
     ),
     Quantity(
         "max_von_mises",
@@ -88,11 +132,10 @@ SCALARS: tuple[Quantity, ...] = (
         statistics=True,
         factor=MPA,
         display="MPa",
+        label="maximum von Mises stress",
     ),
-    Quantity(
-        "max_von_mises_x", "max_von_mises_position", "m", "position of the maximum von Mises stress"
-    ),
-    Quantity("max_von_mises_t", "max_von_mises_time", "s", "time of the maximum von Mises stress"),
+    Quantity("max_von_mises_x", "max_von_mises_x", "m", "position of the maximum von Mises stress"),
+    Quantity("max_von_mises_t", "max_von_mises_t", "s", "time of the maximum von Mises stress"),
     Quantity("mean_bit_velocity", "mean_bit_velocity", "m s-1", "time mean of the bit velocity"),
     Quantity(
         "off_rock_fraction",
@@ -113,6 +156,15 @@ SCALARS: tuple[Quantity, ...] = (
         "stuck_fraction",
         "1",
         "fraction of the window with the bit turning slower than stick_threshold x Omega",
+        statistics=True,
+    ),
+    Quantity(
+        "whirl_ratio",
+        "whirl_ratio",
+        "1",
+        "whirl ratio: mean angular speed of the orbit of the section about the hole axis "
+        "over Omega, at the station where it is largest in magnitude (> 0 forward, < 0 "
+        "backward whirl, 0 none)",
         statistics=True,
     ),
     Quantity(
@@ -217,7 +269,36 @@ SCALARS: tuple[Quantity, ...] = (
     Quantity("max_step", "max_step", "s", "largest accepted time step", "run", in_maps=False),
 )
 
+#: The step counters of a run (the kernel's names, :data:`drillsim.dynamics.records.RUN`):
+#: integers per realisation in the cell files, never in the maps.
+STEP_COUNTS: tuple[Quantity, ...] = tuple(
+    Quantity(name, name, "1", long_name, "run", in_maps=False)
+    for name, long_name in (
+        ("n_steps", "accepted time steps"),
+        ("n_iterations", "iterations of the step equations"),
+        ("n_tangents", "tangent rebuilds"),
+        ("n_factorisations", "inversions of the iteration matrix (new step size or tangent)"),
+        (
+            "n_restarts",
+            "accelerations re-derived from the equations of motion after a step rejected "
+            "for creating energy",
+        ),
+        ("rejected_contact", "steps rejected by the local error with a change of the contact set"),
+        (
+            "rejected_bit",
+            "steps rejected by the local error with the bit leaving or hitting the rock",
+        ),
+        ("rejected_error", "steps rejected by the local error, other"),
+        ("rejected_iteration", "steps rejected because the iteration did not converge"),
+        ("rejected_energy", "steps rejected because they created energy"),
+    )
+)
+
 BY_NAME = {q.name: q for q in SCALARS}
+
+#: The paper's three observables (eqs. 12, 23, 24): a NaN among them marks a failed run,
+#: the decisions, the Sobol' indices and the accuracy rule are about them.
+PAPER_OBSERVABLES: tuple[str, ...] = ("rop", "efficiency", "max_von_mises")
 
 #: The drilling indices (issue 20): reported with their Monte Carlo means and intervals.
 DRILLING_INDICES: tuple[str, ...] = (
@@ -225,6 +306,7 @@ DRILLING_INDICES: tuple[str, ...] = (
     "stuck_fraction",
     "off_rock_fraction",
     "lateral_velocity_rms",
+    "whirl_ratio",
     "mechanical_specific_energy",
 )
 

@@ -91,7 +91,8 @@ def optima_table(optima: Mapping[str, Any]) -> str:
                     _number(best["V0_m_per_h"]),
                     _number(best["Omega_rpm"]),
                     f"E[ROP] = {best['mean_rop_m_per_h']:.4g} m/h",
-                    f"[{best['mean_rop_low'] / M_PER_H:.4g}, {best['mean_rop_high'] / M_PER_H:.4g}] m/h",
+                    f"[{best['mean_rop_low'] / M_PER_H:.4g}, {best['mean_rop_high'] / M_PER_H:.4g}] m/h"
+                    + tables.interval_parts_text(optima, "mean_rop"),
                     f"P(UTS − max σ_VM ≥ 0) = {best['p_constraint']:.3f} "
                     f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}] "
                     f"(needs ≥ {1 - entry['p_risk']:g}): "
@@ -113,7 +114,7 @@ def optima_table(optima: Mapping[str, Any]) -> str:
                 _number(entry["V0_m_per_h"]),
                 _number(entry["Omega_rpm"]),
                 f"{entry['objective']} = {entry['value_display']:.4g} {unit}",
-                "–",
+                tables.numerical_text(entry) or "–",
                 f"UTS − max σ_VM = {entry['stress_margin'] / MPA:.1f} MPa"
                 + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
                 tables.decision_text(entry, entry["objective"])
@@ -391,9 +392,7 @@ def provenance_rst(config: Mapping[str, Any], provenance: Mapping[str, Any]) -> 
     )
     return (
         f"*Config:* {_escape(provenance.get('config files', 'config/config.yaml'))} "
-        f"(merged config sha256 {fingerprint[:12]}…): simulated 0–{simulation['t_final']} s, "
-        f"observables over the analysis window [{simulation['t_start']}, "
-        f"{simulation['t_final']}] s, "
+        f"(merged config sha256 {fingerprint[:12]}…): " + _window_text(simulation) + ", "
         f"Δt = {simulation['time_step']} s, {model['n_elements']} elements, "
         f"{basis['n_modes']} modes"
         + (
@@ -408,6 +407,21 @@ def provenance_rst(config: Mapping[str, Any], provenance: Mapping[str, Any]) -> 
         f"cell (design {uncertainty['design']}, seed {uncertainty['seed']}), "
         f"dispersions {dispersions}; confidence level "
         f"{100 * study['confidence']:g} %, P_risk = {study['p_risk']}.\n"
+    )
+
+
+def _window_text(simulation: Mapping[str, Any]) -> str:
+    """The analysis window of a study in words."""
+    if simulation["window"] == "stationary":
+        return (
+            f"observables over a sliding {simulation['window_length']} s window from "
+            f"{simulation['t_start']} s, each cell's ending where two successive windows "
+            f"agree within the accuracy rule (cap {simulation['t_final']} s), "
+            f"{simulation['window_weight']}-weighted"
+        )
+    return (
+        f"simulated 0–{simulation['t_final']} s, observables over the analysis window "
+        f"[{simulation['t_start']}, {simulation['t_final']}] s"
     )
 
 

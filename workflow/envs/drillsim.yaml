@@ -21,3 +21,6 @@ dependencies:
   - chaospy>=4.3
   - matplotlib>=3.8
   - pyyaml>=6
+  - jsonschema>=4
+  - pandas>=1.5
+  - docutils>=0.18

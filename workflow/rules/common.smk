@@ -15,7 +15,7 @@ import time
 from snakemake.exceptions import WorkflowError
 from snakemake_interface_executor_plugins.settings import DeploymentMethod
 
-from drillsim.pipeline import checks, damage, declarations, grids, jobs, verification
+from drillsim.pipeline import checks, damage, declarations, grids, homes, jobs, verification
 from drillsim.io import provenance
 from drillsim.config import ConfigError, validate_config
 
@@ -40,6 +40,12 @@ RESULTS = PLAN.results_dir
 LOGS = f"logs/{STUDY}"
 for _warning in checks.config_warnings(config):
     print(f"drillsim: warning: {_warning}", file=sys.stderr)
+# A new home beside one of the same physics (a config copied under another file name):
+# said once, by the main process (drillsim.pipeline.homes).
+if workflow.is_main_process:
+    _note = homes.new_home_note(config, STUDY)
+    if _note:
+        print(_note, file=sys.stderr)
 
 # Single-threaded BLAS/numba in every job: parallelism comes from running jobs side by
 # side (BENCHMARKS.md: threaded OpenBLAS is 7-10x slower on 2 shared cores).
@@ -136,6 +142,26 @@ def time_history_inputs(wildcards):
     return nominal_files([grids.Cell(*choice)])
 
 
+# The runs of a cell share the window its nominal run chose (simulation.window:
+# stationary): its blocks and verification runs read it from the nominal file.
+SHARED_WINDOW = jobs.shares_window(config)
+
+
+def cell_nominal(wildcards):
+    """The study's nominal file of the cell of a job's wildcards."""
+    return grids.nominal_path(grids.Cell.from_labels(wildcards.V0, wildcards.Omega), PLAN.cells_dir)
+
+
+def shared_window_input(wildcards):
+    """Input of a block job: the cell's nominal file when the cell's runs share its window."""
+    return [cell_nominal(wildcards)] if SHARED_WINDOW else []
+
+
+def shared_window_option(wildcards, input):
+    """The block job's option taking the window of the cell's nominal run, or none."""
+    return f"--window-from {input.window}" if SHARED_WINDOW else ""
+
+
 def block_range(wildcards):
     """START:STOP of the realisations of a block (depends on n_realizations only for the last)."""
     indices = PLAN.block_realizations(int(wildcards.block))
@@ -211,3 +237,34 @@ VERIFY_RANGE = verification.realization_range(config)
 
 def verification_model(wildcards):
     return verification.model_path(VERIFY_LEVELS[wildcards.level], RESULTS)
+
+
+def verification_inputs(wildcards):
+    """Inputs of the verification rule -- the level runs at the convergence cells and the optima's
+    (checkpoint answer_cells), the study's own runs there (not the maps: a config can be
+    verified with only its convergence cells simulated) and the optima's cells."""
+    answer_file = checkpoints.answer_cells.get().output[0]
+    answer = verification.read_answer_cells(answer_file)
+    cells = verification.verified_cells(PLAN, answer)
+    return {
+        "runs": verification.run_files(config, PLAN, answer),
+        "nominal": nominal_files([cell for cell, _ in cells]),
+        "blocks": [
+            grids.block_path(cell, k, PLAN.cells_dir)
+            for cell, stochastic in cells
+            if stochastic
+            for k in range(PLAN.n_blocks)
+        ],
+        "answer": answer_file,
+    }
+
+
+def verification_window_input(wildcards):
+    """The study cell's nominal file where a level's runs take its window."""
+    level = VERIFY_LEVELS[wildcards.level]
+    return [cell_nominal(wildcards)] if level.needs_study_nominal(SHARED_WINDOW) else []
+
+
+def verification_window_option(wildcards, input):
+    """The level's window options (drillsim.pipeline.verification.Level.window_option)."""
+    return VERIFY_LEVELS[wildcards.level].window_option(SHARED_WINDOW, str(input.window))

@@ -1,5 +1,6 @@
-# Efficiency, deterministic and robust optima (paper section 4) and the comparison with
-# the paper's reported numbers.
+# Efficiency, deterministic and robust optima (paper section 4), their intervals widened by
+# the numerical error the verification measured, and the comparison with the paper's
+# reported numbers.
 
 
 rule optimize:
@@ -7,7 +8,11 @@ rule optimize:
         deterministic=rules.aggregate.output.deterministic,
         statistics=rules.aggregate.output.statistics,
         stochastic=rules.aggregate.output.stochastic,
+        # The numerical error of every interval (drillsim.analysis.budget): the
+        # verification's totals at the convergence cells and the optima's.
+        verification=f"{RESULTS}/verification/verification.csv" if VERIFY_LEVELS else [],
     output:
+        intervals=f"{RESULTS}/maps/intervals.nc",
         json=f"{RESULTS}/optima.json",
         csv=f"{RESULTS}/optima.csv",
         md=f"{RESULTS}/optima.md",

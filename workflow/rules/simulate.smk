@@ -4,6 +4,8 @@
 # the simulation settings and physics source for every cell; the laws, seed, design and
 # the block's realisation range for a block -- never n_realizations (raising it only adds
 # blocks; the lhs design is the exception, see drillsim.pipeline.jobs.block_job_config).
+# With simulation.window: stationary a block runs over the window its cell's nominal run
+# chose (--window-from the nominal file, an input): every realisation of a cell shares it.
 # The command gets that config by path (.drillsim/jobs/<sha256>.yaml, written once per
 # content), so that a failed job's command line is one short line.
 # A block job integrates `threads` realisations at once (one per core, bit-identical
@@ -38,12 +40,14 @@ rule simulate_nominal:
 rule simulate_block:
     input:
         model=rules.model.output[0],
+        window=shared_window_input,
     output:
         f"{RESULTS}/cells/{CELL}/block~{{block}}.nc",
     params:
         config=BLOCK_CONFIG,
         config_file=job_config_file(BLOCK_CONFIG),
         realizations=block_range,
+        window=shared_window_option,
         source=PHYSICS_SOURCE,
     log:
         f"{LOGS}/cells/{CELL}/block~{{block}}.log",
@@ -58,4 +62,5 @@ rule simulate_block:
     shell:
         "drillsim cell {params.config_file} --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
-        " --realizations {params.realizations} --threads {threads} --out {output} > {log} 2>&1"
+        " --realizations {params.realizations} --threads {threads} {params.window}"
+        " --out {output} > {log} 2>&1"

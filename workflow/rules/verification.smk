@@ -1,12 +1,14 @@
 # Solution verification at the convergence cells (drillsim.pipeline.verification): the
 # nominal run and realisations 0..K-1 rerun at a finer step tolerance, a richer basis and
-# a coarser and a finer mesh, compared with the study's own runs by rule `verification`.
+# a coarser and a finer mesh, and over the window after the study's (the window check),
+# compared with the study's own runs by rule `verification`. With simulation.window:
+# stationary every level runs over the window the study cell's nominal run chose.
 # The levels' jobs are `drillsim model` and `drillsim cell` like the study's; each gets as
 # params exactly the config it runs (a change reruns only that level).
 
 
 wildcard_constraints:
-    level=r"(step|basis|mesh)~[0-9.e+-]+",
+    level=r"(step|basis|mesh|window)~[0-9.e+-]+",
 
 
 rule verification_model:
@@ -37,11 +39,13 @@ rule verification_model:
 rule verification_nominal:
     input:
         model=verification_model,
+        window=verification_window_input,
     output:
         f"{RESULTS}/verification/{{level}}/{CELL}/nominal.nc",
     params:
         config=lambda wildcards: VERIFY_NOMINAL_CONFIG[wildcards.level],
         config_file=lambda wildcards: job_config_file(VERIFY_NOMINAL_CONFIG[wildcards.level]),
+        window=verification_window_option,
         source=PHYSICS_SOURCE,
     log:
         f"{LOGS}/verification/{{level}}/{CELL}/nominal.log",
@@ -55,18 +59,21 @@ rule verification_nominal:
         CONDA_ENV
     shell:
         "drillsim cell {params.config_file} --model {input.model}"
-        " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm --out {output} > {log} 2>&1"
+        " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm {params.window}"
+        " --out {output} > {log} 2>&1"
 
 
 rule verification_realizations:
     input:
         model=verification_model,
+        window=verification_window_input,
     output:
         f"{RESULTS}/verification/{{level}}/{CELL}/realizations.nc",
     params:
         config=lambda wildcards: VERIFY_BLOCK_CONFIG[wildcards.level],
         config_file=lambda wildcards: job_config_file(VERIFY_BLOCK_CONFIG[wildcards.level]),
         realizations=VERIFY_RANGE,
+        window=verification_window_option,
         source=PHYSICS_SOURCE,
     log:
         f"{LOGS}/verification/{{level}}/{CELL}/realizations.log",
@@ -83,20 +90,38 @@ rule verification_realizations:
     shell:
         "drillsim cell {params.config_file} --model {input.model}"
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
-        " --realizations {params.realizations} --out {output} > {log} 2>&1"
+        " --realizations {params.realizations} {params.window} --out {output} > {log} 2>&1"
+
+
+# The optima's cells, found on the Monte Carlo maps: the verification's second pass reruns
+# them too, so that the numbers read as the answer are verified where they are.
+checkpoint answer_cells:
+    input:
+        deterministic=rules.aggregate.output.deterministic,
+        statistics=rules.aggregate.output.statistics,
+        stochastic=rules.aggregate.output.stochastic,
+    output:
+        f"{RESULTS}/{verification.ANSWER_CELLS}",
+    params:
+        config=script_config("answer_cells.py"),
+        source=script_source("answer_cells.py"),
+    log:
+        f"{LOGS}/answer_cells.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/answer_cells.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("post"),
+        runtime=fixed_runtime("post"),
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/answer_cells.py"
 
 
 rule verification:
     input:
-        runs=verification.run_files(config, PLAN),
-        # The study's own runs at the convergence cells (not the maps: the verification of
-        # a config runs with only its convergence cells simulated).
-        nominal=nominal_files(PLAN.convergence_cells),
-        blocks=[
-            grids.block_path(c, k, PLAN.cells_dir)
-            for c in PLAN.convergence_cells
-            for k in range(PLAN.n_blocks)
-        ],
+        unpack(verification_inputs),
     output:
         dataset=f"{RESULTS}/verification/verification.nc",
         table=f"{RESULTS}/verification/verification.csv",

@@ -15,9 +15,13 @@ with jobs.job_log(snakemake.log[0]):
         xr.open_dataset(snakemake.input.statistics) as statistics,
         xr.open_dataset(snakemake.input.stochastic) as stochastic,
     ):
+        stochastic = stochastic.load()
+        budget = tables.numerical_errors(snakemake.input.verification or None, plan.confidence)
+        intervals = tables.intervals_map(statistics.load(), stochastic, plan, budget)
         optima = tables.find_optima(
-            deterministic.load(), statistics.load(), plan, stochastic=stochastic.load()
+            deterministic.load(), intervals, plan, stochastic=stochastic, budget=budget
         )
+    atomic.write_dataset_atomic(intervals, snakemake.output.intervals)
     atomic.write_json_atomic(optima, snakemake.output.json)
     tables.write_table(
         tables.optima_rows(optima),

@@ -1,5 +1,6 @@
 """Snakemake script of rule `verification`: discretisation error estimates and verdicts at
-the convergence cells (drillsim.pipeline.verification, drillsim.analysis.verification)."""
+the convergence cells and the optima's (drillsim.pipeline.verification,
+drillsim.analysis.verification)."""
 
 from drillsim.io.atomic import write_dataset_atomic, write_text_atomic
 from drillsim.pipeline import aggregation, jobs, tables, verification
@@ -7,7 +8,8 @@ from drillsim.pipeline import aggregation, jobs, tables, verification
 with jobs.job_log(snakemake.log[0]):
     config = jobs.script_config(snakemake, "verification.py")
     stochastic = aggregation.stochastic_map(snakemake.input.blocks)
-    rows, level_rows = verification.verification_study(config, stochastic)
+    answer = verification.read_answer_cells(snakemake.input.answer)
+    rows, level_rows = verification.verification_study(config, stochastic, answer=answer)
     confidence = float(config["study"]["confidence"])
     dataset = verification.verification_dataset(rows, {"confidence": confidence})
     write_dataset_atomic(dataset, snakemake.output.dataset)

@@ -42,7 +42,12 @@ def describe(name: str, unit: str, factor: float, difference: float, low: float,
     interval = (
         "" if low == high else f" [{low / factor:.3g}, {high / factor:.3g}]"
     )  # fmt: skip
+    step = f"{resolution / factor:.3g}"
     return (
         f"{verdict}: {name} difference {difference / factor:.3g}{interval} {unit} "
-        f"against a resolution of {resolution / factor:.3g} {unit}"
+        f"against a resolution of {step} {_SINGULAR.get(unit, unit) if step == '1' else unit}"
     )
+
+
+#: The singular of the plural units (a resolution of 1 percentage point).
+_SINGULAR = {"percentage points": "percentage point"}

@@ -13,12 +13,14 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from drillsim.quantities import PAPER_OBSERVABLES
+
 #: Dimensions of a map's grid, in the order of its arrays.
 GRID_DIMS: tuple[str, str] = ("V0", "Omega")
 #: The extra dimension of the stochastic map.
 REALIZATION_DIM = "realization"
-#: Observables whose NaN marks a failed run.
-OBSERVABLES: tuple[str, ...] = ("rop", "efficiency", "max_von_mises")
+#: Observables whose NaN marks a failed run: the paper's three (drillsim.quantities).
+OBSERVABLES: tuple[str, ...] = PAPER_OBSERVABLES
 
 
 # --------------------------------------------------------------------------- validation
@@ -64,6 +66,9 @@ def grid_values(ds: xr.Dataset, name: str, dims: tuple[str, ...]) -> np.ndarray:
 def failed_realisations(ds: xr.Dataset) -> xr.DataArray:
     """Cells/realisations whose simulation failed: ``status`` ≠ 0 or a NaN observable.
 
+    The one definition of a failed run: the statistics, the optima, the convergence,
+    the verification and the figures' failed-run markers all use it.
+
     Parameters
     ----------
     ds : xarray.Dataset
@@ -96,9 +101,9 @@ def stress_margin(ds: xr.Dataset, uts: float) -> xr.DataArray:
     -------
     xarray.DataArray
         Margin in Pa, same dims as ``max_von_mises``; NaN where the simulation failed
-        (``status`` ≠ 0), so a failed run never looks feasible.
+        (:func:`failed_realisations`), so a failed run never looks feasible.
     """
     uts = check_uts(uts)
-    margin = (uts - ds["max_von_mises"]).where(ds["status"] == 0)
+    margin = (uts - ds["max_von_mises"]).where(~failed_realisations(ds))
     margin.attrs = {"units": "Pa", "long_name": "UTS minus maximum von Mises stress"}
     return margin.rename("stress_margin")

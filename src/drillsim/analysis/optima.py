@@ -48,6 +48,14 @@ _OBJECTIVE_UNITS: dict[str, tuple[str, str, float]] = {
 }
 
 
+class NoFeasibleCell(ValueError):
+    """No cell of the map meets the optimum's constraints: the problem has no solution.
+
+    A result to report (``"feasible": false`` in optima.json), unlike the other
+    ValueErrors of this module (an unknown objective, a malformed map), which are errors.
+    """
+
+
 # ------------------------------------------------------------------------ deterministic
 
 
@@ -88,8 +96,14 @@ class DeterministicOptimum:
     resolution : float
         The practical resolution of the objective, SI (:mod:`drillsim.analysis.decisions`).
     decision : str
-        ``decisive`` / ``not distinguishable`` (a nominal map has no Monte Carlo interval:
-        a difference of at least the resolution is decisive).
+        ``decisive`` / ``not distinguishable`` / ``not decisive`` (a nominal map has no
+        Monte Carlo interval: the difference's interval is its numerical error alone).
+    numerical_error : float
+        The objective's numerical error (95 %) at the optimum, SI (0: not estimated).
+    difference_low, difference_high : float
+        The difference's interval: ± the numerical errors of both cells.
+    stress_margin_numerical : float
+        The stress margin's numerical error at the optimum, Pa.
     """
 
     objective: str
@@ -109,6 +123,10 @@ class DeterministicOptimum:
     difference: float = math.nan
     resolution: float = 0.0
     decision: str = "not decisive"
+    numerical_error: float = 0.0
+    difference_low: float = math.nan
+    difference_high: float = math.nan
+    stress_margin_numerical: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python dict (for YAML/JSON output)."""
@@ -127,6 +145,7 @@ def deterministic_optimum(
     objective: str = "rop",
     enforce_stress_limit: bool = True,
     resolution: float = 0.0,
+    numerical=None,
 ) -> DeterministicOptimum:
     """Maximise a deterministic objective over the map (paper eqs. 23–24).
 
@@ -150,6 +169,9 @@ def deterministic_optimum(
     resolution : float
         Practical resolution of the objective (SI): a smaller lead over the runner-up is
         "not distinguishable".
+    numerical : drillsim.analysis.budget.NumericalError, optional
+        The numerical error of the nominal runs: the optimum's and the runner-up's widen
+        the difference's interval, which must lie above zero for a "decisive" lead.
 
     Returns
     -------
@@ -157,8 +179,10 @@ def deterministic_optimum(
 
     Raises
     ------
+    NoFeasibleCell
+        If no cell is feasible (a result, not an error of the caller).
     ValueError
-        If the map is malformed, has a ``realization`` dimension, or no cell is feasible.
+        If the objective is unknown, the map is malformed or has a ``realization`` dimension.
     """
     uts = check_uts(uts)
     if objective not in _OBJECTIVE_UNITS:
@@ -176,13 +200,19 @@ def deterministic_optimum(
     n_feasible = int(feasible_cells.sum())
     if n_feasible == 0:
         condition = "status 0 and UTS - max von Mises >= 0" if enforce_stress_limit else "status 0"
-        raise ValueError(f"ds: no feasible cell for objective {objective!r} (needs {condition})")
+        raise NoFeasibleCell(
+            f"ds: no feasible cell for objective {objective!r} (needs {condition})"
+        )
     values = grid_values(ds, objective, GRID_DIMS)
     i, j = _argmax_over(values, feasible_cells)
     others = feasible_cells.copy()
     others[i, j] = False
     runner = _argmax_over(values, others) if others.any() else None
     difference = float(values[i, j] - values[runner]) if runner else math.nan
+    u_opt = float(numerical.absolute(objective, values[i, j])) if numerical else 0.0
+    u_runner = float(numerical.absolute(objective, values[runner])) if numerical and runner else 0.0
+    low, high = difference - u_opt - u_runner, difference + u_opt + u_runner
+    stress = grid_values(ds, "max_von_mises", GRID_DIMS)[i, j]
     v0 = float(ds["V0"].values[i])
     omega = float(ds["Omega"].values[j])
     _, display_unit, display_factor = _OBJECTIVE_UNITS[objective]
@@ -203,7 +233,13 @@ def deterministic_optimum(
         runner_up_Omega_rpm=float(ds["Omega"].values[runner[1]]) / RPM if runner else math.nan,
         difference=difference,
         resolution=float(resolution),
-        decision=decisions.decision(difference, difference, difference, resolution),
+        decision=decisions.decision(difference, low, high, resolution),
+        numerical_error=u_opt,
+        difference_low=float(low),
+        difference_high=float(high),
+        stress_margin_numerical=float(numerical.absolute("max_von_mises", stress))
+        if numerical
+        else 0.0,
     )
 
 
@@ -325,6 +361,7 @@ def robust_optimum(
     samples: xr.Dataset | None = None,
     confidence: float = 0.95,
     resolution: float = 0.0,
+    numerical=None,
 ) -> RobustOptimum:
     """Maximise E[ROP] subject to P(UTS − max σ_VM ≥ 0) ≥ 1 − P_risk (paper eq. 27).
 
@@ -346,6 +383,10 @@ def robust_optimum(
     resolution : float
         Practical rop resolution, m/s: a smaller lead over the runner-up is "not
         distinguishable".
+    numerical : drillsim.analysis.budget.NumericalError, optional
+        The numerical error of the Monte Carlo means: the paired difference's interval
+        is widened by both cells' (``stats`` carries it in its bounds already,
+        :func:`drillsim.analysis.budget.with_numerical_error`).
 
     Returns
     -------
@@ -353,8 +394,10 @@ def robust_optimum(
 
     Raises
     ------
+    NoFeasibleCell
+        If no cell is feasible.
     ValueError
-        If ``p_risk`` is out of range, ``stats`` is malformed or no cell is feasible.
+        If ``p_risk`` is out of range or ``stats`` is malformed.
     """
     if not 0.0 < p_risk < 1.0:
         raise ValueError(f"p_risk: must be in (0, 1), got {p_risk}")
@@ -367,7 +410,7 @@ def robust_optimum(
         feasible = np.isfinite(mean_rop) & (p_constraint >= 1.0 - p_risk - 1e-12)
     n_feasible = int(feasible.sum())
     if n_feasible == 0:
-        raise ValueError(
+        raise NoFeasibleCell(
             f"stats: no cell satisfies P(UTS - max von Mises >= 0) >= 1 - p_risk = {1.0 - p_risk:g}"
         )
     best = _argmax_over(mean_rop, feasible)
@@ -386,6 +429,12 @@ def robust_optimum(
         difference = low = high = math.nan
     elif paired is not None:
         difference, low, high = paired["mean"], paired["low"], paired["high"]
+        if numerical is not None:
+            u = float(numerical.absolute("rop", optimum.mean_rop)) + float(
+                numerical.absolute("rop", runner_up.mean_rop)
+            )
+            low, high = low - u, high + u
+            paired_decisive = bool(low > 0.0)
     else:
         difference = optimum.mean_rop - runner_up.mean_rop
         low = optimum.mean_rop_low - runner_up.mean_rop_high

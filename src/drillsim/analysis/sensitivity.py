@@ -39,16 +39,14 @@ import numpy as np
 
 from drillsim.analysis.pce import NotFittable, marginals, select_pce
 from drillsim.config import config_section, schema_default
+from drillsim.quantities import BY_NAME, PAPER_OBSERVABLES
 
-#: Observables of the stochastic map whose indices are computed, and their SI units.
-OBSERVABLES: dict[str, str] = {"rop": "m s-1", "efficiency": "1", "max_von_mises": "Pa"}
+#: Observables of the stochastic map whose indices are computed (the paper's three), and
+#: their SI units (drillsim.quantities).
+OBSERVABLES: dict[str, str] = {name: BY_NAME[name].units for name in PAPER_OBSERVABLES}
 
-#: Long names of the observables (NetCDF, figures).
-OBSERVABLE_NAMES: dict[str, str] = {
-    "rop": "rate of penetration",
-    "efficiency": "drilling efficiency",
-    "max_von_mises": "maximum von Mises stress",
-}
+#: Short names of the observables (NetCDF long names, figures).
+OBSERVABLE_NAMES: dict[str, str] = {name: BY_NAME[name].label for name in PAPER_OBSERVABLES}
 
 #: Per-realisation variables of the stochastic map holding each parameter's draw.
 PARAMETER_VARIABLES: dict[str, str] = {"alpha": "alpha_br", "gamma": "gamma_br", "mu": "mu_br"}

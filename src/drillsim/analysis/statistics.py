@@ -44,10 +44,6 @@ def _check_confidence(confidence: float) -> float:
     return float(confidence)
 
 
-def _two_sided_normal_quantile(confidence: float) -> float:
-    return float(scipy.stats.norm.ppf(0.5 + 0.5 * confidence))
-
-
 def mean_with_interval(samples: Any, confidence: float = 0.95, axis: int = -1) -> MeanInterval:
     """Sample mean with a Student-t confidence interval, NaNs excluded.
 
@@ -101,10 +97,27 @@ def _check_counts(successes: Any, n: Any) -> tuple[np.ndarray, np.ndarray]:
     return successes.astype(float), n.astype(float)
 
 
+def _proportion_interval(successes: Any, n: Any, confidence: float, method: str):
+    """scipy's interval of a binomial probability (:func:`scipy.stats.binomtest`'s
+    ``proportion_ci``), element by element; NaN where n = 0."""
+    confidence = _check_confidence(confidence)
+    successes, n = _check_counts(successes, n)
+    successes, n = np.broadcast_arrays(successes.astype(np.int64), n.astype(np.int64))
+    low, high = np.full(n.shape, np.nan), np.full(n.shape, np.nan)
+    for index in np.ndindex(n.shape):
+        if n[index] > 0:
+            ci = scipy.stats.binomtest(int(successes[index]), int(n[index])).proportion_ci(
+                confidence_level=confidence, method=method
+            )
+            low[index], high[index] = ci.low, ci.high
+    return low, high
+
+
 def wilson_interval(
     successes: Any, n: Any, confidence: float = 0.95
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Wilson score interval for a binomial probability.
+    """Wilson score interval for a binomial probability (scipy's, without continuity
+    correction).
 
     With ``p̂ = x/n`` and ``z`` the two-sided normal quantile,
     ``centre = (p̂ + z²/2n)/(1 + z²/n)``,
@@ -125,25 +138,13 @@ def wilson_interval(
     low, high : numpy.ndarray
         Interval bounds, dimensionless, in [0, 1].
     """
-    confidence = _check_confidence(confidence)
-    successes, n = _check_counts(successes, n)
-    z = _two_sided_normal_quantile(confidence)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        proportion = successes / n
-        denominator = 1.0 + z**2 / n
-        centre = (proportion + z**2 / (2.0 * n)) / denominator
-        half_width = (
-            z / denominator * np.sqrt(proportion * (1.0 - proportion) / n + z**2 / (4.0 * n**2))
-        )
-    low = np.where(n > 0, np.clip(centre - half_width, 0.0, 1.0), np.nan)
-    high = np.where(n > 0, np.clip(centre + half_width, 0.0, 1.0), np.nan)
-    return low, high
+    return _proportion_interval(successes, n, confidence, "wilson")
 
 
 def clopper_pearson_interval(
     successes: Any, n: Any, confidence: float = 0.95
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Clopper–Pearson ("exact") interval for a binomial probability.
+    """Clopper–Pearson ("exact") interval for a binomial probability (scipy's).
 
     ``low = B⁻¹(α/2; x, n − x + 1)`` (0 when x = 0) and
     ``high = B⁻¹(1 − α/2; x + 1, n − x)`` (1 when x = n), with α = 1 − confidence and
@@ -161,15 +162,7 @@ def clopper_pearson_interval(
     low, high : numpy.ndarray
         Interval bounds, dimensionless, in [0, 1]; NaN where n = 0.
     """
-    confidence = _check_confidence(confidence)
-    successes, n = _check_counts(successes, n)
-    tail = 0.5 * (1.0 - confidence)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        low = scipy.stats.beta.ppf(tail, successes, n - successes + 1.0)
-        high = scipy.stats.beta.ppf(1.0 - tail, successes + 1.0, n - successes)
-    low = np.where(successes == 0, 0.0, low)
-    high = np.where(successes == n, 1.0, high)
-    return np.where(n > 0, low, np.nan), np.where(n > 0, high, np.nan)
+    return _proportion_interval(successes, n, confidence, "exact")
 
 
 def constraint_met(max_von_mises: Any, uts: float, status: Any = None) -> np.ndarray:

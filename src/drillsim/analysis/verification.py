@@ -8,9 +8,10 @@ discretisation error. Realisations are compared in pairs (realisation i at both 
 so that a regime whose trajectories diverge (chaos through impacts) is compared through
 the mean of the paired differences and its standard error — statistics, not trajectories.
 
-The accuracy rule of the study: the error of the Monte Carlo mean of rop, efficiency and
-max σ_VM must be at most ``rel_tol`` of its value *and* at most ``half_width_fraction`` of
-the half-width of the study's confidence interval on that mean. :func:`verdict` says
+The accuracy rule of the study (:class:`drillsim.config.accuracy.AccuracyRule`): the error
+of the Monte Carlo mean of rop, efficiency and max σ_VM must be at most
+min(rel_tol·|value|, max(half_width_fraction·(95 % Monte Carlo half-width), ½·the study's
+resolution of it)). :func:`verdict` says
 ``converged`` when the error, widened by its own interval, is below that threshold,
 ``not converged`` when even its lower bound is above it, and ``unresolved`` otherwise
 (too few realisations to tell).
@@ -65,17 +66,6 @@ def half_width(samples, confidence: float = 0.95) -> float:
     """Half-width of the Student-t interval on the mean of ``samples`` (NaNs excluded)."""
     interval = mean_with_interval(np.asarray(samples, dtype=float), confidence)
     return float(0.5 * (interval.high - interval.low))
-
-
-def threshold(value: float, mc_half_width: float, rel_tol: float, fraction: float) -> float:
-    """The accuracy rule's bound on the error: min(rel_tol·|value|, fraction·half-width).
-
-    A missing half-width (a single realisation) leaves the relative bound alone.
-    """
-    bounds = [rel_tol * abs(value)]
-    if math.isfinite(mc_half_width):
-        bounds.append(fraction * mc_half_width)
-    return float(min(bounds))
 
 
 def verdict(difference: Difference, bound: float, confidence: float = 0.95) -> str:

@@ -10,6 +10,7 @@ simulation.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import numpy as np
 
@@ -52,6 +53,18 @@ def configure(parser: argparse.ArgumentParser) -> None:
         help="run realisations START .. STOP-1; default (and without --block): "
         "the nominal bit-rock parameters",
     )
+    parser.add_argument(
+        "--window-from",
+        metavar="NOMINAL.nc",
+        help="run over the analysis window that this nominal cell file's run chose "
+        "(simulation.window: stationary): the realisations of a cell share it",
+    )
+    parser.add_argument(
+        "--later-window",
+        action="store_true",
+        help="with --window-from: the window of the same length right after it "
+        "(the verification's window check)",
+    )
     add_out_argument(parser)
     parser.add_argument("--progress", action="store_true", help="progress bar on stderr")
     parser.add_argument(
@@ -73,6 +86,8 @@ def cell_command(
     realizations: str | None = None,
     progress: bool = False,
     threads: int = 1,
+    window_from: str | None = None,
+    later_window: bool = False,
 ) -> str:
     """Run one cell from a config file, write it atomically and say what was done.
 
@@ -95,6 +110,9 @@ def cell_command(
         Progress bar on stderr.
     threads : int
         Realisations integrated at once.
+    window_from, later_window
+        The cell's analysis window from its nominal file, or the one after it
+        (:func:`drillsim.uq.montecarlo.write_cell`).
 
     Returns
     -------
@@ -119,6 +137,8 @@ def cell_command(
         realizations=realizations,
         progress=progress,
         threads=threads,
+        window_from=window_from,
+        later_window=later_window,
     )
     return cell_summary(out, drive_velocity, drive_speed, cell, time.perf_counter() - started)
 
@@ -151,6 +171,10 @@ def run(args: argparse.Namespace) -> int:
 
     warn_far_speeds(parse_speed(args.V0, "V0"), parse_speed(args.Omega, "Omega"))
     check_model_file(args.model)
+    if args.later_window and args.window_from is None:
+        raise ValueError("--later-window: needs --window-from NOMINAL.nc")
+    if args.window_from is not None and not Path(args.window_from).is_file():
+        raise ValueError(f"--window-from: no such file: {args.window_from}")
     print(
         cell_command(
             args.config,
@@ -162,6 +186,8 @@ def run(args: argparse.Namespace) -> int:
             realizations=args.realizations,
             progress=args.progress,
             threads=args.threads,
+            window_from=args.window_from,
+            later_window=args.later_window,
         )
     )
     return 0

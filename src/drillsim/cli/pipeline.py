@@ -9,7 +9,21 @@ from collections.abc import Sequence
 from drillsim.cli.arguments import print_error
 from drillsim.config import ConfigError, load_config
 
-_CONFIRM_CORE_HOURS = 2.0  # drillsim.pipeline.estimate.CONFIRM_CORE_HOURS
+#: Snakemake options that do something else than run the workflow's jobs (a report, a
+#: listing, the lock, the metadata): no estimate is made for them, and ``--summary`` (which
+#: the estimate asks for) is not run with them (``--report`` would write the report).
+NOT_A_RUN = frozenset(
+    {
+        "--report", "--unlock", "--lint", "--dag", "--rulegraph", "--filegraph", "--d3dag",
+        "--summary", "-S", "--detailed-summary", "-D", "--list-rules", "--list", "-l",
+        "--list-target-rules", "--lt", "--list-changes", "--lc", "--list-input-changes",
+        "--li", "--list-params-changes", "--lp", "--list-code-changes", "--list-untracked",
+        "--lu", "--archive", "--cleanup-metadata", "--cm", "--cleanup-shadow", "--touch",
+        "-t", "--delete-all-output", "--delete-temp-output", "--containerize",
+        "--export-cwl", "--generate-unit-tests", "--conda-create-envs-only",
+        "--conda-cleanup-envs", "--print-compilation", "--version", "-v", "--help", "-h",
+    }
+)  # fmt: skip
 
 #: The one line ``drillsim pipeline`` prints (exit status 1) where Snakemake is not installed:
 #: it is the ``workflow`` extra, not a dependency of the library (pyproject.toml).
@@ -23,7 +37,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
         nargs=argparse.REMAINDER,
         metavar="ARGS",
         help="arguments of snakemake, e.g. --cores 2 all --configfile config/tiny.yaml; "
-        "--estimate prints the jobs, core-hours and wall time of the study and exits; "
+        "--estimate prints the jobs, core-hours and wall time of what the run would run "
+        "(Snakemake's plan: what is up to date is not counted) and exits; "
         "--yes skips the confirmation asked above 2 core-hours from a terminal",
     )
 
@@ -60,17 +75,28 @@ def check_configfiles(args: Sequence[str]) -> None:
 
 
 def _pipeline_estimate(snakemake_args: Sequence[str]):
-    """The cost of the study these snakemake arguments run (config/config.yaml overlaid by
-    their --configfile files, --cores cores)."""
+    """The cost of the jobs these snakemake arguments will run (config/config.yaml
+    overlaid by their --configfile files, --cores cores).
+
+    What Snakemake plans to (re)make comes from ``python -m snakemake --summary ARGS``
+    (its own decision: missing and older outputs, changed params and code, damaged files
+    the Snakefile removed, whose lines are passed on); without Snakemake, or when that
+    fails, every job of the study is counted, from scratch.
+    """
+    import importlib.util
     import os
+    import subprocess
     from pathlib import Path
 
     from drillsim.config import validate_config
-    from drillsim.pipeline.estimate import estimate
+    from drillsim.pipeline.estimate import estimate, pending_outputs
+    from drillsim.pipeline.grids import study_name
 
     files = [p for p in [Path("config/config.yaml")] if p.is_file()]
     files += [Path(p) for p in configfile_arguments(snakemake_args)]
     config = validate_config(load_config(*files)) if files else validate_config({})
+    # The study's home as the Snakefile names it (common.smk): from the --configfile files.
+    config["study"]["name"] = study_name(config, configfile_arguments(snakemake_args))
     cores = 1
     for k, arg in enumerate(snakemake_args):
         value = None
@@ -80,7 +106,23 @@ def _pipeline_estimate(snakemake_args: Sequence[str]):
             value = arg.split("=", 1)[1]
         if value is not None:
             cores = os.cpu_count() or 1 if value == "all" else int(value)
-    return estimate(config, cores)
+    pending = None
+    if importlib.util.find_spec("snakemake") is not None:
+        summary = subprocess.run(
+            [sys.executable, "-m", "snakemake", "--summary", *snakemake_args],
+            capture_output=True,
+            text=True,
+            stdin=subprocess.DEVNULL,
+        )
+        for line in summary.stderr.splitlines():
+            if line.startswith("drillsim: damaged"):
+                print(line, file=sys.stderr)
+        if summary.returncode == 0:
+            try:
+                pending = pending_outputs(summary.stdout)
+            except ValueError:
+                pending = None
+    return estimate(config, cores, pending)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -99,18 +141,21 @@ def run(args: argparse.Namespace) -> int:
     confirmed = "--yes" in snakemake_args
     snakemake_args = [a for a in snakemake_args if a not in ("--estimate", "--yes")]
     check_configfiles(snakemake_args)
-    cost = _pipeline_estimate(snakemake_args)
-    if only_estimate:
-        print(cost.line())
-        return 0
-    if importlib.util.find_spec("snakemake") is None:
+    if not only_estimate and importlib.util.find_spec("snakemake") is None:
         return print_error(NEEDS_SNAKEMAKE, 1)
-    print(f"drillsim: {cost.line()}", file=sys.stderr)
-    dry = bool({"-n", "--dry-run", "--dryrun"} & set(snakemake_args))
-    if cost.core_hours > _CONFIRM_CORE_HOURS and not (confirmed or dry) and sys.stdin.isatty():
-        answer = input(f"drillsim: about {cost.core_hours:.2g} core-hours: go on? [y/N] ")
-        if answer.strip().lower() not in ("y", "yes"):
-            return print_error("not started (answer y, or pass --yes)", 1)
+    if only_estimate or not NOT_A_RUN & {a.split("=", 1)[0] for a in snakemake_args}:
+        from drillsim.pipeline.estimate import CONFIRM_CORE_HOURS
+
+        cost = _pipeline_estimate(snakemake_args)
+        if only_estimate:
+            print(cost.line())
+            return 0
+        print(f"drillsim: {cost.line()}", file=sys.stderr)
+        dry = bool({"-n", "--dry-run", "--dryrun"} & set(snakemake_args))
+        if cost.core_hours > CONFIRM_CORE_HOURS and not (confirmed or dry) and sys.stdin.isatty():
+            answer = input(f"drillsim: about {cost.core_hours:.2g} core-hours: go on? [y/N] ")
+            if answer.strip().lower() not in ("y", "yes"):
+                return print_error("not started (answer y, or pass --yes)", 1)
     sys.stdout.flush()
     sys.stderr.flush()
     os.execv(sys.executable, [sys.executable, "-m", "snakemake", *snakemake_args])

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from drillsim import quantities
 from drillsim.cli.arguments import (
     add_config_argument,
     check_model_file,
@@ -16,7 +17,7 @@ from drillsim.cli.arguments import (
     warn_far_speeds,
 )
 from drillsim.config import ConfigError, SimulationSettings, load_config
-from drillsim.units import KN, M_PER_H, MPA, RPM
+from drillsim.units import M_PER_H, RPM
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -109,66 +110,79 @@ def _model(args: argparse.Namespace, parameters):
     return model
 
 
+#: Units of the entries of :func:`simulation_scalars` that are not quantities.
+_OTHER_UNITS = {
+    "V0": "m s-1",
+    "Omega": "rad s-1",
+    "relative_energy_residual": "1",
+    "t_start": "s",
+    "t_final": "s",
+    "wall_time": "s",
+}
+
+
 def simulation_scalars(result, drive_velocity: float, drive_speed: float) -> dict[str, Any]:
-    """The scalar observables of a one-realisation run, SI, by name (the ``--json`` output).
+    """The scalars of a one-realisation run by the names of the cell files, SI (the
+    ``--json`` output): every per-realisation scalar of :data:`drillsim.quantities.SCALARS`,
+    the step counters of :data:`~drillsim.quantities.STEP_COUNTS`, and ``units``.
 
     ``result`` is a :class:`drillsim.dynamics.simulate.SimulationResult`.
     """
-    return {
-        "V0_m_per_s": drive_velocity,
-        "Omega_rad_per_s": drive_speed,
+    out: dict[str, Any] = {
+        "V0": drive_velocity,
+        "Omega": drive_speed,
         "status": int(result.status[0]),
         "failure_reason": result.failure_reason[0],
-        "rop_m_per_s": float(result.rop[0]),
-        "rop_m_per_h": float(result.rop[0] / M_PER_H),
-        "efficiency": float(result.efficiency[0]),
-        "max_von_mises_pa": float(result.max_von_mises[0]),
-        "max_von_mises_x_m": float(result.max_von_mises_position[0]),
-        "max_von_mises_t_s": float(result.max_von_mises_time[0]),
-        "off_rock_fraction": float(result.off_rock_fraction[0]),
-        "energy_residual_relative": float(result.relative_energy_residual[0]),
-        "n_impacts": float(result.n_impacts[0]),
-        "max_contact_force_n": float(result.max_contact_force[0]),
-        "max_line_load_n_per_m": float(result.max_line_load[0]),
-        "max_wall_force_n": float(result.max_wall_force[0]),
-        "mean_wall_force_n": float(result.mean_wall_force[0]),
-        "t_start_s": result.t_start,
-        "t_final_s": result.t_final,
-        "t_reached_s": float(result.t_reached[0]),
-        "n_steps": int(result.step_counts["n_steps"][0]),
-        "min_step_s": float(result.min_step[0]),
-        "max_step_s": float(result.max_step[0]),
-        "rejected_steps": {
-            k: int(v[0]) for k, v in result.step_counts.items() if k.startswith("rejected")
-        },
-        "wall_time_s": result.wall_time,
     }
+    out.update({q.name: float(getattr(result, q.attribute)[0]) for q in quantities.SCALARS})
+    out.update(
+        relative_energy_residual=float(result.relative_energy_residual[0]),
+        t_start=result.t_start,
+        t_final=result.t_final,
+        step_counts={q.name: int(result.step_counts[q.name][0]) for q in quantities.STEP_COUNTS},
+        wall_time=result.wall_time,
+    )
+    out["units"] = {q.name: q.units for q in quantities.SCALARS} | _OTHER_UNITS
+    return out
+
+
+def _shown(scalars: dict[str, Any], name: str, digits: str = ".3g") -> str:
+    """A quantity of :func:`simulation_scalars` in its display unit (``91.2 MPa``)."""
+    q = quantities.BY_NAME[name]
+    value = scalars[name] / q.factor if q.display else scalars[name]
+    return f"{value:{digits}}" + (f" {q.display}" if q.display else "")
 
 
 def summary_lines(scalars: dict[str, Any], out: str | None = None) -> list[str]:
-    """The printed summary of :func:`simulation_scalars` (m/h, rpm, MPa, kN)."""
+    """The printed summary of :func:`simulation_scalars` (the quantities' display units)."""
     s = scalars
     outcome = "ok" if s["status"] == 0 else "FAILED: " + s["failure_reason"]
+    counts = s["step_counts"]
     rejected = ", ".join(
-        f"{k.removeprefix('rejected_')} {v}" for k, v in s["rejected_steps"].items()
+        f"{k.removeprefix('rejected_')} {v}" for k, v in counts.items() if k.startswith("rejected")
     )
     return [
-        f"V0 = {s['V0_m_per_s'] / M_PER_H:.4g} m/h, Omega = {s['Omega_rad_per_s'] / RPM:.4g} rpm, "
-        f"window [{s['t_start_s']:g}, {s['t_final_s']:g}] s, {outcome}",
-        f"  rate of penetration  {s['rop_m_per_h']:.4f} m/h ({s['rop_m_per_s']:.6g} m/s)",
+        f"V0 = {s['V0'] / M_PER_H:.4g} m/h, Omega = {s['Omega'] / RPM:.4g} rpm, "
+        f"window [{s['t_start']:g}, {s['t_final']:g}] s, {outcome}",
+        f"  rate of penetration  {_shown(s, 'rop', '.4f')} ({s['rop']:.6g} m/s)",
         f"  efficiency           {s['efficiency']:.4f}",
-        f"  max von Mises stress {s['max_von_mises_pa'] / MPA:.3f} MPa at "
-        f"x = {s['max_von_mises_x_m']:.2f} m, t = {s['max_von_mises_t_s']:.4f} s",
+        f"  max von Mises stress {_shown(s, 'max_von_mises', '.3f')} at "
+        f"x = {s['max_von_mises_x']:.2f} m, t = {s['max_von_mises_t']:.4f} s",
         f"  bit off the rock     {100 * s['off_rock_fraction']:.2f} % of the window",
-        f"  energy audit         residual {s['energy_residual_relative']:.2e} of the input work",
+        f"  stick-slip           severity (max - min bit speed)/2 Omega "
+        f"{s['stick_slip_severity']:.3f}; stuck {100 * s['stuck_fraction']:.2f} % of the window",
+        f"  lateral vibration    RMS lateral speed {_shown(s, 'lateral_velocity_rms')}; "
+        f"whirl ratio {s['whirl_ratio']:.3g} (orbit speed / Omega; < 0 backward)",
+        f"  specific energy      {_shown(s, 'mechanical_specific_energy')} (Teale's "
+        "mechanical specific energy)",
+        f"  energy audit         residual {s['relative_energy_residual']:.2e} of the input work",
         f"  wall impacts         {s['n_impacts']:.0f}; largest line load "
-        f"{s['max_line_load_n_per_m'] / KN:.2f} kN/m (one node: "
-        f"{s['max_contact_force_n'] / KN:.1f} kN); total wall force mean "
-        f"{s['mean_wall_force_n'] / KN:.1f} kN, largest "
-        f"{s['max_wall_force_n'] / KN:.1f} kN",
-        f"  time steps           {s['n_steps']} accepted "
-        f"({s['min_step_s']:.2g}-{s['max_step_s']:.2g} s), rejected: {rejected}",
-        f"  wall time            {s['wall_time_s']:.1f} s" + (f"; wrote {out}" if out else ""),
+        f"{_shown(s, 'max_line_load', '.2f')} (one node: "
+        f"{_shown(s, 'max_contact_force', '.1f')}); total wall force mean "
+        f"{_shown(s, 'mean_wall_force', '.1f')}, largest {_shown(s, 'max_wall_force', '.1f')}",
+        f"  time steps           {counts['n_steps']} accepted "
+        f"({s['min_step']:.2g}-{s['max_step']:.2g} s), rejected: {rejected}",
+        f"  wall time            {s['wall_time']:.1f} s" + (f"; wrote {out}" if out else ""),
     ]
 
 

@@ -28,11 +28,28 @@ class SimulationSettings:
         End of the simulation and of the analysis window t_f, s (the simulation starts at
         t = 0). The default, 2 s, is the pipeline's default study's; the paper's 10 s is
         config/paper.yaml's.
+    window : str
+        ``"fixed"``: the analysis window is [t_start, t_final]. ``"stationary"``: the window
+        slides by ``window_length`` from ``t_start`` and the run ends at the first segment
+        boundary where the last two windows agree within the accuracy rule, ``t_final``
+        being the cap (:mod:`drillsim.dynamics.segments`;
+        docs/model.md#windows-that-reach-stationarity-simulationwindow-window_length).
+    window_weight : str
+        ``"uniform"``: the time means over the window (rop, efficiency, the drilling
+        indices) are plain means, as the paper's eqs. 12–14 and 23; ``"hann"``: weighted by
+        sin²(π (t − a)/T) over the window [a, a + T], the same long-time mean without the
+        leakage of a window holding a non-integer number of stick-slip cycles
+        (docs/model.md#windows-that-reach-stationarity-simulationwindow-window_length). Maxima are not weighted.
+    window_length : float
+        s: the sliding window's length (``stationary``) and that of the segments of the
+        stationarity test from ``t_start`` (both; 0: no test, only with ``fixed``). A
+        multiple of the output interval; with ``stationary``, t_final − t_start is a
+        multiple of it, at least two.
     t_start : float
         Start of the analysis window, s (0 ≤ t_start < t_f): rop, efficiency, the largest
         stress and contact forces, impacts and the drilling indices are taken over
         [t_start, t_f], leaving the start-up transient out
-        (docs/model.md#analysis-window-simulationt_start); the energy audit covers the whole
+        (docs/model.md#windows-that-reach-stationarity-simulationwindow-window_length); the energy audit covers the whole
         simulation.
     time_step : float
         Newmark time step Δt, s: the step of ``step_control: fixed``, the first step of
@@ -72,6 +89,10 @@ class SimulationSettings:
         The bit counts as stuck while it turns slower than this fraction of Ω (the
         fraction of time stuck, a drilling index;
         docs/model.md#observables-mechanicsobservablespy-dynamicsresultpy).
+    whirl_offset : float
+        The orbit angle of a station counts for the whirl ratio (a drilling index) while
+        the section is at least this fraction of the gap off the hole axis
+        (:mod:`drillsim.dynamics.whirl`).
     stress_points : str
         Where the largest von Mises stress is sought: ``"recovered"`` (element centres and
         nodes, nodal strains recovered from the centres: second-order in the mesh at the
@@ -88,6 +109,9 @@ class SimulationSettings:
 
     t_final: float = schema_default("simulation.t_final")
     t_start: float = schema_default("simulation.t_start")
+    window: str = schema_default("simulation.window")
+    window_weight: str = schema_default("simulation.window_weight")
+    window_length: float = schema_default("simulation.window_length")
     time_step: float = schema_default("simulation.time_step")
     step_control: str = schema_default("simulation.step_control")
     max_time_step: float = schema_default("simulation.max_time_step")
@@ -103,6 +127,7 @@ class SimulationSettings:
     stations: tuple[float, ...] = schema_default("simulation.stations")
     stress_points: str = schema_default("simulation.stress_points")
     stick_threshold: float = schema_default("simulation.stick_threshold")
+    whirl_offset: float = schema_default("simulation.whirl_offset")
     initial_velocity: str = schema_default("simulation.initial_velocity")
     drive_ramp_time: float = schema_default("simulation.drive_ramp_time")
 
@@ -144,7 +169,46 @@ class SimulationSettings:
                 f"{prefix}.time_step: must not exceed {prefix}.t_final "
                 f"({settings.t_final}), got {settings.time_step}"
             )
+        _check_window(settings, prefix)
         return settings
+
+    @property
+    def output_interval(self) -> float:
+        """The output grid's spacing, ``output_stride`` × ``time_step``, s."""
+        return self.output_stride * self.time_step
 
     def to_dict(self) -> dict[str, Any]:
         return to_plain(self)
+
+
+def _multiple(value: float, unit: float) -> bool:
+    """Whether value is a whole multiple of unit (to 1e-6 of a unit)."""
+    return abs(value / unit - round(value / unit)) <= 1e-6
+
+
+def _check_window(settings: SimulationSettings, prefix: str) -> None:
+    """The stationarity test's segments lie on the output grid and fit the simulation."""
+    length = settings.window_length
+    if settings.window == "stationary" and length <= 0:
+        raise ConfigError(
+            f"{prefix}.window_length: must be > 0 with window: stationary (the length of the "
+            f"sliding window), got {length}"
+        )
+    if length <= 0:
+        return
+    interval = settings.output_interval
+    for key, value in (("window_length", length), ("t_start", settings.t_start)):
+        if not _multiple(value, interval):
+            raise ConfigError(
+                f"{prefix}.{key}: must be a multiple of the output interval output_stride x "
+                f"time_step = {interval:g} s with a window_length, got {value:g}"
+            )
+    span = settings.t_final - settings.t_start
+    if settings.window == "stationary" and not (
+        _multiple(span, length) and span >= 2 * length - 1e-9
+    ):
+        raise ConfigError(
+            f"{prefix}.t_final: t_final - t_start must be a multiple of window_length "
+            f"({length:g} s), at least two, with window: stationary (the cap of the sliding "
+            f"window), got {span:g} s"
+        )

@@ -24,6 +24,7 @@ from drillsim.dynamics.records import (
     LOCAL_ERROR,
     N_RECORD,
     R_FIRST_ENERGY,
+    R_IMPACTS,
     R_MAX_BIT_SPEED,
     R_MAX_CONTACT_FORCE,
     R_MAX_LINE_LOAD,
@@ -36,11 +37,13 @@ from drillsim.dynamics.records import (
     R_REJ_ENERGY,
     R_REJ_ERROR,
     R_REJ_ITERATION,
+    R_STATIONARY,
     R_STEPS,
     R_STRESS,
     R_STRESS_POINT,
     R_STRESS_TIME,
     R_WINDOW_ENERGY,
+    R_WINDOW_START,
     REC_BIT_SPEED,
     REC_BIT_VELOCITY,
     REC_ENERGY,
@@ -51,6 +54,13 @@ from drillsim.dynamics.records import (
     record,
     store,
     wall_load,
+)
+from drillsim.dynamics.segments import (
+    SG_STRESS,
+    segment_accumulates,
+    segment_begins,
+    segment_state,
+    window_weight,
 )
 from drillsim.dynamics.step import N_TANGENT_STATE, T_MATRIX_DT, T_SINCE
 from drillsim.dynamics.system import (
@@ -79,7 +89,8 @@ from drillsim.mechanics.observables import running_max_von_mises
     LS_RATES_N,  # its integrands
     LS_REC,  # record of the step's end
     LS_RATES_END,  # its integrands
-) = range(9)
+    LS_SEGMENT,  # the stationarity test's segment (segments.SG_*)
+) = range(10)
 # Entries of the work arrays (ls[LS_WORK][k]).
 W_QP, W_Q, W_QD, W_QDD, W_FORCE, W_NORMAL, W_SCALARS, W_REDUCED = range(8)
 
@@ -102,16 +113,21 @@ def tangent_arrays(m, n_nodes, tangent_refresh):
 
 
 @numba.njit(cache=True)
-def keep_stress(system, control, q_total, t, run):
-    """Keep the largest von Mises stress of the state (at t, in the window)."""
+def keep_stress(system, control, q_total, t, run, segment):
+    """Keep the largest von Mises stress of the state (at t, in the window), and the
+    current segment's (stationarity test): points that cannot beat the smaller of the two
+    running maxima are skipped."""
     constants = system.stress_constants
+    running = run[R_STRESS]
+    if control.window_length > 0.0:
+        running = min(running, segment[SG_STRESS])
     stress, point = running_max_von_mises(
         q_total,
         system.element_length,
         constants[STRESS_YOUNG],
         constants[STRESS_SHEAR],
         constants[STRESS_R_INT : STRESS_R_EXT + 1],
-        run[R_STRESS],
+        running,
         system.section[SECTION_LITERAL] != 0.0,
         control.recovered_stress,
     )
@@ -119,6 +135,8 @@ def keep_stress(system, control, q_total, t, run):
         run[R_STRESS] = stress
         run[R_STRESS_POINT] = point
         run[R_STRESS_TIME] = t
+    if stress > segment[SG_STRESS]:
+        segment[SG_STRESS] = stress
 
 
 @numba.njit(cache=True)
@@ -152,10 +170,14 @@ def begin(system, control, bit_rock, q0, qd0, outputs):
     run[R_MIN_STEP] = np.inf
     run[R_MAX_BIT_SPEED] = -np.inf
     run[R_MIN_BIT_SPEED] = np.inf
+    run[R_WINDOW_START] = control.t_start
+    run[R_STATIONARY] = np.nan
+    segment = segment_state()
     contact_n = normal_n < 0.0
     if control.t_start <= 1e-12 * control.t_final:  # the window starts at t = 0
         window_begins(rec_n, run)
-        keep_stress(system, control, q_total, 0.0, run)
+        segment_begins(control, 0.0, segment)
+        keep_stress(system, control, q_total, 0.0, run, segment)
         run[R_STRESS] = max(run[R_STRESS], 0.0)
         run[R_MAX_CONTACT_FORCE] = max(0.0, -normal_n.min())
         run[R_MAX_WALL_FORCE] = wall_total
@@ -166,7 +188,7 @@ def begin(system, control, bit_rock, q0, qd0, outputs):
     store(system, series, station_series, 0, rec_n, normal_n, physical[0], np.nan)
     iterate_rates = (np.empty(m), np.empty(m), np.empty(m), np.empty(m))
     return (start, physical, work, iterate_rates, contact_n, rec_n, rates_n,
-            np.empty(N_RECORD), np.empty(len(INTEGRALS)))  # fmt: skip
+            np.empty(N_RECORD), np.empty(len(INTEGRALS)), segment)  # fmt: skip
 
 
 @numba.njit(cache=True)
@@ -174,6 +196,24 @@ def window_begins(rec, run):
     """The state at the start of the analysis window: its energy and bit speed count."""
     run[R_WINDOW_ENERGY] = rec[REC_ENERGY]
     keep_bit_speed(rec, run)
+
+
+@numba.njit(cache=True)
+def restart_window(system, control, t, ls, outputs):
+    """The analysis window restarts at t (a sliding window, ``simulation.window:
+    stationary``): its integrals, extremes, impact and station counts begin again from the
+    state at t, as in a run whose window starts at t."""
+    station_scalars, window, run = outputs[2], outputs[4], outputs[5]
+    window[:] = 0.0
+    station_scalars[:, :] = 0.0
+    for k in (R_STRESS, R_STRESS_POINT, R_STRESS_TIME, R_IMPACTS, R_MAX_CONTACT_FORCE,
+              R_MAX_WALL_FORCE, R_MAX_LINE_LOAD):  # fmt: skip
+        run[k] = 0.0
+    run[R_MAX_BIT_SPEED] = -np.inf
+    run[R_MIN_BIT_SPEED] = np.inf
+    run[R_WINDOW_START] = t
+    window_begins(ls[LS_REC_N], run)
+    keep_stress(system, control, ls[LS_WORK][W_Q], t, run, ls[LS_SEGMENT])
 
 
 @numba.njit(cache=True)
@@ -239,8 +279,12 @@ def accept(system, control, t, step, sched, q, ls, outputs):
     for k in range(len(INTEGRALS)):
         integrals[k] += half * (rates_n[k] + rates_new[k])
     if t >= control.t_start - 1e-12 * control.t_final:  # the step lies in the window
+        w_n = window_weight(control, run[R_WINDOW_START], t)
+        w_new = window_weight(control, run[R_WINDOW_START], t + step)
         for k in range(len(INTEGRALS)):
-            window[k] += half * (rates_n[k] + rates_new[k])
+            window[k] += half * (w_n * rates_n[k] + w_new * rates_new[k])
+        if control.window_length > 0.0:
+            segment_accumulates(control, t, step, rates_n, rates_new, ls[LS_SEGMENT])
         count_contacts(system, normal, contact_n, half, run, station_scalars)
         wall_total, line_load = wall_load(system, normal)
         run[R_MAX_WALL_FORCE] = max(run[R_MAX_WALL_FORCE], wall_total)

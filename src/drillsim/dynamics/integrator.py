@@ -37,6 +37,7 @@ from drillsim.dynamics.bookkeeping import (
     LS_RATES_N,
     LS_REC,
     LS_REC_N,
+    LS_SEGMENT,
     LS_START,
     LS_WORK,
     W_NORMAL,
@@ -48,6 +49,7 @@ from drillsim.dynamics.bookkeeping import (
     begin,
     count_rejection,
     keep_stress,
+    restart_window,
     tangent_arrays,
     window_begins,
 )
@@ -69,12 +71,19 @@ from drillsim.dynamics.records import (
     R_STATUS,
     R_T_REACHED,
     R_TANGENTS,
+    REC_BIT_SPEED,
     REC_BIT_VELOCITY,
     REC_ENERGY,
     rates,
     record,
     store,
     wall_load,
+)
+from drillsim.dynamics.segments import (
+    SG_NEXT,
+    segment_begins,
+    segment_ends,
+    segment_keeps_bit_speed,
 )
 from drillsim.dynamics.step import (
     T_BIT,
@@ -97,6 +106,7 @@ from drillsim.dynamics.system import (
     total_state,
 )
 from drillsim.dynamics.tangent import N_CACHED, build_tangent, inverse_diagonal, iteration_matrix
+from drillsim.fe.element import THETA_X
 
 __all__ = [
     "ReducedSystem",
@@ -263,6 +273,7 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series, st
     dt = min(control.time_step, control.max_time_step) if control.adaptive else control.time_step
     interval_min_dt, next_out_time = np.inf, control.output_interval
     bit_on_n, restarted = ls[LS_REC_N][REC_BIT_VELOCITY] > 0.0, False
+    drive_speed = system.rigid_velocity[THETA_X]
     while t < control.t_final - eps_time:
         step, target = landing(control, t, dt, next_out_time, eps_time)
         sched = drive_schedule(t + step, control.ramp_time)
@@ -290,11 +301,14 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series, st
         bit_on_n = ls[LS_REC][REC_BIT_VELOCITY] > 0.0
         t = t + step
         tangent[6][T_SINCE] += 1
+        segment = ls[LS_SEGMENT]
         if control.t_start > eps_time and abs(t - control.t_start) <= eps_time:
             t = control.t_start
             window_begins(ls[LS_REC_N], run)
+            segment_begins(control, t, segment)
         if t >= control.t_start - eps_time:
-            keep_stress(system, control, ls[LS_WORK][W_Q], t, run)
+            keep_stress(system, control, ls[LS_WORK][W_Q], t, run, segment)
+            segment_keeps_bit_speed(ls[LS_REC_N][REC_BIT_SPEED], segment)
         if abs(t - target) <= eps_time:
             t = target
             if abs(target - next_out_time) <= eps_time or target >= control.t_final:
@@ -304,6 +318,17 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series, st
                           ls[LS_WORK][W_NORMAL], ls[LS_WORK][W_QP], interval_min_dt)  # fmt: skip
                 interval_min_dt = np.inf
                 next_out_time = (i_out + 1) * control.output_interval
+        # A segment of the stationarity test ends (on the output grid: its length and
+        # t_start are multiples of the output interval).
+        if control.window_length > 0.0 and t >= segment[SG_NEXT] - eps_time:
+            stationary = segment_ends(control, t, segment, run, drive_speed)
+            if control.stop_when_stationary and stationary:
+                break
+            if control.stop_when_stationary and t < control.t_final - eps_time:
+                restart_window(system, control, t, ls, outputs)
+            else:  # the next segment begins with this state's stress
+                keep_stress(system, control, ls[LS_WORK][W_Q], t, run, segment)
+            segment_keeps_bit_speed(ls[LS_REC_N][REC_BIT_SPEED], segment)
         if control.adaptive:
             dt = next_size(control, step, dt, err)
         elif abs(t - target) <= eps_time:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from drillsim.config import SimulationSettings
+from drillsim.config.accuracy import AccuracyRule
 from drillsim.dynamics.system import ReducedSystem, StepControl
 from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
 from drillsim.mechanics.contact import wall_constants
@@ -137,9 +138,12 @@ def reduced_system(
     )
 
 
-def step_control(settings: SimulationSettings) -> StepControl:
-    """The integrator's settings, with the output grid of ``output_stride`` × ``time_step``."""
-    interval = settings.output_stride * settings.time_step
+def step_control(settings: SimulationSettings, accuracy: AccuracyRule | None = None) -> StepControl:
+    """The integrator's settings, with the output grid of ``output_stride`` × ``time_step``
+    and the stationarity test's tolerance, the accuracy rule's relative part (default: the
+    schema's)."""
+    accuracy = AccuracyRule.from_config() if accuracy is None else accuracy
+    interval = settings.output_interval
     n_out = int(np.floor(settings.t_final / interval + 1e-9)) + 1
     return StepControl(
         t_final=float(settings.t_final),
@@ -159,4 +163,8 @@ def step_control(settings: SimulationSettings) -> StepControl:
         ramp_time=float(settings.drive_ramp_time),
         t_start=float(settings.t_start),
         recovered_stress=settings.stress_points == "recovered",
+        window_length=float(settings.window_length),
+        stop_when_stationary=settings.window == "stationary",
+        stationarity_rel_tol=accuracy.rel_tol,
+        hann_window=settings.window_weight == "hann",
     )

@@ -67,6 +67,7 @@ INTEGRALS = (
     "wall_force",
     "stuck",
     "lateral",
+    "weight",
 )
 (
     I_ROP,
@@ -82,6 +83,7 @@ INTEGRALS = (
     I_WALL_FORCE,
     I_STUCK,  # 1 while the bit turns slower than the stick speed
     I_LATERAL,  # mean over the nodes of v̇² + ẇ², m²/s²
+    I_WEIGHT,  # 1: over the window, ∫w dt of its weight (the time means' denominator)
 ) = range(len(INTEGRALS))
 # Run scalars (run[k]).
 RUN = (
@@ -114,6 +116,12 @@ RUN = (
     "max_line_load",
     "max_bit_speed",
     "min_bit_speed",
+    "window_start",
+    "stationary",
+    "n_segments",
+    "segment_change_rop",
+    "segment_change_efficiency",
+    "segment_change_max_von_mises",
 )
 (
     R_STATUS,
@@ -145,6 +153,12 @@ RUN = (
     R_MAX_LINE_LOAD,
     R_MAX_BIT_SPEED,
     R_MIN_BIT_SPEED,
+    R_WINDOW_START,  # start of the analysis window, s (the last segment's when it slides)
+    R_STATIONARY,  # 1: the last two segments agree within the rule, 0: not, NaN: untested
+    R_N_SEGMENTS,  # segments of window_length completed
+    R_SEG_CHANGE_ROP,  # last segment minus the one before: rop (m/s), ...
+    R_SEG_CHANGE_EFFICIENCY,  # ... efficiency (1) ...
+    R_SEG_CHANGE_STRESS,  # ... and max von Mises stress (Pa)
 ) = range(len(RUN))
 
 #: Why a step is rejected, an iteration ends or a run fails (run[R_FAILURE]): one set.
@@ -259,6 +273,7 @@ def rates(system, rec, out):
     out[I_OFF_ROCK] = 1.0 if u_bit <= 0.0 else 0.0
     out[I_CONTACT_NODES] = rec[REC_N_CONTACTS]
     out[I_STUCK] = 1.0 if w_bit <= system.stick_speed else 0.0
+    out[I_WEIGHT] = 1.0
 
 
 @numba.njit(cache=True)

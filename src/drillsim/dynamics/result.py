@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drillsim import quantities
 from drillsim.config import SimulationSettings
 from drillsim.dynamics.records import (
     INTEGRALS,
@@ -25,24 +26,15 @@ from drillsim.dynamics.records import (
 )
 from drillsim.dynamics.result_dataset import simulation_dataset
 from drillsim.dynamics.system import ReducedSystem, StepControl
+from drillsim.dynamics.whirl import station_whirl_ratios, whirl_ratio
 from drillsim.model.build import DrillstringModel
 from drillsim.units import M_PER_H
 
 STATUS_OK, STATUS_FAILED = 0, 1
 
-#: The step counters of a run (``SimulationResult.step_counts``), as the kernel names them.
-STEP_COUNTS = (
-    "n_steps",
-    "n_iterations",
-    "n_tangents",
-    "n_factorisations",
-    "n_restarts",
-    "rejected_contact",
-    "rejected_bit",
-    "rejected_error",
-    "rejected_iteration",
-    "rejected_energy",
-)
+#: The step counters of a run (``SimulationResult.step_counts``), as the kernel names them:
+#: the table of :data:`drillsim.quantities.STEP_COUNTS`.
+STEP_COUNTS = tuple(q.name for q in quantities.STEP_COUNTS)
 
 
 @dataclass
@@ -51,9 +43,13 @@ class SimulationResult:
 
     Scalars have shape (B,), time series (B, n_times), station series
     (B, n_times, n_stations). The observables are taken over the analysis window
-    [t_start, t_reached] (t_reached = t_final unless the run failed: a failed realisation
-    keeps what it computed up to its failure, NaN only if it failed before t_start); the
-    energy audit (work, dissipation, energy change, residual) over [0, t_reached].
+    [window_start, t_reached] (window_start = t_start, or the start of the last segment
+    of a sliding window; t_reached = t_final unless the run failed or a sliding window
+    became stationary: a failed realisation keeps what it computed up to its failure, NaN
+    only if it failed before t_start); the energy audit (work, dissipation, energy change,
+    residual) over [0, t_reached]. ``stationary`` is the stationarity test's verdict on
+    the last two segments of ``window_length`` (1, 0, NaN: not tested), with the changes
+    of rop, efficiency and max σ_VM between them (``segment_change_*``).
     ``energy_residual`` is the energy the time integration removed (its numerical
     dissipation): work input − energy change − physical dissipation − bit work.
     """
@@ -66,11 +62,17 @@ class SimulationResult:
     status: np.ndarray
     failure_reason: list
     t_reached: np.ndarray
+    window_start: np.ndarray
+    stationary: np.ndarray
+    n_segments: np.ndarray
+    segment_change_rop: np.ndarray
+    segment_change_efficiency: np.ndarray
+    segment_change_max_von_mises: np.ndarray
     rop: np.ndarray
     efficiency: np.ndarray
     max_von_mises: np.ndarray
-    max_von_mises_position: np.ndarray
-    max_von_mises_time: np.ndarray
+    max_von_mises_x: np.ndarray
+    max_von_mises_t: np.ndarray
     mean_bit_velocity: np.ndarray
     off_rock_fraction: np.ndarray
     work_input: np.ndarray
@@ -83,6 +85,7 @@ class SimulationResult:
     stick_slip_severity: np.ndarray
     stuck_fraction: np.ndarray
     lateral_velocity_rms: np.ndarray
+    whirl_ratio: np.ndarray
     mechanical_specific_energy: np.ndarray
     max_contact_force: np.ndarray
     max_wall_force: np.ndarray
@@ -92,6 +95,7 @@ class SimulationResult:
     station_impacts: np.ndarray
     station_contact_fraction: np.ndarray
     station_max_contact_force: np.ndarray
+    station_whirl_ratio: np.ndarray
     min_step: np.ndarray
     max_step: np.ndarray
     step_counts: dict
@@ -102,6 +106,8 @@ class SimulationResult:
     station_series: dict
     t_start: float
     t_final: float
+    window: str
+    window_length: float
     time_step: float
     n_steps: int
     n_iterations: int
@@ -207,10 +213,15 @@ def assemble_result(
     failed = runs["status"] != 0
     # A failed realisation keeps what it computed: its observables over
     # [t_start, t_reached] (NaN if it failed before t_start), its reason and time.
-    duration = runs["t_reached"] - settings.t_start
+    # The window of each realisation: from t_start, or from the last segment boundary of
+    # a sliding window (simulation.window: stationary), to t_reached.
+    window_start = runs["window_start"].copy()
+    duration = runs["t_reached"] - window_start
     reached = duration > 0.0
+    # The time means' denominator: the window's length, or ∫w dt of its Hann weight.
+    weight = observed["weight"] if settings.window_weight == "hann" else duration
     with np.errstate(invalid="ignore", divide="ignore"):
-        per_time = lambda a: np.where(reached, a / np.where(reached, duration, 1.0), np.nan)  # noqa: E731
+        per_time = lambda a: np.where(reached, a / np.where(reached, weight, 1.0), np.nan)  # noqa: E731
         efficiency = np.where(reached, observed["p_out"] / observed["p_in"], np.nan)
     in_window = lambda a: np.where(reached, a, np.nan)  # noqa: E731
     # Teale's mechanical specific energy: the energy delivered to the rock per volume of
@@ -225,6 +236,16 @@ def assemble_result(
         for b in range(n_batch)
     ]
     step_counts = {name: runs[name].astype(np.int64) for name in STEP_COUNTS}
+    times = np.arange(control.n_out) * control.output_interval
+    whirl = station_whirl_ratios(
+        times,
+        at_stations["lateral_v"],
+        at_stations["lateral_w"],
+        drive_speed,
+        settings.t_start,
+        runs["t_reached"],
+        settings.whirl_offset * model.parameters.gap,
+    )
     station_values = lambda name: np.where(reached[:, None], per_station[name], np.nan)  # noqa: E731
     return SimulationResult(
         drive_velocity=float(drive_velocity),
@@ -235,11 +256,18 @@ def assemble_result(
         status=np.where(failed, STATUS_FAILED, STATUS_OK).astype(np.int8),
         failure_reason=reasons,
         t_reached=runs["t_reached"].copy(),
+        window_start=window_start,
+        stationary=runs["stationary"].copy(),
+        n_segments=runs["n_segments"].astype(np.int64),
+        segment_change_rop=runs["segment_change_rop"].copy(),
+        segment_change_efficiency=runs["segment_change_efficiency"].copy(),
+        segment_change_max_von_mises=runs["segment_change_max_von_mises"].copy(),
         rop=per_time(observed["rop"]),
         efficiency=efficiency,
         max_von_mises=in_window(runs["max_von_mises"]),
-        max_von_mises_position=in_window(runs["max_von_mises_point"] * 0.5 * fe.element_length),
-        max_von_mises_time=in_window(runs["max_von_mises_time"]),
+        # The kernel records the stress point (half-element index), the result its x.
+        max_von_mises_x=in_window(runs["max_von_mises_point"] * 0.5 * fe.element_length),
+        max_von_mises_t=in_window(runs["max_von_mises_time"]),
         mean_bit_velocity=per_time(observed["bit_velocity"]),
         off_rock_fraction=per_time(observed["off_rock"]),
         work_input=total["p_in_full"].copy(),
@@ -253,6 +281,7 @@ def assemble_result(
         ),
         stuck_fraction=per_time(observed["stuck"]),
         lateral_velocity_rms=np.sqrt(per_time(observed["lateral"])),
+        whirl_ratio=whirl_ratio(whirl),
         mechanical_specific_energy=mse,
         n_impacts=in_window(runs["n_impacts"]),
         max_contact_force=in_window(runs["max_contact_force"]),
@@ -264,16 +293,19 @@ def assemble_result(
         station_contact_fraction=station_values("contact_time")
         / np.where(reached, duration, np.nan)[:, None],
         station_max_contact_force=station_values("max_contact_force"),
+        station_whirl_ratio=whirl,
         min_step=runs["min_step"].copy(),
         max_step=runs["max_step"].copy(),
         step_counts=step_counts,
         gap=float(model.parameters.gap),
-        times=np.arange(control.n_out) * control.output_interval,
+        times=times,
         series=series,
         station_positions=fe.x[system.station_nodes],
         station_series=_station_series(at_stations),
         t_start=float(settings.t_start),
         t_final=float(settings.t_final),
+        window=settings.window,
+        window_length=float(settings.window_length),
         time_step=settings.time_step,
         n_steps=int(step_counts["n_steps"].sum()),
         n_iterations=int(step_counts["n_iterations"].sum()),

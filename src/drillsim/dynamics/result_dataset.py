@@ -15,7 +15,7 @@ import numpy as np
 import xarray as xr
 
 from drillsim import __version__
-from drillsim.quantities import SCALARS
+from drillsim.quantities import SCALARS, STEP_COUNTS
 
 if TYPE_CHECKING:
     from drillsim.dynamics.result import SimulationResult
@@ -24,19 +24,7 @@ if TYPE_CHECKING:
 #: The per-realisation scalars: name → (result attribute, units, long_name), from the one
 #: table of :mod:`drillsim.quantities`.
 _SCALARS = {q.name: (q.attribute, q.units, q.long_name) for q in SCALARS}
-_STEP_COUNTS = {
-    "n_steps": "accepted time steps",
-    "n_iterations": "iterations of the step equations",
-    "n_tangents": "tangent rebuilds",
-    "n_factorisations": "inversions of the iteration matrix (new step size or tangent)",
-    "n_restarts": "accelerations re-derived from the equations of motion after a step "
-    "rejected for creating energy",
-    "rejected_contact": "steps rejected by the local error with a change of the contact set",
-    "rejected_bit": "steps rejected by the local error with the bit leaving or hitting the rock",
-    "rejected_error": "steps rejected by the local error, other",
-    "rejected_iteration": "steps rejected because the iteration did not converge",
-    "rejected_energy": "steps rejected because they created energy",
-}
+_STEP_COUNTS = {q.name: q.long_name for q in STEP_COUNTS}
 _STATION_SCALARS = {
     "station_impacts": ("station_impacts", "1", "number of wall impacts at the station node"),
     "station_contact_fraction": (
@@ -48,6 +36,12 @@ _STATION_SCALARS = {
         "station_max_contact_force",
         "N",
         "largest wall normal force at the station",
+    ),
+    "station_whirl_ratio": (
+        "station_whirl_ratio",
+        "1",
+        "whirl ratio at the station: mean angular speed of its orbit about the hole axis "
+        "over Omega (> 0 forward, < 0 backward)",
     ),
 }
 _SERIES = {
@@ -161,8 +155,9 @@ def simulation_dataset(
             "title": "drillsim simulation of one operating point",
             "t_start_s": result.t_start,
             "t_final_s": result.t_final,
-            "analysis_window": f"[{result.t_start:g}, {result.t_final:g}] s: observables; "
-            "energy audit over [0, t_final]",
+            "window": result.window,
+            "window_length_s": result.window_length,
+            "analysis_window": _window_text(result),
             "time_step_s": result.time_step,
             "gap_m": result.gap,
             "n_steps": result.n_steps,
@@ -173,3 +168,16 @@ def simulation_dataset(
     )
     ds.attrs.update(dict(attrs or {}))
     return ds
+
+
+def _window_text(result: SimulationResult) -> str:
+    """The analysis window in words (the global attribute ``analysis_window``)."""
+    if result.window == "stationary":
+        return (
+            f"sliding {result.window_length:g} s from {result.t_start:g} s, capped at "
+            f"{result.t_final:g} s: observables over [window_start, t_reached] of each "
+            "realisation; energy audit over [0, t_reached]"
+        )
+    return (
+        f"[{result.t_start:g}, {result.t_final:g}] s: observables; energy audit over [0, t_final]"
+    )

@@ -16,6 +16,7 @@ import time as wallclock
 import numpy as np
 
 from drillsim.config import SimulationSettings
+from drillsim.config.accuracy import AccuracyRule
 from drillsim.dynamics.integrator import integrate_realisation
 from drillsim.dynamics.operating_point import reduced_system, step_control
 from drillsim.dynamics.records import (
@@ -198,6 +199,7 @@ def simulate(
     mu=None,
     progress: bool | None = None,
     threads: int = 1,
+    accuracy: AccuracyRule | None = None,
 ) -> SimulationResult:
     """Integrate the drillstring dynamics at (V0, Ω) for one or several realisations.
 
@@ -222,6 +224,9 @@ def simulate(
     threads : int
         Realisations integrated at the same time (the compiled loop releases the GIL);
         1 (default) runs them one after the other.
+    accuracy : AccuracyRule, optional
+        The accuracy rule whose bounds the stationarity test of the analysis window uses
+        (``settings.window_length`` > 0); default: the schema's.
 
     Returns
     -------
@@ -234,7 +239,7 @@ def simulate(
         progress = sys.stderr.isatty()
     started = wallclock.perf_counter()
     system = reduced_system(model, drive_velocity, drive_speed, settings)
-    control = step_control(settings)
+    control = step_control(settings, accuracy)
     outputs = _integrate_batch(
         system, control, alpha, gamma, mu, model.basis.size, progress, threads
     )

@@ -97,6 +97,11 @@ class StepControl(NamedTuple):
     ramp_time: float
     t_start: float  # start of the analysis window, s
     recovered_stress: bool  # also the nodes (recovered strains) for the largest stress
+    window_length: float  # s: segments of the stationarity test from t_start; 0: none
+    stop_when_stationary: bool  # the window slides by segments, the run ends when stationary
+    # two segments agree when each observable's change is ≤ this × |value| (segments)
+    stationarity_rel_tol: float
+    hann_window: bool  # time means over the window weighted by sin²(π (t − a)/T)
 
 
 @numba.njit(cache=True)

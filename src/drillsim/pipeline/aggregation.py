@@ -209,6 +209,24 @@ def _cell_mask(ds, cells: Sequence[Cell]):
     return xr.DataArray(mask, dims=("V0", "Omega"))
 
 
+def _window_counts(merged) -> dict[str, int]:
+    """How many simulated cells' windows were stationary, not, or untested (the nominal
+    runs' stationarity test, ``stationary`` per cell: 1, 0, NaN)."""
+    simulated = np.asarray(merged["status"].values) >= 0
+    if "stationary" not in merged:  # cell files without the test (synthetic ones)
+        return {
+            "n_cells_stationary": 0,
+            "n_cells_not_stationary": 0,
+            "n_cells_stationarity_untested": int(simulated.sum()),
+        }
+    verdict = np.asarray(merged["stationary"].values, dtype=float)[simulated]
+    return {
+        "n_cells_stationary": int(np.sum(verdict == 1.0)),
+        "n_cells_not_stationary": int(np.sum(verdict == 0.0)),
+        "n_cells_stationarity_untested": int(np.sum(np.isnan(verdict))),
+    }
+
+
 def deterministic_map(
     nominal_files: Mapping[Cell, str | os.PathLike],
     efficiency_cells: Sequence[Cell],
@@ -268,6 +286,7 @@ def deterministic_map(
     merged.attrs = {
         "title": "drillsim deterministic (nominal) maps",
         "uts_pa": float(uts),
+        **_window_counts(merged),
         **_provenance(_open_attrs(nominal_files.values())),
     }
     return merged

@@ -218,6 +218,22 @@ def configfile_option(config_files) -> str:
     return " --configfile " + " ".join(relative_path(path) for path in config_files)
 
 
+def snakemake_command(executable: str | os.PathLike | None = None) -> str:
+    """How to run this Snakemake again from a fresh shell (no environment activated).
+
+    The ``snakemake`` script beside the interpreter ``executable`` (by default this
+    process's: the venv's), relative to the working directory when below it
+    (``.venv/bin/snakemake``), else ``<python> -m snakemake``.
+    """
+    import sys
+
+    executable = Path(sys.executable if executable is None else executable)
+    script = executable.parent / "snakemake"
+    if script.is_file():
+        return relative_path(script)
+    return f"{executable} -m snakemake"
+
+
 def report_mismatch(fingerprint_file: str, fingerprint: str, study: str) -> str | None:
     """Why a report of study ``study`` must not be built from its results, or None.
 

@@ -39,7 +39,9 @@ def convergence_study(
     uts: float | None = None,
     p_risk: float = 0.10,
 ):
-    """Monte Carlo convergence conv(N) of the ROP at the given cells.
+    """Monte Carlo convergence conv(N) of the ROP at the given cells: the curves
+    (:func:`cell_curve`), their verdicts (:func:`cell_verdict`) and their dataset
+    (:func:`convergence_dataset`).
 
     Parameters
     ----------
@@ -56,97 +58,147 @@ def convergence_study(
         The structural limit (Pa) and the accepted risk of the chance constraint (no
         constraint check when ``uts`` is None).
 
-    The verdict ``converged`` is judged against what the decision needs: the half-width
-    of the interval on E[ROP] is at most half the rop resolution (so a difference of one
-    resolution between cells is resolved), and the Wilson interval of
-    P(UTS − max σ_VM ≥ 0) lies on one side of 1 − P_risk (the cell's feasibility is
-    settled); ``reason`` says which fails. conv(N)'s relative change over the last half
-    of N is reported beside it.
-
     Returns
     -------
     dataset : xarray.Dataset
-        Dims ``cell`` and ``n`` (number of successful realisations N = 1 … n): ``conv``,
-        ``running_mean``, ``running_mean_low``, ``running_mean_high`` (m s-1, NaN past a
-        cell's own n), with cell coordinates ``cell_V0`` (m s-1), ``cell_Omega``
-        (rad s-1), ``cell_V0_m_per_h``, ``cell_Omega_rpm``, ``cell_label``, ``role``.
+        :func:`convergence_dataset`.
     verdicts : list of dict
-        Per cell: labels, role, ``n_realizations``, ``n_excluded``, ``relative_change``,
-        ``rel_tol``, ``converged``, final ``conv`` and E[ROP] in m/h.
+        :func:`cell_verdict` of each cell.
     """
-    import xarray as xr
-
-    from drillsim.analysis.maps import failed_realisations
-    from drillsim.analysis.statistics import (
-        ConvergenceCurve,
-        constraint_met,
-        convergence_curve,
-        convergence_verdict,
-        wilson_interval,
-    )
-
     curves, verdicts = [], []
     for cell, role in cells:
         selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
-        # Failed as in the statistics: nonzero status or a NaN observable.
-        rop = np.where(failed_realisations(selected).values, np.nan, selected["rop"].values)
-        order = np.argsort(selected["realization"].values)
-        if np.isfinite(rop).any():
-            curve = convergence_curve(rop[order], confidence=confidence)
-        else:  # every realisation failed: an empty curve, "not converged"
-            empty = np.array([])
-            curve = ConvergenceCurve(
-                np.array([], dtype=int), empty, empty, empty, empty, confidence, int(rop.size)
-            )
-        verdict = convergence_verdict(curve, rel_tol) if curve.conv.size >= 2 else None
+        curve = cell_curve(selected, confidence)
         curves.append(curve)
-        half_width = (
-            0.5 * float(curve.running_mean_high[-1] - curve.running_mean_low[-1])
-            if curve.conv.size >= 2
-            else math.nan
-        )
-        reasons = []
-        if not half_width <= 0.5 * rop_resolution:
-            reasons.append(
-                f"E[ROP] ± {half_width / M_PER_H:.3g} m/h is wider than half the resolution "
-                f"({0.5 * rop_resolution / M_PER_H:.3g} m/h)"
-            )
-        p_low = p_high = math.nan
-        if uts is not None:
-            failed = failed_realisations(selected).values
-            met = constraint_met(selected["max_von_mises"].values, uts) & ~failed
-            low, high = wilson_interval(int(met.sum()), int(met.size), confidence)
-            p_low, p_high = float(low), float(high)
-            if p_low < 1.0 - p_risk <= p_high:
-                reasons.append(
-                    f"P(constraint met) in [{p_low:.3f}, {p_high:.3f}] straddles "
-                    f"1 - P_risk = {1.0 - p_risk:g}: feasibility not settled"
-                )
         verdicts.append(
-            {
-                "cell": str(cell),
-                "V0_m_per_h": cell.V0_m_per_h,
-                "Omega_rpm": cell.Omega_rpm,
-                "role": role,
-                "n_realizations": int(curve.conv.size),
-                "n_excluded": curve.n_excluded,
-                "relative_change": verdict.relative_change if verdict else math.nan,
-                "rel_tol": float(rel_tol),
-                "conv_converged": bool(verdict.converged) if verdict else False,
-                "mean_rop_half_width_m_per_h": half_width / M_PER_H,
-                "rop_resolution_m_per_h": rop_resolution / M_PER_H,
-                "p_constraint_low": p_low,
-                "p_constraint_high": p_high,
-                "converged": bool(verdict is not None and not reasons),
-                "reason": "; ".join(reasons)
-                if verdict is not None
-                else "fewer than 2 successful realisations",
-                "conv_m_per_h": float(curve.conv[-1] / M_PER_H) if curve.conv.size else math.nan,
-                "mean_rop_m_per_h": (
-                    float(curve.running_mean[-1] / M_PER_H) if curve.conv.size else math.nan
-                ),
-            }
+            cell_verdict(
+                curve, selected, cell, role, rel_tol, confidence, rop_resolution, uts, p_risk
+            )
         )
+    return convergence_dataset(curves, cells, rel_tol, confidence, stochastic.attrs), verdicts
+
+
+def cell_curve(selected, confidence: float = 0.95):
+    """The convergence curve of the ROP of one cell of the stochastic map (its
+    realisations in index order; failed ones left out, as in the statistics:
+    :func:`drillsim.analysis.maps.failed_realisations`). Every realisation failed: an
+    empty curve."""
+    from drillsim.analysis.maps import failed_realisations
+    from drillsim.analysis.statistics import ConvergenceCurve, convergence_curve
+
+    rop = np.where(failed_realisations(selected).values, np.nan, selected["rop"].values)
+    order = np.argsort(selected["realization"].values)
+    if np.isfinite(rop).any():
+        return convergence_curve(rop[order], confidence=confidence)
+    empty = np.array([])
+    return ConvergenceCurve(
+        np.array([], dtype=int), empty, empty, empty, empty, confidence, int(rop.size)
+    )
+
+
+def cell_verdict(
+    curve,
+    selected,
+    cell: Cell,
+    role: str,
+    rel_tol: float = 0.01,
+    confidence: float = 0.95,
+    rop_resolution: float = 0.5 * M_PER_H,
+    uts: float | None = None,
+    p_risk: float = 0.10,
+) -> dict[str, Any]:
+    """The verdict on one cell's convergence, judged against what the decision needs.
+
+    ``converged`` when the half-width of the interval on E[ROP] is at most half the rop
+    resolution (so a difference of one resolution between cells is resolved) and the
+    Wilson interval of P(UTS − max σ_VM ≥ 0) lies on one side of 1 − P_risk (the cell's
+    feasibility is settled); ``reason`` says which fails. conv(N)'s relative change over
+    the last half of N is reported beside it (``relative_change``, ``conv_converged``).
+
+    Parameters
+    ----------
+    curve : ConvergenceCurve
+        :func:`cell_curve` of the cell.
+    selected : xarray.Dataset
+        The cell's realisations in the stochastic map.
+    cell, role
+        The cell and why it is reported.
+    rel_tol, confidence, rop_resolution, uts, p_risk
+        As in :func:`convergence_study`.
+
+    Returns
+    -------
+    dict
+        The columns of :data:`CONVERGENCE_FIELDS`.
+    """
+    from drillsim.analysis.maps import failed_realisations
+    from drillsim.analysis.statistics import constraint_met, convergence_verdict, wilson_interval
+
+    verdict = convergence_verdict(curve, rel_tol) if curve.conv.size >= 2 else None
+    half_width = (
+        0.5 * float(curve.running_mean_high[-1] - curve.running_mean_low[-1])
+        if curve.conv.size >= 2
+        else math.nan
+    )
+    reasons = []
+    if not half_width <= 0.5 * rop_resolution:
+        reasons.append(
+            f"E[ROP] ± {half_width / M_PER_H:.3g} m/h is wider than half the resolution "
+            f"({0.5 * rop_resolution / M_PER_H:.3g} m/h)"
+        )
+    p_low = p_high = math.nan
+    if uts is not None:
+        failed = failed_realisations(selected).values
+        met = constraint_met(selected["max_von_mises"].values, uts) & ~failed
+        low, high = wilson_interval(int(met.sum()), int(met.size), confidence)
+        p_low, p_high = float(low), float(high)
+        if p_low < 1.0 - p_risk <= p_high:
+            reasons.append(
+                f"P(constraint met) in [{p_low:.3f}, {p_high:.3f}] straddles "
+                f"1 - P_risk = {1.0 - p_risk:g}: feasibility not settled"
+            )
+    return {
+        "cell": str(cell),
+        "V0_m_per_h": cell.V0_m_per_h,
+        "Omega_rpm": cell.Omega_rpm,
+        "role": role,
+        "n_realizations": int(curve.conv.size),
+        "n_excluded": curve.n_excluded,
+        "relative_change": verdict.relative_change if verdict else math.nan,
+        "rel_tol": float(rel_tol),
+        "conv_converged": bool(verdict.converged) if verdict else False,
+        "mean_rop_half_width_m_per_h": half_width / M_PER_H,
+        "rop_resolution_m_per_h": rop_resolution / M_PER_H,
+        "p_constraint_low": p_low,
+        "p_constraint_high": p_high,
+        "converged": bool(verdict is not None and not reasons),
+        "reason": "; ".join(reasons)
+        if verdict is not None
+        else "fewer than 2 successful realisations",
+        "conv_m_per_h": float(curve.conv[-1] / M_PER_H) if curve.conv.size else math.nan,
+        "mean_rop_m_per_h": (
+            float(curve.running_mean[-1] / M_PER_H) if curve.conv.size else math.nan
+        ),
+    }
+
+
+def convergence_dataset(
+    curves: Sequence[Any],
+    cells: Sequence[tuple[Cell, str]],
+    rel_tol: float,
+    confidence: float,
+    attrs: Mapping[str, Any],
+):
+    """The curves of the cells as one CF-style dataset.
+
+    Dims ``cell`` and ``n`` (number of successful realisations N = 1 … n): ``conv``,
+    ``running_mean``, ``running_mean_low``, ``running_mean_high`` (m s-1, NaN past a
+    cell's own n), with cell coordinates ``cell_V0`` (m s-1), ``cell_Omega`` (rad s-1),
+    ``cell_V0_m_per_h``, ``cell_Omega_rpm``, ``cell_label``, ``role``; the provenance of
+    ``attrs`` (the stochastic map's).
+    """
+    import xarray as xr
+
     n_max = max((c.conv.size for c in curves), default=0)
 
     def padded(name):
@@ -162,7 +214,7 @@ def convergence_study(
         "running_mean_low": f"lower {100 * confidence:g} % bound of the running mean",
         "running_mean_high": f"upper {100 * confidence:g} % bound of the running mean",
     }
-    dataset = xr.Dataset(
+    return xr.Dataset(
         {
             name: (("cell", "n"), padded(name), {"units": "m s-1", "long_name": long})
             for name, long in long_names.items()
@@ -212,10 +264,9 @@ def convergence_study(
             "title": "drillsim Monte Carlo convergence of the ROP",
             "rel_tol": float(rel_tol),
             "confidence": float(confidence),
-            **_provenance(stochastic.attrs),
+            **_provenance(attrs),
         },
     )
-    return dataset, verdicts
 
 
 #: Columns of the convergence verdict table (convergence/verdict.csv).

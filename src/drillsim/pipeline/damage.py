@@ -1,14 +1,16 @@
 """Damaged cached files and half-replaced products: found and handled in the run that meets them.
 
-Every file the pipeline caches (the model files, the cell and verification runs) is written
-atomically (:mod:`drillsim.io.atomic`), so a damaged one comes from outside: a full disk, a
-copy cut short, a file edited by hand. Before Snakemake plans its jobs, the Snakefile checks
-every cached NetCDF file of the study that exists (:func:`damaged_files`: its header opens,
-which a truncated HDF5 file fails), names each damaged one on one line, and removes it
+Every file the pipeline writes (the model files, the cell and verification runs, the maps,
+statistics, convergence, sensitivity and verification datasets) is written atomically
+(:mod:`drillsim.io.atomic`), so a damaged one comes from outside: a full disk, a copy cut
+short, a file edited by hand. Before Snakemake plans its jobs, the Snakefile checks every
+NetCDF file of the study that exists (:func:`damaged_files`: its header opens, which a
+truncated HDF5 file fails), names each damaged one on one line, and removes it
 (:func:`remove_damaged`) with the products made from it, so that the same run redoes it
-(a dry run too: its plan then shows the jobs that redo it). The rule ``aggregate``
-still reads every cell file whole before it writes a map
-(:func:`drillsim.pipeline.aggregation.check_cell_file`).
+and what was made from it (a dry run too: its plan then shows the jobs that redo it). The
+rule ``aggregate`` still reads every cell file whole before it writes a map
+(:func:`drillsim.pipeline.aggregation.check_cell_file`), and a script that meets a file
+damaged past its header fails with one line (:class:`drillsim.pipeline.jobs.job_log`).
 
 The post-processing products (maps, optima, tables, figures, report) are written by several
 jobs; a run that fails between them would leave new files beside old ones. On failure the

@@ -34,11 +34,15 @@ from drillsim.io.provenance import canonical_json
 SCRIPT_CONFIG: dict[str, tuple[str, ...]] = {
     "aggregate.py": ("study", "monte_carlo", "model.ultimate_tensile_strength"),
     "optimize.py": ("study", "monte_carlo", "model.ultimate_tensile_strength"),
+    "answer_cells.py": ("study", "monte_carlo", "model.ultimate_tensile_strength"),
     "convergence.py": ("study", "monte_carlo", "model.ultimate_tensile_strength"),
     "verification.py": (
         "study.name",
         "study.convergence_cells",
         "study.confidence",
+        "study.rop_resolution_m_per_h",
+        "study.efficiency_resolution",
+        "study.stress_resolution_pa",
         "verification",
     ),
     "sensitivity.py": ("uncertainty", "sensitivity"),

@@ -9,16 +9,20 @@ from pathlib import Path
 from typing import Any
 
 from drillsim.config import ModelParameters, SimulationSettings, config_section
+from drillsim.config.accuracy import AccuracyRule
 from drillsim.uq.montecarlo import uncertainty_section
 
 
 class job_log:
     """Context manager sending stdout and stderr of a script job to its log file.
 
-    An exception is written to the log with its traceback, then re-raised so that the job
-    fails (Snakemake names the log in its error message). :meth:`notice` writes a line to
-    the log and to the job's own stderr (the terminal of a local run), for what the user
-    must see without opening the log.
+    An exception is written to the log with its traceback and said in one line on the
+    job's stderr (``drillsim: error: OSError: [Errno -101] NetCDF: HDF error: '...' (the
+    traceback: logs/tiny/optimize.log)``); the job then fails with exit status 1, and
+    Snakemake names the log in its error message. ``SystemExit`` and
+    ``KeyboardInterrupt`` pass unchanged. :meth:`notice` writes a line to the log and to
+    the job's own stderr (the terminal of a local run), for what the user must see without
+    opening the log.
     """
 
     def __init__(self, path: str | os.PathLike):
@@ -47,7 +51,16 @@ class job_log:
             traceback.print_exception(kind, value, tb, file=self._handle)
         sys.stdout, sys.stderr = self._saved
         self._handle.close()
-        return False
+        if kind is None or issubclass(kind, (SystemExit, KeyboardInterrupt)):
+            return False
+        text = str(value).strip().splitlines()
+        print(
+            f"drillsim: error: {kind.__name__}: {text[0] if text else ''} "
+            f"(the traceback: {self.path})",
+            file=sys.stderr,
+            flush=True,
+        )
+        raise SystemExit(1) from None
 
 
 def script_config(job, script: str) -> Mapping[str, Any]:
@@ -85,8 +98,19 @@ def simulation_section(config: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def nominal_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
-    """What a nominal cell run depends on besides the model file: the simulation settings."""
-    return {"simulation": simulation_section(config)}
+    """What a nominal cell run depends on besides the model file: the simulation settings,
+    and with a stationarity test of the window (``simulation.window_length`` > 0) the
+    accuracy rule's relative part, which it applies."""
+    job = {"simulation": simulation_section(config)}
+    if job["simulation"]["window_length"] > 0:
+        job["accuracy"] = AccuracyRule.stationarity_rule(config)
+    return job
+
+
+def shares_window(config: Mapping[str, Any]) -> bool:
+    """Whether a cell's runs share the window its nominal run chose (``simulation.window:
+    stationary``): its blocks and verification runs then need the nominal file."""
+    return simulation_section(config)["window"] == "stationary"
 
 
 def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
@@ -196,8 +220,9 @@ def simulation_seconds(config: Mapping[str, Any], batch: int, expected: bool = F
     if parameters.strain_measure == "literal":
         per_second *= LITERAL_STRAIN_MEASURED if expected else LITERAL_STRAIN_FACTOR
     scale = max(1.0, parameters.n_elements / 500) * max(1.0, parameters.reduced_basis.n_modes / 49)
-    # Steps ∝ tol^(-1/3) (BENCHMARKS.md, step tolerance); the cost model is of 1e-7.
-    scale *= max(1.0, (1.0e-7 / settings.step_tolerance) ** (1.0 / 3.0))
+    # Steps ∝ tol^(-1/3) (BENCHMARKS.md, step tolerance), both ways: the cost model is of
+    # 1e-7, and the default 3e-6 takes 2.8x fewer steps (measured, docs/model.md).
+    scale *= (1.0e-7 / settings.step_tolerance) ** (1.0 / 3.0)
     if settings.step_control == "fixed":
         scale *= max(1.0, 2.0e-4 / settings.time_step)
     return settings.t_final * per_second * batch * scale

@@ -17,8 +17,65 @@ from drillsim.pipeline.grids import StudyPlan
 from drillsim.units import M_PER_H, MPA, RPM
 
 
-def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> dict[str, Any]:
+def numerical_errors(path: str | os.PathLike | None, confidence: float = 0.95) -> dict[str, Any]:
+    """The numerical errors of the nominal runs and of the Monte Carlo means, from the
+    verification's table (``verification.csv``); none known without it.
+
+    Returns
+    -------
+    dict
+        ``nominal`` and ``realisations``: :class:`drillsim.analysis.budget.NumericalError`.
+    """
+    from drillsim.analysis.budget import NumericalError
+
+    if path is None:
+        return {"nominal": NumericalError(sample="nominal"), "realisations": NumericalError()}
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    return {
+        sample: NumericalError.from_rows(rows, sample, confidence)
+        for sample in ("nominal", "realisations")
+    }
+
+
+def intervals_map(statistics, stochastic, plan: StudyPlan, budget: Mapping[str, Any]):
+    """The per-cell statistics with every interval widened by the numerical error of the
+    Monte Carlo means (:func:`drillsim.analysis.budget.with_numerical_error`)."""
+    from drillsim.analysis.budget import with_numerical_error
+
+    return with_numerical_error(
+        statistics, stochastic, plan.uts, budget["realisations"], plan.confidence
+    )
+
+
+def _interval_entry(intervals, cell: tuple[float, float], name: str) -> dict[str, float]:
+    """The Monte Carlo, numerical and combined half-widths of ``name`` at a cell (SI)."""
+    at = intervals.sel(V0=cell[0], Omega=cell[1])
+    return {
+        part: float(at[f"{name}_{key}"])
+        for part, key in (
+            ("mc", "mc_half_width"),
+            ("numerical", "numerical"),
+            ("total", "half_width"),
+        )
+        if f"{name}_{key}" in at
+    }
+
+
+def find_optima(
+    deterministic, statistics, plan: StudyPlan, stochastic=None, budget=None
+) -> dict[str, Any]:
     """The efficiency, deterministic rop and robust optima (paper §4) as plain dicts.
+
+    Parameters
+    ----------
+    deterministic, statistics, stochastic : xarray.Dataset
+        The maps; ``statistics`` widened by the numerical error (:func:`intervals_map`)
+        when ``budget`` is given.
+    plan : StudyPlan
+    budget : dict, optional
+        :func:`numerical_errors`: the nominal runs' error widens the deterministic optima's
+        decisions, the Monte Carlo means' the robust one's.
 
     Returns
     -------
@@ -27,19 +84,25 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
         :class:`~drillsim.analysis.optima.DeterministicOptimum`), ``robust_rop_optimum`` (from
         :class:`~drillsim.analysis.optima.RobustOptimum`): each either the optimum's fields with
         ``"feasible": true`` or ``{"feasible": false, "reason": ...}`` when no cell is
-        feasible; and ``settings`` (UTS in Pa, P_risk, confidence, realisations).
+        feasible; ``settings`` (UTS in Pa, P_risk, confidence, realisations); and with a
+        budget ``numerical_error`` (its relative errors) and ``intervals`` (the robust
+        optimum's E[ROP] and stress margin: Monte Carlo, numerical and combined
+        half-widths, SI; P(constraint) bounds, Monte Carlo and combined).
     """
-    from drillsim.analysis.optima import deterministic_optimum, robust_optimum
+    from drillsim.analysis.optima import NoFeasibleCell, deterministic_optimum, robust_optimum
 
     def attempt(function, *args, **kwargs):
+        # No feasible cell is a result; any other error (a malformed map) stops the job.
         try:
             return {"feasible": True, **function(*args, **kwargs).to_dict()}
-        except ValueError as exc:
+        except NoFeasibleCell as exc:
             return {"feasible": False, "reason": str(exc)}
 
+    nominal = budget["nominal"] if budget else None
+    realisations = budget["realisations"] if budget else None
     efficiency = window_map(deterministic, plan.efficiency_window.cells)
     rop = window_map(deterministic, plan.rop_window.cells)
-    return {
+    optima = {
         "efficiency_optimum": attempt(
             deterministic_optimum,
             efficiency,
@@ -47,6 +110,7 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
             objective="efficiency",
             enforce_stress_limit=plan.efficiency_stress_limit,
             resolution=plan.efficiency_resolution,
+            numerical=nominal,
         ),
         "deterministic_rop_optimum": attempt(
             deterministic_optimum,
@@ -55,6 +119,7 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
             objective="rop",
             enforce_stress_limit=True,
             resolution=plan.rop_resolution,
+            numerical=nominal,
         ),
         "robust_rop_optimum": attempt(
             robust_optimum,
@@ -63,6 +128,7 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
             samples=stochastic,
             confidence=plan.confidence,
             resolution=plan.rop_resolution,
+            numerical=realisations,
         ),
         "settings": {
             "uts_pa": plan.uts,
@@ -74,6 +140,21 @@ def find_optima(deterministic, statistics, plan: StudyPlan, stochastic=None) -> 
             "efficiency_resolution": plan.efficiency_resolution,
         },
     }
+    if budget:
+        optima["numerical_error"] = {k: v.to_dict() for k, v in budget.items()}
+        robust = optima["robust_rop_optimum"]
+        if robust["feasible"] and "mean_rop_numerical" in statistics:
+            cell = (robust["optimum"]["V0"], robust["optimum"]["Omega"])
+            at = statistics.sel(V0=cell[0], Omega=cell[1])
+            optima["intervals"] = {
+                "mean_rop": _interval_entry(statistics, cell, "mean_rop"),
+                "stress_margin": _interval_entry(statistics, cell, "stress_margin"),
+                "p_constraint": {
+                    "mc": [float(at["p_constraint_low_mc"]), float(at["p_constraint_high_mc"])],
+                    "total": [float(at["p_constraint_low"]), float(at["p_constraint_high"])],
+                },
+            }
+    return optima
 
 
 #: Columns of the optima table (optima.csv / optima.md).
@@ -115,11 +196,17 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
                 "si_unit": si_unit,
                 "value_display": entry["value_display"],
                 "display_unit": entry["display_unit"],
-                "interval_display": "",
+                "interval_display": numerical_text(entry),
                 "constraint": f"UTS - max von Mises = {entry['stress_margin'] / MPA:.1f} MPa"
+                + _plus_minus(entry.get("stress_margin_numerical", 0.0), MPA, "MPa")
                 + ("" if entry["stress_limit_enforced"] else " (limit not enforced)"),
                 "verdict": decision_text(entry, entry["objective"])
-                + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
+                + (
+                    f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible"
+                    if entry["stress_limit_enforced"]
+                    else f"; {entry['n_feasible']} of {entry['n_cells']} cells ran "
+                    "(the stress limit not enforced: every cell that ran competes)"
+                ),
             }
         )
     entry = optima["robust_rop_optimum"]
@@ -142,10 +229,11 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
                 "value_display": best["mean_rop_m_per_h"],
                 "display_unit": "m h-1",
                 "interval_display": f"[{best['mean_rop_low'] / M_PER_H:.3f}, "
-                f"{best['mean_rop_high'] / M_PER_H:.3f}]",
+                f"{best['mean_rop_high'] / M_PER_H:.3f}]" + interval_parts_text(optima, "mean_rop"),
                 "constraint": f"P(UTS - max von Mises >= 0) = {best['p_constraint']:.3f} "
                 f"[{best['p_constraint_low']:.3f}, {best['p_constraint_high']:.3f}]"
-                f" >= {1 - entry['p_risk']:g}",
+                f" >= {1 - entry['p_risk']:g}"
+                + _p_parts_text(optima.get("intervals", {}).get("p_constraint")),
                 "verdict": decision_text(entry, "mean_rop")
                 + "; stress limit "
                 + (
@@ -158,6 +246,44 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
             }
         )
     return rows
+
+
+def _plus_minus(value: float, factor: float, unit: str) -> str:
+    """`` ± x unit`` (numerical error), nothing when it is 0 or unknown."""
+    if not value or not math.isfinite(value):
+        return ""
+    return f" ± {value / factor:.3g} {unit} (numerical)"
+
+
+def numerical_text(entry: Mapping[str, Any]) -> str:
+    """A deterministic optimum's interval: its numerical error alone (nominal run)."""
+    value = entry.get("numerical_error", 0.0)
+    if not value:
+        return ""
+    efficiency = entry["objective"] == "efficiency"
+    factor, unit = (0.01, "percentage points") if efficiency else (M_PER_H, "m/h")
+    return f"± {value / factor:.3g} {unit} (numerical; a nominal run has no Monte Carlo part)"
+
+
+def interval_parts_text(optima: Mapping[str, Any], name: str) -> str:
+    """`` (Monte Carlo ± a, numerical ± b, combined ± c m/h)`` of the robust optimum's
+    E[ROP] (``name`` in ``optima["intervals"]``), nothing without a numerical budget."""
+    parts = optima.get("intervals", {}).get(name)
+    factor, unit = M_PER_H, "m/h"
+    if not parts:
+        return ""
+    return (
+        f" (Monte Carlo ± {parts['mc'] / factor:.3g}, numerical ± "
+        f"{parts['numerical'] / factor:.3g}, combined ± {parts['total'] / factor:.3g} {unit})"
+    )
+
+
+def _p_parts_text(parts: Mapping[str, list] | None) -> str:
+    """P(constraint)'s Monte Carlo bounds beside the combined ones."""
+    if not parts:
+        return ""
+    low, high = parts["mc"]
+    return f" (Monte Carlo alone [{low:.3f}, {high:.3f}]; with the stress's numerical error above)"
 
 
 def decision_text(entry: Mapping[str, Any], objective: str) -> str:

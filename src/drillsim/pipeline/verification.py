@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from drillsim import quantities
+from drillsim.analysis.maps import failed_realisations
 from drillsim.analysis.verification import CONVERGED
 from drillsim.config import ModelParameters, config_section
 from drillsim.pipeline import jobs
@@ -40,8 +41,10 @@ from drillsim.pipeline.grids import nominal_path as nominal_cell_path
 #: Where the verification runs and tables live, below the study's results directory.
 VERIFICATION_DIR = "verification"
 
-#: The checks, in report order, with the prefix of their level names.
-CHECKS = {"step_tolerance": "step", "reduced_basis": "basis", "mesh": "mesh"}
+#: The checks, in report order, with the prefix of their level names. The window check
+#: reruns the cell over the window of the same length right after the study's (level
+#: ``window~1``), with the study's discretisation.
+CHECKS = {"step_tolerance": "step", "reduced_basis": "basis", "mesh": "mesh", "window": "window"}
 
 #: Observables verified: name → (unit, display unit factor, display unit, long name), from
 #: the one table of :mod:`drillsim.quantities`.
@@ -64,8 +67,9 @@ OBSERVABLES = {
     for name in VERIFIED
 }
 
-#: The observables the accuracy rule is about (the others are reported, not ruled on).
-RULED = ("rop", "efficiency", "max_von_mises")
+#: The observables the accuracy rule is about, the paper's three (the others are reported,
+#: not ruled on).
+RULED = quantities.PAPER_OBSERVABLES
 
 
 @dataclass(frozen=True)
@@ -82,7 +86,19 @@ class Level:
     @property
     def needs_model(self) -> bool:
         """Whether the level has a model of its own (basis and mesh), else the study's."""
-        return self.check != "step_tolerance"
+        return self.check in ("reduced_basis", "mesh")
+
+    def window_option(self, shared: bool, nominal: str) -> str:
+        """The ``drillsim cell`` options of the level's window: the window after the study
+        cell's (the window check), the study cell's own when its runs share the window
+        its nominal run chose (``shared``), else none (the config's)."""
+        if self.check == "window":
+            return f"--window-from {nominal} --later-window"
+        return f"--window-from {nominal}" if shared else ""
+
+    def needs_study_nominal(self, shared: bool) -> bool:
+        """Whether the level's runs read the study cell's nominal file (its window)."""
+        return self.check == "window" or shared
 
 
 def settings(config: Mapping[str, Any]) -> dict[str, Any]:
@@ -98,6 +114,8 @@ def levels(config: Mapping[str, Any]) -> list[Level]:
     out = [Level("step_tolerance", float(f)) for f in sorted(section["step_tolerance_factors"])]
     out.append(Level("reduced_basis", float(section["basis_factor"])))
     out += [Level("mesh", float(f)) for f in sorted(section["mesh_factors"]) if f != 1.0]
+    if section["window"]:
+        out.append(Level("window", 1.0))
     return out
 
 
@@ -106,7 +124,7 @@ def reference(check: str, all_levels: Sequence[Level]) -> Level | None:
     own = [lv for lv in all_levels if lv.check == check]
     if not own:
         return None
-    if check == "step_tolerance":
+    if check in ("step_tolerance", "window"):
         return min(own, key=lambda lv: lv.factor)
     return max(own, key=lambda lv: lv.factor)
 
@@ -161,14 +179,51 @@ def realizations_path(level: Level, cell: Cell, results: str) -> str:
     return f"{results}/{VERIFICATION_DIR}/{level.name}/{cell.directory}/realizations.nc"
 
 
-def run_files(config: Mapping[str, Any], plan: StudyPlan) -> list[str]:
-    """Every run file of the verification (both kinds, every level and cell)."""
+#: Where the cells of the study's optima are written for the verification's second pass
+#: (rule ``answer_cells``), below the study's results directory.
+ANSWER_CELLS = f"{VERIFICATION_DIR}/answer_cells.json"
+
+
+def answer_cells_document(optima: Mapping[str, Any]) -> dict[str, Any]:
+    """The cells of the efficiency, deterministic rop and robust optima (``find_optima``'s
+    entries; an infeasible one has none), in m/h and rpm, each once."""
+    entries = []
+    for name in ("efficiency_optimum", "deterministic_rop_optimum", "robust_rop_optimum"):
+        entry = optima.get(name) or {}
+        if not entry.get("feasible"):
+            continue
+        where = entry["optimum"] if name == "robust_rop_optimum" else entry
+        entries.append({"optimum": name, "cell": [where["V0_m_per_h"], where["Omega_rpm"]]})
+    return {"cells": entries}
+
+
+def read_answer_cells(path: str | os.PathLike | None) -> tuple[Cell, ...]:
+    """The optima's cells written by rule ``answer_cells`` (none if the file is absent)."""
+    import json
+
+    if path is None or not os.path.isfile(path):
+        return ()
+    with open(path) as handle:
+        return distinct_cells([entry["cell"] for entry in json.load(handle)["cells"]])
+
+
+def verified_cells(plan: StudyPlan, answer: Sequence[Cell] = ()) -> list[tuple[Cell, bool]]:
+    """The cells the verification reruns, each with whether it has realisations: the
+    convergence cells, then the optima's (``answer``; a cell of the efficiency grid alone
+    has its nominal run only)."""
+    stochastic = set(plan.stochastic_cells)
+    cells = list(dict.fromkeys([*plan.convergence_cells, *answer]))
+    return [(cell, cell in stochastic) for cell in cells]
+
+
+def run_files(config: Mapping[str, Any], plan: StudyPlan, answer: Sequence[Cell] = ()) -> list[str]:
+    """Every run file of the verification (both kinds, every level and verified cell)."""
     n = settings(config)["n_realizations"]
     files = []
     for level in levels(config):
-        for cell in plan.convergence_cells:
+        for cell, stochastic in verified_cells(plan, answer):
             files.append(nominal_path(level, cell, plan.results_dir))
-            if n:
+            if n and stochastic:
                 files.append(realizations_path(level, cell, plan.results_dir))
     return files
 
@@ -181,17 +236,20 @@ def _open(path) -> Any:
 
 
 def _values(dataset, name: str) -> np.ndarray:
-    """An observable of a run file, NaN where the run failed."""
+    """An observable of a run file, NaN where the run failed (as in the statistics:
+    :func:`drillsim.analysis.maps.failed_realisations`)."""
     values = np.asarray(dataset[name].values, dtype=float)
-    return np.where(np.asarray(dataset["status"].values) == 0, values, np.nan)
+    return np.where(failed_realisations(dataset).values, np.nan, values)
 
 
 def verification_study(
     config: Mapping[str, Any],
     stochastic,
     root: str = ".",
+    answer: Sequence[Cell] = (),
 ):
-    """Error estimates and verdicts at every convergence cell.
+    """Error estimates and verdicts at every verified cell: the convergence cells and the
+    optima's (``answer``).
 
     Parameters
     ----------
@@ -201,11 +259,14 @@ def verification_study(
         ``study.confidence``, all it reads (``SCRIPT_CONFIG["verification.py"]`` of
         :mod:`drillsim.pipeline.declarations`).
     stochastic : xarray.Dataset
-        The study's per-realisation observables at (at least) the convergence cells
-        (:func:`~drillsim.pipeline.aggregation.stochastic_map` of their block files): the
-        base values of realisations 0 … K−1 and the Monte Carlo half-widths.
+        The study's per-realisation observables at (at least) the verified cells of the
+        rop grid (:func:`~drillsim.pipeline.aggregation.stochastic_map` of their block
+        files): the base values of realisations 0 … K−1 and the Monte Carlo half-widths.
     root : str
         Directory the results paths are relative to.
+    answer : sequence of Cell
+        The optima's cells (:func:`read_answer_cells`), verified after the convergence
+        cells; one of the efficiency grid alone is verified on its nominal run.
 
     Returns
     -------
@@ -219,30 +280,32 @@ def verification_study(
         to the base (the trend towards the reference).
     """
     from drillsim.analysis import verification as rules
+    from drillsim.config.accuracy import AccuracyRule
 
     section = settings(config)
+    accuracy = AccuracyRule.from_config(config)
     n = int(section["n_realizations"])
     all_levels = levels(config)
-    cells = distinct_cells(config["study"]["convergence_cells"])
+    cells = list(dict.fromkeys([*distinct_cells(config["study"]["convergence_cells"]), *answer]))
     results = results_dir(study_name(config))
     confidence = float(config["study"]["confidence"])
     rows, level_rows = [], []
     for cell in cells:
-        selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
-        study_values = {
-            name: np.where(
-                np.asarray(selected["status"].values) == 0,
-                np.asarray(selected[name].values, dtype=float),
-                np.nan,
-            )
-            for name in OBSERVABLES
-            if name in selected
-        }
-        order = np.asarray(selected["realization"].values)
-        first = [int(np.flatnonzero(order == i)[0]) for i in range(n)]
         base_nominal = _open(os.path.join(root, nominal_cell_path(cell, cells_dir(results))))
+        with_realisations = bool(n) and _has_cell(stochastic, cell)
+        if with_realisations:
+            selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
+            study_values = {
+                name: _values(selected, name) for name in OBSERVABLES if name in selected
+            }
+        else:  # a cell of the efficiency grid alone: its nominal run, no Monte Carlo
+            study_values = {
+                name: np.array([np.nan]) for name in OBSERVABLES if name in base_nominal
+            }
         samples = {"nominal": ({name: _values(base_nominal, name) for name in study_values}, None)}
-        if n:
+        if with_realisations:
+            order = np.asarray(selected["realization"].values)
+            first = [int(np.flatnonzero(order == i)[0]) for i in range(n)]
             samples["realisations"] = (
                 {name: values[first] for name, values in study_values.items()},
                 None,
@@ -252,7 +315,7 @@ def verification_study(
             runs[(level.name, "nominal")] = _open(
                 os.path.join(root, nominal_path(level, cell, results))
             )
-            if n:
+            if with_realisations:
                 runs[(level.name, "realisations")] = _open(
                     os.path.join(root, realizations_path(level, cell, results))
                 )
@@ -262,9 +325,7 @@ def verification_study(
                 base_mean = (
                     float(np.nanmean(base[name])) if np.isfinite(base[name]).any() else math.nan
                 )
-                bound = rules.threshold(
-                    base_mean, mc, section["rel_tol"], section["half_width_fraction"]
-                )
+                bound = accuracy.bound(name, base_mean, mc)
                 errors = []
                 for level in all_levels:
                     diff = rules.paired_difference(
@@ -321,6 +382,16 @@ def verification_study(
                     )
                 )
     return rows, level_rows
+
+
+def _has_cell(stochastic, cell: Cell) -> bool:
+    """Whether the per-realisation map holds the cell (a cell of the rop grid)."""
+    if stochastic is None or "V0" not in stochastic.dims:
+        return False
+    return bool(
+        np.isclose(stochastic["V0"].values, cell.V0).any()
+        and np.isclose(stochastic["Omega"].values, cell.Omega).any()
+    )
 
 
 def _row(cell, sample, check, level, name, base, diff, mc, bound, confidence):
@@ -410,7 +481,8 @@ def verification_dataset(rows: Sequence[Mapping[str, Any]], attrs: Mapping[str, 
         ),
         "threshold": (
             "SI unit of the observable",
-            "accuracy rule: min(rel_tol |base|, half_width_fraction x mc_half_width)",
+            "accuracy rule: min(rel_tol |base|, max(half_width_fraction x mc_half_width, "
+            "resolution / 2))",
         ),
         "ratio": ("1", "|error| / threshold (> 1: above the rule)"),
         "n_pairs": ("1", "runs compared (both levels successful)"),
@@ -451,12 +523,14 @@ def verification_markdown(rows: Sequence[Mapping[str, Any]], config: Mapping[str
         "Discretisation error of each observable at the convergence cells: the difference "
         "to the finest level of each check (step tolerance × "
         f"{min(section['step_tolerance_factors']):g}, basis × {section['basis_factor']:g}, "
-        f"mesh × {max(section['mesh_factors']):g}), 'total' their sum, in the display unit "
-        "of the value. Accuracy rule: "
-        f"error ≤ {100 * section['rel_tol']:g} % of the value and ≤ "
-        f"{section['half_width_fraction']:g} × the half-width of the study's Monte Carlo "
-        "interval on the mean; an error ± 1.96 standard errors entirely below it is "
-        "'converged', entirely above 'not converged', else 'unresolved'.",
+        f"mesh × {max(section['mesh_factors']):g}"
+        + (", the window after the study's" if section["window"] else "")
+        + "), 'total' their sum, in the display unit of the value. Accuracy rule: "
+        f"error ≤ min({100 * section['rel_tol']:g} % of the value, "
+        f"max({section['half_width_fraction']:g} × the half-width of the study's Monte "
+        "Carlo interval on the mean, half the study's resolution)); an error ± 1.96 "
+        "standard errors entirely below it is 'converged', entirely above 'not converged', "
+        "else 'unresolved'.",
     ]
     for title, ruled in (("Ruled observables", True), ("Reported, not ruled on", False)):
         lines += ["", f"## {title}", "", header, "|" + "---|" * 12]
@@ -464,11 +538,15 @@ def verification_markdown(rows: Sequence[Mapping[str, Any]], config: Mapping[str
             if r["ruled"] != ruled:
                 continue
             _, factor, display, _ = OBSERVABLES[r["observable"]]
+            value = {
+                k: f"{_display(r[k], factor)} {display}".rstrip()  # every size in its unit
+                for k in ("base", "error", "error_se", "mc_half_width", "threshold")
+            }
             lines.append(
                 f"| {r['cell']} | {r['sample']} | {r['check']} | {r['observable']} "
-                f"| {_display(r['base'], factor)} {display} | {_display(r['error'], factor)} "
-                f"| {_display(r['error_se'], factor)} | {100 * r['relative_error']:.3g} % "
-                f"| {_display(r['mc_half_width'], factor)} | {_display(r['threshold'], factor)} "
+                f"| {value['base']} | {value['error']} "
+                f"| {value['error_se']} | {100 * r['relative_error']:.3g} % "
+                f"| {value['mc_half_width']} | {value['threshold']} "
                 f"| {r['ratio']:.3g} | {r['verdict']} |"
             )
     failing = [

@@ -4,6 +4,7 @@ mean with its confidence band, and conv(N) against the verdict's tolerance."""
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -54,7 +55,8 @@ def convergence_figure(
         right.legend(
             loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False, ncol=2
         )
-        left.set_title(_cell_title(dataset, k, verdict, tolerance), fontsize=9, loc="left")
+        left.set_title(_cell_title(dataset, k, verdict), fontsize=9, loc="left")
+        right.set_title(_conv_title(verdict, tolerance), fontsize=9, loc="left")
     figure.tight_layout()
     save_figure(figure, out, options)
 
@@ -89,6 +91,8 @@ def _running_mean_panel(ax, dataset, k: int, confidence: float) -> None:
         label=f"{100 * confidence:g} % confidence band of the mean (Student t)",
     )
     ax.plot(n, mean, "-o", color="C0", markersize=3, label="running mean of ROP")
+    # Whole values on the axis (40.0001, not 1e-5 + 4e1): the spread can be tiny.
+    ax.ticklabel_format(axis="y", useOffset=False, style="plain")
     ax.set_xlabel("number of realisations N")
     ax.set_ylabel("ROP (m/h)")
     ax.grid(alpha=0.3)
@@ -110,7 +114,7 @@ def _relative_conv_curve(ax, n: np.ndarray, conv: np.ndarray, tolerance: float) 
         count + 0.5,
         color="0.9",
         zorder=0,
-        label="last half of N (checked by the verdict)",
+        label="last half of N",
     )
     ax.fill_between(
         [start - 0.5, count + 0.5],
@@ -132,16 +136,32 @@ def _relative_conv_curve(ax, n: np.ndarray, conv: np.ndarray, tolerance: float) 
     ax.axhline(0.0, color="0.4", linewidth=0.8)
 
 
-def _cell_title(dataset, k: int, verdict: Mapping[str, Any], tolerance: float) -> str:
-    """Role and coordinates of cell ``k`` and its verdict."""
-    change = verdict.get("relative_change")
-    text = "converged" if verdict.get("converged") else "not converged"
-    if change is not None and not (isinstance(change, float) and math.isnan(change)):
-        text += (
-            f" (largest change of conv(N) over the last half {percent(change)} "
-            f"{'≤' if verdict.get('converged') else '>'} {100 * tolerance:g} %)"
-        )
+def _cell_title(dataset, k: int, verdict: Mapping[str, Any]) -> str:
+    """Role and coordinates of cell ``k`` and its verdict, with the verdict's own reason
+    when it is not converged (the E[ROP] interval against the resolution, the constraint's
+    interval against 1 − P_risk: :func:`drillsim.pipeline.convergence.convergence_study`)."""
     role = str(dataset["role"].values[k])
     v0 = float(dataset["cell_V0_m_per_h"].values[k])
     omega = float(dataset["cell_Omega_rpm"].values[k])
-    return f"{_ROLE_TITLES.get(role, role)}, V0 = {v0:g} m/h, Ω = {omega:g} rpm: {text}"
+    head = f"{_ROLE_TITLES.get(role, role)}, V0 = {v0:g} m/h, Ω = {omega:g} rpm: "
+    if verdict.get("converged"):
+        return head + "converged"
+    reasons = [textwrap.fill(r, 64) for r in str(verdict.get("reason") or "").split("; ") if r]
+    return (
+        head
+        + "not converged"
+        + "".join(f":\n{r}" if k == 0 else f";\n{r}" for k, r in enumerate(reasons))
+    )
+
+
+def _conv_title(verdict: Mapping[str, Any], tolerance: float) -> str:
+    """conv(N)'s largest change over the last half of N against the tolerance (reported
+    beside the verdict, not its reason)."""
+    change = verdict.get("relative_change")
+    if change is None or (isinstance(change, float) and math.isnan(change)):
+        return "conv(N): fewer than 2 realisations"
+    steady = float(change) <= tolerance
+    return (
+        f"conv(N): largest change over the last half {percent(float(change))} "
+        f"{'≤' if steady else '>'} {100 * tolerance:g} %"
+    )

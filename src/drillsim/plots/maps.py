@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from drillsim import quantities
+from drillsim.analysis.maps import failed_realisations
 from drillsim.pipeline.aggregation import window_map
 from drillsim.pipeline.grids import StudyPlan
 from drillsim.plots.drawing import axes_values, draw_map, mark_failed, mark_optimum
@@ -70,7 +71,7 @@ def efficiency_figure(
     its optimum and the failed runs."""
     figure, ax = plt.subplots(figsize=(6, 4.5))
     draw_map(ax, efficiency, 100.0 * efficiency["efficiency"].values, options, "efficiency (%)")
-    mark_failed(ax, efficiency, efficiency["status"].values == 1)
+    mark_failed(ax, efficiency, _failed(efficiency))
     mark_optimum(ax, optimum, "efficiency optimum")
     ax.set_title("Drilling efficiency, nominal parameters")
     save_figure(figure, out, options, note)
@@ -100,7 +101,7 @@ def stress_margin_figure(
             hatches=["///"],
         )
         ax.contour(grid_v0, grid_omega, margin, levels=[0.0], colors="black", linewidths=1.5)
-    mark_failed(ax, rop, rop["status"].values == 1)
+    mark_failed(ax, rop, _failed(rop))
     ax.set_title(f"Stress margin (UTS = {plan.uts / MPA:.0f} MPa); hatched: UTS exceeded")
     save_figure(figure, out, options, note)
 
@@ -110,7 +111,7 @@ def rop_figure(rop, optimum, options: PlotOptions, out: str, note: str | None = 
     deterministic optimum and the failed runs."""
     figure, ax = plt.subplots(figsize=(6, 4.5))
     draw_map(ax, rop, _rop(rop), options, "rate of penetration (m/h)")
-    mark_failed(ax, rop, rop["status"].values == 1)
+    mark_failed(ax, rop, _failed(rop))
     mark_optimum(ax, optimum, "deterministic optimum")
     ax.set_title("Rate of penetration, nominal parameters")
     save_figure(figure, out, options, note)
@@ -182,6 +183,11 @@ def optima_figure(
     save_figure(figure, out, options, note)
 
 
+def _failed(window) -> np.ndarray:
+    """The cells of a window map whose nominal run failed, dims (V0, Omega)."""
+    return failed_realisations(window).transpose("V0", "Omega").values
+
+
 def _rop(rop) -> np.ndarray:
     """The nominal rate of penetration of a window map (m/h)."""
     return rop["rop"].values / M_PER_H
@@ -207,6 +213,7 @@ _INDEX_TITLES = {
     "stuck_fraction": "fraction of time stuck",
     "off_rock_fraction": "bit-bounce fraction (off the rock)",
     "lateral_velocity_rms": "lateral vibration level (RMS lateral speed)",
+    "whirl_ratio": "whirl ratio (orbit speed / Ω; < 0 backward)",
     "mechanical_specific_energy": "mechanical specific energy (Teale)",
 }
 

@@ -1,7 +1,8 @@
 """The ``plots`` config section and what every figure shares.
 
 :class:`PlotOptions` (resolution, colormap, contour levels, the time-history cell),
-writing a figure (:func:`save_figure`, atomic, with an optional provenance note), the
+writing a figure (:func:`save_figure`, atomic, with an optional note under it:
+:func:`add_note`), the
 note of the analysis window (:func:`window_note`), the optima of ``results/optima.json``
 (:func:`optimum_entry`) and percentages in titles (:func:`percent`).
 """
@@ -57,14 +58,33 @@ class PlotOptions:
 
 def save_figure(figure, path: str, options: PlotOptions, note: str | None = None) -> None:
     """Write ``figure`` to ``path`` (PNG at ``options.dpi``, atomic) and close it; ``note``
-    is printed small in the bottom-left corner."""
+    is printed small under everything else (:func:`add_note`)."""
     if note:
-        figure.text(0.01, 0.005, note, fontsize=7, color="0.35", ha="left", va="bottom")
+        add_note(figure, note)
     try:
         with atomic_output(path) as temporary:
             figure.savefig(temporary, dpi=options.dpi, bbox_inches="tight")
     finally:
         plt.close(figure)
+
+
+def add_note(figure, note: str):
+    """``note`` in small grey type at the bottom left, below every other artist of the
+    figure (axis labels, legends under the axes), so that it covers none of them: the
+    saved figure (``bbox_inches="tight"``) grows to hold it. Returns the text artist."""
+    figure.canvas.draw()  # lays out constrained figures; the extents below are final
+    box = figure.get_tightbbox(figure.canvas.get_renderer())  # inches
+    width, height = figure.get_size_inches()
+    gap = 0.05  # inches
+    return figure.text(
+        box.x0 / width,
+        (box.y0 - gap) / height,
+        note,
+        fontsize=7,
+        color="0.35",
+        ha="left",
+        va="top",
+    )
 
 
 def window_note(ds) -> str | None:

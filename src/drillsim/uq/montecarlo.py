@@ -67,6 +67,47 @@ def uncertainty_section(config: Mapping[str, Any]) -> dict[str, Any]:
     return config_section(config, "uncertainty")
 
 
+class CellWindow(NamedTuple):
+    """The analysis window a cell's nominal run chose (``simulation.window: stationary``),
+    which every other run of the cell shares: [start, end], s."""
+
+    start: float
+    end: float
+
+    def later(self) -> CellWindow:
+        """The window of the same length right after this one (the window check)."""
+        return CellWindow(self.end, 2.0 * self.end - self.start)
+
+
+def cell_window(path: str) -> CellWindow:
+    """The analysis window of a nominal cell file: [window_start, t_reached] of its run.
+
+    A failed nominal run keeps the window it was in, ``window_length`` long (capped at
+    its t_final).
+    """
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="netcdf4") as nominal:
+        start = float(nominal["window_start"].values[0])
+        end = float(nominal["t_reached"].values[0])
+        if int(nominal["status"].values[0]) != 0:
+            length = float(nominal.attrs.get("window_length_s", 0.0)) or (end - start)
+            end = min(start + length, float(nominal.attrs["t_final_s"]))
+    return CellWindow(start, end)
+
+
+def windowed(settings: SimulationSettings, window: CellWindow | None) -> SimulationSettings:
+    """The settings of a run over a given window: fixed at [start, end], no stationarity
+    test (the cell's was its nominal run's); unchanged without a window."""
+    import dataclasses
+
+    if window is None:
+        return settings
+    return dataclasses.replace(
+        settings, t_start=window.start, t_final=window.end, window="fixed", window_length=0.0
+    )
+
+
 def run_cell(
     model,
     config: Mapping[str, Any],
@@ -75,6 +116,7 @@ def run_cell(
     realizations: Iterable[int] | None = None,
     progress: bool = False,
     threads: int = 1,
+    window: CellWindow | None = None,
 ):
     """Simulate one cell, nominal or a block of realisations, as a Dataset.
 
@@ -95,6 +137,14 @@ def run_cell(
         Progress bar on stderr.
     threads : int
         Realisations integrated at once (the numbers do not depend on it).
+    window : CellWindow, optional
+        Run over this window (the cell's, chosen by its nominal run) instead of the
+        config's: ``simulation.window`` fixed at it, no stationarity test.
+
+    The stationarity test of the window (``simulation.window_length`` > 0) compares
+    successive windows within the accuracy rule's relative part, the config's
+    ``accuracy.rel_tol`` (the job config's:
+    :meth:`drillsim.config.accuracy.AccuracyRule.stationarity_rule`), or the schema's.
 
     Returns
     -------
@@ -103,17 +153,21 @@ def run_cell(
         ``config_fingerprint`` (model), ``simulation_settings`` and ``source_fingerprint``,
         and for blocks ``uncertainty`` and ``realization_range``.
     """
+    from drillsim.config.accuracy import AccuracyRule
     from drillsim.dynamics.simulate import simulate
     from drillsim.io.provenance import provenance_attrs
 
-    settings = SimulationSettings.from_dict(config.get("simulation"))
+    settings = windowed(SimulationSettings.from_dict(config.get("simulation")), window)
+    accuracy = AccuracyRule.from_config({"verification": dict(config.get("accuracy") or {})})
     attrs = {
         **provenance_attrs(model.parameters),
         "simulation_settings": canonical_json(settings.to_dict()),
         "source_fingerprint": source_fingerprint(),
     }
     if realizations is None:
-        result = simulate(model, V0, Omega, settings, progress=progress, threads=threads)
+        result = simulate(
+            model, V0, Omega, settings, progress=progress, threads=threads, accuracy=accuracy
+        )
         attrs["bit_rock"] = "nominal (model.bit_rock)"
         return result.to_dataset(attrs=attrs, realizations=np.array([0]))
     from drillsim.uq.laws import UncertaintyStudy, sample_realisations
@@ -133,6 +187,7 @@ def run_cell(
         mu=draws["mu"],
         progress=progress,
         threads=threads,
+        accuracy=accuracy,
     )
     attrs.update(
         {
@@ -185,6 +240,8 @@ def write_cell(
     realizations: str | None = None,
     progress: bool = False,
     threads: int = 1,
+    window_from: str | None = None,
+    later_window: bool = False,
 ) -> CellRun:
     """The work of ``drillsim cell``: run one cell from a config file, write it atomically.
 
@@ -206,6 +263,12 @@ def write_cell(
         Progress bar on stderr.
     threads : int
         Realisations integrated at once.
+    window_from : str, optional
+        A nominal cell file whose analysis window this run takes (:func:`cell_window`):
+        the realisations of a cell share its nominal run's window.
+    later_window : bool
+        With ``window_from``: the window of the same length right after it (the
+        verification's window check).
 
     Returns
     -------
@@ -221,8 +284,13 @@ def write_cell(
     config = load_config(config_path)
     indices = cell_realizations(config, block, realizations)
     model = load_model(model_path)
+    window = None if window_from is None else cell_window(window_from)
+    if window is not None and later_window:
+        window = window.later()
     started = time.perf_counter()
-    dataset = run_cell(model, config, V0, Omega, indices, progress=progress, threads=threads)
+    dataset = run_cell(
+        model, config, V0, Omega, indices, progress=progress, threads=threads, window=window
+    )
     simulation_time = time.perf_counter() - started
     write_dataset_atomic(dataset, out)
     return CellRun(dataset, indices, simulation_time)

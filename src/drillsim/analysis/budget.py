@@ -1,0 +1,227 @@
+"""The numerical error in every interval the study reports (issue 28, item 4).
+
+The solution verification (:mod:`drillsim.pipeline.verification`) estimates, at the cells
+it reruns, the total discretisation error of each ruled observable — step tolerance,
+basis, mesh and analysis window together — with its standard error. Its 95 % bound,
+U_num = |error| + z·se, is carried to every other cell as a **relative** error: the largest
+U_num/|value| over the verified cells (:class:`NumericalError`), so that a cell reads
+U_num = r·|value|. It widens the study's intervals as ASME V&V 20 combines the numerical
+and the input uncertainties: both taken at 95 %, independent, added in quadrature,
+
+    U = √(U_MC² + U_num²),
+
+for E[ROP], E[efficiency], E[max σ_VM] and the stress margin (:func:`with_numerical_error`).
+P(UTS − max σ_VM ≥ 0) is widened through the margin: its lower Wilson bound counts the
+realisations whose margin stays ≥ 0 when their stress is raised by its U_num, its upper
+bound those with the stress lowered by it. A deterministic value (a nominal run, the
+efficiency map) has U_num alone.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.stats
+import xarray as xr
+
+from drillsim.analysis.maps import GRID_DIMS, REALIZATION_DIM, failed_realisations, grid_values
+from drillsim.analysis.statistics import constraint_met, wilson_interval
+
+#: The observables whose numerical error is estimated (the accuracy rule's).
+RULED = ("rop", "efficiency", "max_von_mises")
+
+
+@dataclass(frozen=True)
+class NumericalError:
+    """Relative 95 % numerical errors of the ruled observables, from the verification.
+
+    Attributes
+    ----------
+    relative : dict
+        Observable → the largest U_num/|value| over the verified cells (0 where the
+        verification was not run: ``estimated`` says so).
+    cells : tuple of str
+        The verified cells they come from.
+    sample : str
+        ``realisations`` (the Monte Carlo means' error) or ``nominal``.
+    estimated : bool
+        Whether a verification gave them (False: no numerical part is known).
+    """
+
+    relative: dict = field(default_factory=lambda: {name: 0.0 for name in RULED})
+    cells: tuple = ()
+    sample: str = "realisations"
+    estimated: bool = False
+
+    @classmethod
+    def from_rows(
+        cls, rows: Iterable[Mapping], sample: str = "realisations", confidence: float = 0.95
+    ) -> NumericalError:
+        """From the verification's rows (:func:`drillsim.pipeline.verification.
+        verification_study`, or its CSV): the ``total`` check of each ruled observable in
+        ``sample`` (``nominal`` where a cell has no realisations), U_num = |error| + z·se."""
+        z = float(scipy.stats.norm.ppf(0.5 + 0.5 * confidence))
+        rows = [r for r in rows if r["check"] == "total" and r["observable"] in RULED]
+        relative = {name: 0.0 for name in RULED}
+        cells = []
+        for cell in dict.fromkeys(r["cell"] for r in rows):
+            at_cell = [r for r in rows if r["cell"] == cell]
+            samples = {r["sample"] for r in at_cell}
+            chosen = sample if sample in samples else "nominal"
+            for r in at_cell:
+                if r["sample"] != chosen:
+                    continue
+                base, error, se = (float(r[k]) for k in ("base", "error", "error_se"))
+                if not (math.isfinite(base) and math.isfinite(error)) or base == 0.0:
+                    continue
+                bound = abs(error) + z * (se if math.isfinite(se) else 0.0)
+                relative[r["observable"]] = max(relative[r["observable"]], bound / abs(base))
+            cells.append(cell)
+        return cls(relative, tuple(cells), sample, bool(cells))
+
+    def absolute(self, name: str, value):
+        """U_num of ``name`` at ``value`` (SI, same shape): r·|value|."""
+        return self.relative.get(name, 0.0) * np.abs(value)
+
+    def to_dict(self) -> dict:
+        return {
+            "relative": {k: float(v) for k, v in self.relative.items()},
+            "cells": list(self.cells),
+            "sample": self.sample,
+            "estimated": self.estimated,
+        }
+
+
+def combined(mc_half_width, numerical):
+    """√(U_MC² + U_num²): the combined 95 % half-width (a missing MC part counts 0)."""
+    mc = np.nan_to_num(np.asarray(mc_half_width, dtype=float), nan=0.0)
+    return np.hypot(mc, np.asarray(numerical, dtype=float))
+
+
+def _interval_vars(name, mean, low, high, numerical, units, long_name):
+    """``<name>``, its MC, numerical and combined half-widths and the combined bounds."""
+    mc = 0.5 * (np.asarray(high) - np.asarray(low))
+    total = combined(mc, numerical)
+
+    def var(values, what):
+        return (GRID_DIMS, np.asarray(values, dtype=float), {"units": units, "long_name": what})
+
+    return {
+        f"{name}_mc_half_width": var(mc, f"Monte Carlo 95 % half-width of {long_name}"),
+        f"{name}_numerical": var(numerical, f"numerical error (95 %) of {long_name}"),
+        f"{name}_half_width": var(
+            total, f"combined 95 % half-width of {long_name}: sqrt(MC^2 + numerical^2)"
+        ),
+        f"{name}_low_total": var(np.asarray(mean) - total, f"lower combined bound of {long_name}"),
+        f"{name}_high_total": var(np.asarray(mean) + total, f"upper combined bound of {long_name}"),
+    }
+
+
+def with_numerical_error(
+    statistics: xr.Dataset,
+    stochastic: xr.Dataset,
+    uts: float,
+    error: NumericalError,
+    confidence: float = 0.95,
+) -> xr.Dataset:
+    """The statistics with every interval widened by the numerical error.
+
+    Parameters
+    ----------
+    statistics : xarray.Dataset
+        :func:`drillsim.analysis.cells.cell_statistics` of the study (``mean_rop`` and
+        its bounds, ``mean_efficiency``, ``mean_max_von_mises`` and theirs, ``p_constraint``).
+    stochastic : xarray.Dataset
+        The per-realisation map (the stresses, for P(constraint)).
+    uts : float
+        Ultimate tensile strength, Pa.
+    error : NumericalError
+    confidence : float
+
+    Returns
+    -------
+    xarray.Dataset
+        A copy of ``statistics`` whose ``mean_rop_low``/``_high`` and
+        ``p_constraint_low``/``_high`` are the combined bounds (the Monte Carlo ones kept
+        as ``*_mc``), with, for rop, efficiency, max σ_VM and the stress margin,
+        ``<name>_mc_half_width``, ``<name>_numerical``, ``<name>_half_width`` and the
+        combined ``<name>_low_total``, ``<name>_high_total``.
+    """
+    out = statistics.copy()
+    variables = {}
+    for name, mean_name, units in (
+        ("rop", "mean_rop", "m s-1"),
+        ("efficiency", "mean_efficiency", "1"),
+        ("max_von_mises", "mean_max_von_mises", "Pa"),
+    ):
+        if mean_name not in statistics:
+            continue
+        mean = statistics[mean_name].values
+        variables.update(
+            _interval_vars(
+                mean_name,
+                mean,
+                statistics[f"{mean_name}_low"].values,
+                statistics[f"{mean_name}_high"].values,
+                error.absolute(name, mean),
+                units,
+                f"E[{name}]",
+            )
+        )
+    if "mean_max_von_mises" in statistics:
+        stress = statistics["mean_max_von_mises"]
+        variables.update(
+            _interval_vars(
+                "stress_margin",
+                uts - stress.values,
+                uts - statistics["mean_max_von_mises_high"].values,
+                uts - statistics["mean_max_von_mises_low"].values,
+                error.absolute("max_von_mises", stress.values),
+                "Pa",
+                "the mean stress margin UTS - E[max sigma_VM]",
+            )
+        )
+    for name, values in variables.items():
+        out[name] = values
+    out["mean_rop_low_mc"] = statistics["mean_rop_low"].copy()
+    out["mean_rop_high_mc"] = statistics["mean_rop_high"].copy()
+    out["mean_rop_low"] = out["mean_rop_low_total"]
+    out["mean_rop_high"] = out["mean_rop_high_total"]
+    low, high = constraint_bounds(stochastic, uts, error, confidence)
+    out["p_constraint_low_mc"] = statistics["p_constraint_low"].copy()
+    out["p_constraint_high_mc"] = statistics["p_constraint_high"].copy()
+    level = f"{100 * confidence:g} %"
+    out["p_constraint_low"] = (
+        GRID_DIMS,
+        low,
+        {"units": "1", "long_name": f"lower {level} bound of p_constraint, the stresses raised "
+         "by their numerical error (Wilson)"},
+    )  # fmt: skip
+    out["p_constraint_high"] = (
+        GRID_DIMS,
+        high,
+        {"units": "1", "long_name": f"upper {level} bound of p_constraint, the stresses lowered "
+         "by their numerical error (Wilson)"},
+    )  # fmt: skip
+    out.attrs["numerical_error"] = str(error.to_dict())
+    return out
+
+
+def constraint_bounds(stochastic: xr.Dataset, uts: float, error: NumericalError,
+                      confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Wilson bounds of P(UTS − max σ_VM ≥ 0) with each realisation's stress moved by its
+    numerical error: up for the lower bound, down for the upper one (a failed realisation
+    is a violation in both)."""
+    dims = GRID_DIMS + (REALIZATION_DIM,)
+    failed = failed_realisations(stochastic).transpose(*dims).values
+    stress = np.where(failed, np.nan, grid_values(stochastic, "max_von_mises", dims))
+    u = error.absolute("max_von_mises", stress)
+    n = failed.shape[-1]
+    met_low = (constraint_met(stress + u, uts) & ~failed).sum(axis=-1)
+    met_high = (constraint_met(stress - u, uts) & ~failed).sum(axis=-1)
+    low, _ = wilson_interval(met_low, np.full(met_low.shape, n), confidence)
+    _, high = wilson_interval(met_high, np.full(met_high.shape, n), confidence)
+    return low, high

@@ -1,0 +1,181 @@
+"""The figures say what they mean and cover nothing (drillsim.plots; issue 27).
+
+Each figure is drawn as the workflow draws it, kept open (``plt.close`` stubbed), and its
+texts are read: titles give the verdict's own reason, axes need no offset to be read, the
+note of the analysis window covers no label or legend.
+"""
+
+import matplotlib
+import numpy as np
+import pytest
+import xarray as xr
+from matplotlib.text import Text
+
+from drillsim import plots, quantities
+from drillsim.pipeline import aggregation
+from drillsim.units import M_PER_H
+
+matplotlib.use("Agg")
+
+NOTE = "observables over the analysis window [2, 4] s"
+
+
+@pytest.fixture
+def kept(monkeypatch):
+    """The figures drawn while it is active stay open: a list of them."""
+    import matplotlib.pyplot as plt
+
+    figures, close = [], plt.close
+    monkeypatch.setattr(plt, "close", lambda figure=None: figures.append(figure))
+    yield figures
+    for figure in figures:
+        close(figure)
+
+
+def drawn_texts(figure):
+    """The texts a drawn figure shows: every visible non-empty text but the tick labels
+    outside their axis' view (matplotlib keeps them, and does not draw them)."""
+    figure.canvas.draw()
+    hidden = set()
+    for ax in figure.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            low, high = sorted(axis.get_view_interval())
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if (
+                    not low - 1e-9 * abs(high - low)
+                    <= tick.get_loc()
+                    <= high + 1e-9 * abs(high - low)
+                ):
+                    hidden.update({id(tick.label1), id(tick.label2)})
+    return [
+        t
+        for t in figure.findobj(Text)
+        if t.get_visible() and t.get_text().strip() and id(t) not in hidden
+    ]
+
+
+def covered(figure, note_text):
+    """The other texts of a drawn figure that the note's box overlaps (their strings)."""
+    texts = drawn_texts(figure)
+    renderer = figure.canvas.get_renderer()
+    (note,) = [t for t in texts if t.get_text() == note_text]
+    box = note.get_window_extent(renderer)
+    return [
+        t.get_text() for t in texts if t is not note and box.overlaps(t.get_window_extent(renderer))
+    ]
+
+
+def maps_of(written_cells):
+    plan, nominal, blocks = written_cells
+    deterministic = aggregation.deterministic_map(
+        nominal, plan.efficiency_window.cells, plan.rop_window.cells, plan.uts
+    )
+    statistics = aggregation.statistics_map(aggregation.stochastic_map(blocks), plan.uts)
+    return plan, deterministic, statistics
+
+
+def test_the_window_note_covers_no_label_nor_legend(written_cells, kept, tmp_path):
+    # Once drawn at the bottom of the canvas: over "V0 (m/h)" in efficiency.png and
+    # stress_margin.png, over a legend in drilling_indices.png.
+    plan, deterministic, statistics = maps_of(written_cells)
+    options = plots.PlotOptions()
+    efficiency = aggregation.window_map(deterministic, plan.efficiency_window.cells)
+    rop = aggregation.window_map(deterministic, plan.rop_window.cells)
+    optimum = {"V0_m_per_h": 30.0, "Omega_rpm": 45.0}
+    plots.efficiency_figure(efficiency, optimum, options, tmp_path / "e.png", NOTE)
+    plots.stress_margin_figure(rop, statistics, plan, options, tmp_path / "s.png", NOTE)
+    for name in quantities.DRILLING_INDICES:
+        values = np.linspace(0.0, 1.0, statistics["mean_rop"].size).reshape(
+            statistics["mean_rop"].shape
+        )
+        statistics[f"mean_{name}"] = statistics["mean_rop"].dims, values
+        statistics[f"mean_{name}_low"] = statistics[f"mean_{name}"] - 0.01
+        statistics[f"mean_{name}_high"] = statistics[f"mean_{name}"] + 0.01
+    statistics.attrs.update(t_start_s=2.0, t_final_s=4.0)
+    optima = {"robust_rop_optimum": {"feasible": True, "optimum": optimum}}
+    plots.drilling_index_figure(statistics, optima, options, tmp_path / "d.png")
+    assert len(kept) == 3 and all((tmp_path / f"{n}.png").is_file() for n in "esd")
+    for figure in kept:
+        assert covered(figure, NOTE) == [], figure.axes[0].get_title()
+        # ... and it is under them all: below the lowest text.
+        texts = drawn_texts(figure)
+        renderer = figure.canvas.get_renderer()
+        (note,) = [t for t in texts if t.get_text() == NOTE]
+        lowest = min(t.get_window_extent(renderer).y0 for t in texts if t is not note)
+        assert note.get_window_extent(renderer).y1 <= lowest
+
+
+def convergence_of(rop_m_per_h, verdict):
+    """A one-cell convergence dataset of these running means (m/h) and its verdict."""
+    n = len(rop_m_per_h)
+    values = np.asarray(rop_m_per_h, dtype=float)[None, :] * M_PER_H
+    return xr.Dataset(
+        {
+            "conv": (("cell", "n"), values),
+            "running_mean": (("cell", "n"), values),
+            "running_mean_low": (("cell", "n"), values - 1e-6 * M_PER_H),
+            "running_mean_high": (("cell", "n"), values + 1e-6 * M_PER_H),
+        },
+        coords={
+            "n": ("n", np.arange(1, n + 1)),
+            "cell_V0_m_per_h": ("cell", [40.0]),
+            "cell_Omega_rpm": ("cell", [70.0]),
+            "role": ("cell", np.array(["robust_optimum"], dtype=object)),
+        },
+        attrs={"confidence": 0.95, "rel_tol": 0.01},
+    ), [verdict]
+
+
+def test_the_convergence_title_gives_the_verdicts_own_reason(kept, tmp_path):
+    # conv(N) is steady (a change of 9.6e-6 %), the verdict fails on the constraint's
+    # interval: once the title said "largest change of conv(N) ... 9.6e-06 % > 1 %".
+    reason = (
+        "P(constraint met) in [0.510, 1.000] straddles 1 - P_risk = 0.9: feasibility not settled"
+    )
+    verdict = {"converged": False, "reason": reason, "relative_change": 9.6e-8, "rel_tol": 0.01}
+    dataset, verdicts = convergence_of([40.00001, 40.00002, 40.00001, 40.00002], verdict)
+    plots.convergence_figure(dataset, verdicts, plots.PlotOptions(), tmp_path / "c.png")
+    (figure,) = kept
+    left, right = figure.axes
+    assert left.get_title(loc="left") == (
+        "Robust optimum, V0 = 40 m/h, Ω = 70 rpm: not converged:\nP(constraint met) in "
+        "[0.510, 1.000] straddles 1 - P_risk = 0.9:\nfeasibility not settled"
+    )
+    assert right.get_title(loc="left") == (
+        "conv(N): largest change over the last half 9.6e-06 % ≤ 1 %"
+    )
+    texts = drawn_texts(figure)
+    renderer = figure.canvas.get_renderer()
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in texts]
+    assert [
+        a for k, (a, box) in enumerate(boxes) for b, other in boxes[k + 1 :] if box.overlaps(other)
+    ] == []
+    # The rop axis reads whole values (40.00001), not an offset (1e-5 + 4e1).
+    assert left.yaxis.get_major_formatter().get_offset() == ""
+    assert all(label.get_text().startswith("40.0000") for label in left.get_yticklabels())
+
+
+def test_a_converged_cell_says_so_and_a_moving_conv_is_shown_above_its_tolerance(kept, tmp_path):
+    verdict = {"converged": True, "reason": "", "relative_change": 0.02, "rel_tol": 0.01}
+    dataset, verdicts = convergence_of([40.0, 41.0, 40.5, 40.1], verdict)
+    plots.convergence_figure(dataset, verdicts, plots.PlotOptions(), tmp_path / "c.png")
+    left, right = kept[0].axes
+    assert left.get_title(loc="left").endswith("Ω = 70 rpm: converged")
+    assert right.get_title(loc="left").endswith("2 % > 1 %")
+
+
+def test_a_failed_run_is_marked_as_the_statistics_count_it(written_cells, kept, tmp_path):
+    # A nominal run with status 0 and a NaN efficiency is failed for the statistics and
+    # the optima (analysis.maps.failed_realisations); once the maps marked status == 1 only.
+    plan, deterministic, statistics = maps_of(written_cells)
+    efficiency = aggregation.window_map(deterministic, plan.efficiency_window.cells).load()
+    efficiency["efficiency"].values[0, 0] = np.nan
+    efficiency["status"].values[1, 1] = 1
+    plots.efficiency_figure(efficiency, None, plots.PlotOptions(), tmp_path / "e.png")
+    (ax, _) = kept[0].axes
+    (squares,) = [line for line in ax.get_lines() if line.get_label() == "failed run"]
+    v0, omega = efficiency["V0"].values / M_PER_H, efficiency["Omega_rpm"].values
+    assert sorted(zip(squares.get_xdata(), squares.get_ydata())) == [
+        (v0[0], omega[0]),
+        (v0[1], omega[1]),
+    ]
