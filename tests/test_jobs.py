@@ -41,12 +41,18 @@ def test_job_config_text_round_trips_through_yaml():
 
 def test_simulation_estimates_follow_the_measured_costs():
     paper = {"simulation": {"t_final": 10.0}, "model": {}}
-    # Measured (BENCHMARKS.md): 1.25-1.5 s/s per realisation at rest with the third wave's
-    # defaults (127 vectors, tolerance 2.5e-8); the estimate may be conservative, never below.
-    assert 15 <= jobs.simulation_seconds(paper, batch=1) <= 40
-    assert 16 * 15 <= jobs.simulation_seconds(paper, batch=16) <= 16 * 40
+    # Measured (jobs.REGIME_SECONDS): 0.17-0.40 s/s per realisation at rest with the fourth
+    # wave's defaults (67 vectors, tolerance 3e-6), 6.0 s/s through the impacts of the
+    # straight start; the estimate may be conservative (≤ 3x), never below.
+    assert 4.0 <= jobs.simulation_seconds(paper, batch=1) <= 12.0
+    assert 16 * 4.0 <= jobs.simulation_seconds(paper, batch=16) <= 16 * 12.0
     straight = {"simulation": {"t_final": 10.0}, "model": {"initial_state": "straight"}}
-    assert jobs.simulation_seconds(straight, 1) >= 26
+    assert 60.0 <= jobs.simulation_seconds(straight, 1) <= 180.0
+    # 2.8x the steps at 1e-7 (docs/model.md, the tolerance study)
+    tighter = {"simulation": {"t_final": 10.0, "step_tolerance": 1.0e-7}, "model": {}}
+    assert jobs.simulation_seconds(tighter, 1) == pytest.approx(
+        30.0 ** (1 / 3) * jobs.simulation_seconds(paper, 1)
+    )
     literal = {
         "simulation": {"t_final": 10.0},
         "model": {"initial_state": "straight", "strain_measure": "literal"},

@@ -168,10 +168,16 @@ def _plain(value):
     return value
 
 
-#: Wall time per simulated second of one realisation on one core, s/s, by start (500
-#: elements, 53 basis vectors, adaptive integrator; BENCHMARKS.md "Nonlinear dynamics":
-#: 0.59-0.86 s/s resting on the wall, 2.6 s/s released straight, with its impacts), rounded up.
-REGIME_SECONDS = {"static": 1.0, "straight": 3.0}
+#: Wall time per simulated second of one realisation on one core, s/s, by start, at the
+#: default step tolerance :data:`REFERENCE_TOLERANCE` (500 elements, 67 basis vectors,
+#: adaptive integrator). Measured with `drillsim simulate config/config.yaml` (issue 28, 2
+#: cores, a pip install beside it): 0.17-0.40 s/s resting on the wall at (10, 70), (25, 45),
+#: (25, 57.5) and (40, 70) over their stationary windows; 6.0 s/s released straight at
+#: (35 m/h, 60 rpm) over its first 2 s of impacts (16 901 steps). Rounded up 1.5x.
+REGIME_SECONDS = {"static": 0.6, "straight": 9.0}
+
+#: The step tolerance :data:`REGIME_SECONDS` was measured at (the default).
+REFERENCE_TOLERANCE = 3.0e-6
 
 
 #: Factor for the literal shear strains of eq. 1 (docs/reproduction.md: 120-300 s per 10 s
@@ -220,9 +226,9 @@ def simulation_seconds(config: Mapping[str, Any], batch: int, expected: bool = F
     if parameters.strain_measure == "literal":
         per_second *= LITERAL_STRAIN_MEASURED if expected else LITERAL_STRAIN_FACTOR
     scale = max(1.0, parameters.n_elements / 500) * max(1.0, parameters.reduced_basis.n_modes / 49)
-    # Steps ∝ tol^(-1/3) (BENCHMARKS.md, step tolerance), both ways: the cost model is of
-    # 1e-7, and the default 3e-6 takes 2.8x fewer steps (measured, docs/model.md).
-    scale *= (1.0e-7 / settings.step_tolerance) ** (1.0 / 3.0)
+    # Steps ∝ tol^(-1/3) (BENCHMARKS.md, step tolerance), both ways: 1e-7 takes 2.8x the
+    # steps of the default 3e-6 (measured, docs/model.md).
+    scale *= (REFERENCE_TOLERANCE / settings.step_tolerance) ** (1.0 / 3.0)
     if settings.step_control == "fixed":
         scale *= max(1.0, 2.0e-4 / settings.time_step)
     return settings.t_final * per_second * batch * scale
