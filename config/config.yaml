@@ -80,6 +80,7 @@ simulation:
   max_iterations: 30
   max_halvings: 4                # fixed step control only
   tangent_refresh: 200           # newton: most steps between tangent rebuilds
+  tangent_update_rank: 32        # newton: contact-set changes as low-rank updates, 4 per node; 0: rebuild
   output_stride: 25              # time series every 25 x time_step (5 ms, 200 Hz)
   initial_velocity: rigid        # rigid (moving with the drive) | rest (drive ramped over drive_ramp_time)
   drive_ramp_time: 0.0           # s (> 0 with rest)

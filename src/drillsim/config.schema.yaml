@@ -159,7 +159,8 @@ properties:
       tolerance: {description: "convergence of the iteration, relative to the step increment", $ref: "#/$defs/positive_number", default: 1.0e-6}
       max_iterations: {description: "iterations per step before the step is retried smaller", type: integer, minimum: 1, default: 30}
       max_halvings: {description: "step_control fixed: halvings of a step before the run fails", type: integer, minimum: 0, default: 4}
-      tangent_refresh: {description: "newton: most steps between tangent rebuilds (also rebuilt when the contact set changes)", type: integer, minimum: 0, default: 200}
+      tangent_refresh: {description: "newton: most steps between tangent rebuilds", type: integer, minimum: 0, default: 200}
+      tangent_update_rank: {description: "newton: largest rank of the low-rank update of the tangent and its inverse when nodes enter or leave the wall, followed at every iterate (4 per node); 0: rebuild at every change", type: integer, minimum: 0, default: 32}
       output_stride: {description: "time series every output_stride x time_step seconds", type: integer, minimum: 1, default: 25}
       initial_velocity: {description: "rigid (moving with the drive at t = 0) or rest (the drive ramps up over drive_ramp_time)", enum: [rigid, rest], default: rigid}
       drive_ramp_time: {description: "s; with initial_velocity rest the drive speeds follow (1 - cos(pi t / tau)) / 2 up to tau; 0 with rigid", type: number, minimum: 0, default: 0.0}

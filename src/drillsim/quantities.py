@@ -277,6 +277,10 @@ STEP_COUNTS: tuple[Quantity, ...] = tuple(
         ("n_steps", "accepted time steps"),
         ("n_iterations", "iterations of the step equations"),
         ("n_tangents", "tangent rebuilds"),
+        (
+            "n_tangent_updates",
+            "low-rank updates of the tangent and its inverse at a change of the contact set",
+        ),
         ("n_factorisations", "inversions of the iteration matrix (new step size or tangent)"),
         (
             "n_restarts",

@@ -80,7 +80,13 @@ class SimulationSettings:
         with a failure status.
     tangent_refresh : int
         Newton: at most this many steps between rebuilds of the tangent (it is rebuilt
-        sooner when the contact set or the bit's contact with the rock changes).
+        sooner when the bit's contact with the rock changes, or when more nodes enter or
+        leave the wall than ``tangent_update_rank`` allows).
+    tangent_update_rank : int
+        Newton: the largest rank of a low-rank update of the tangent and its inverse at a
+        change of the contact set (4 per node; :mod:`drillsim.dynamics.contact_update`),
+        followed at every iterate; 0: the tangent is rebuilt at every change instead (the
+        third wave's).
     output_stride : int
         Time series every ``output_stride`` × ``time_step`` seconds.
     stations : tuple of float
@@ -123,6 +129,7 @@ class SimulationSettings:
     max_iterations: int = schema_default("simulation.max_iterations")
     max_halvings: int = schema_default("simulation.max_halvings")
     tangent_refresh: int = schema_default("simulation.tangent_refresh")
+    tangent_update_rank: int = schema_default("simulation.tangent_update_rank")
     output_stride: int = schema_default("simulation.output_stride")
     stations: tuple[float, ...] = schema_default("simulation.stations")
     stress_points: str = schema_default("simulation.stress_points")

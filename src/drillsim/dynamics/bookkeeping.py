@@ -15,6 +15,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from drillsim.dynamics.contact_update import update_arrays
 from drillsim.dynamics.newmark import consistent_acceleration, newmark_rates
 from drillsim.dynamics.records import (
     ENERGY,
@@ -73,7 +74,7 @@ from drillsim.dynamics.system import (
     physical_force,
     total_state,
 )
-from drillsim.dynamics.tangent import N_CACHED
+from drillsim.dynamics.tangent import BLOCK_FIELDS, N_CACHED
 from drillsim.fe.element import DOFS_PER_NODE, SECTION_LITERAL
 from drillsim.mechanics.forces import N_SCALARS
 from drillsim.mechanics.observables import running_max_von_mises
@@ -96,8 +97,9 @@ W_QP, W_Q, W_QD, W_QDD, W_FORCE, W_NORMAL, W_SCALARS, W_REDUCED = range(8)
 
 
 @numba.njit(cache=True)
-def tangent_arrays(m, n_nodes, tangent_refresh):
-    """(G_K, G_C, diagonal, cached (S⁻¹)ᵀ, their steps, contact set, state): rebuilt first."""
+def tangent_arrays(m, n_nodes, tangent_refresh, update_nodes):
+    """(G_K, G_C, diagonal, cached (S⁻¹)ᵀ, their steps, pressed set, state, per-node blocks
+    of G_K and G_C, scratch of a contact update for ``update_nodes`` nodes): rebuilt first."""
     state = np.zeros(N_TANGENT_STATE)
     state[T_SINCE] = tangent_refresh  # build at the first step
     state[T_MATRIX_DT] = -1.0
@@ -109,6 +111,9 @@ def tangent_arrays(m, n_nodes, tangent_refresh):
         np.full(N_CACHED, -1.0),
         np.zeros(n_nodes, dtype=np.bool_),
         state,
+        np.zeros((n_nodes, BLOCK_FIELDS, BLOCK_FIELDS)),
+        np.zeros((n_nodes, BLOCK_FIELDS, BLOCK_FIELDS)),
+        update_arrays(max(update_nodes, 1)),
     )
 
 

@@ -53,6 +53,7 @@ from drillsim.dynamics.bookkeeping import (
     tangent_arrays,
     window_begins,
 )
+from drillsim.dynamics.contact_update import apply_changes, contact_changes
 from drillsim.dynamics.controller import landing, next_size, retry_size
 from drillsim.dynamics.newmark import consistent_acceleration, newmark_rates, predictor
 from drillsim.dynamics.records import (
@@ -70,6 +71,7 @@ from drillsim.dynamics.records import (
     R_RESTARTS,
     R_STATUS,
     R_T_REACHED,
+    R_TANGENT_UPDATES,
     R_TANGENTS,
     REC_BIT_SPEED,
     REC_BIT_VELOCITY,
@@ -105,7 +107,14 @@ from drillsim.dynamics.system import (
     project,
     total_state,
 )
-from drillsim.dynamics.tangent import N_CACHED, build_tangent, inverse_diagonal, iteration_matrix
+from drillsim.dynamics.tangent import (
+    BLOCK_FIELDS,
+    N_CACHED,
+    build_tangent,
+    build_tracked_tangent,
+    inverse_diagonal,
+    iteration_matrix,
+)
 from drillsim.fe.element import THETA_X
 
 __all__ = [
@@ -120,18 +129,21 @@ __all__ = [
 
 
 @numba.njit(cache=True)
-def _rebuild_needed(control, contact_n, bit_on_n, last_iterations, tangent):
-    """Whether the tangent is stale: rejected, old, slow, or the contacts changed."""
-    tangent_contact, state = tangent[5], tangent[6]
-    if (
+def _rebuild_needed(control, bit_on_n, last_iterations, state):
+    """Whether the tangent is stale: rejected, old, slow, or the bit's contact changed."""
+    return (
         state[T_OK] == 0.0
         or state[T_SINCE] >= control.tangent_refresh
         or last_iterations > 4
         or bit_on_n != (state[T_BIT] != 0.0)
-    ):
-        return True
+    )
+
+
+@numba.njit(cache=True)
+def _contact_set_changed(contact_n, included):
+    """Whether the start's contact set differs from the tangent's."""
     for nd in range(contact_n.size):
-        if contact_n[nd] != tangent_contact[nd]:
+        if contact_n[nd] != included[nd]:
             return True
     return False
 
@@ -139,26 +151,43 @@ def _rebuild_needed(control, contact_n, bit_on_n, last_iterations, tangent):
 @numba.njit(cache=True)
 def _prepare_matrix(system, control, bit_rock, t, step, ls, bit_on_n, last_iterations,
                     tangent, run):  # fmt: skip
-    """Rebuild the tangent when the contact set or the bit's contact with the rock changed,
-    periodically or after a slow step; select (or invert) the matrix of this step size."""
-    stiff, damp, diagonal, cached_inverse, cached_step, tangent_contact, state = tangent
-    if control.newton and _rebuild_needed(
-        control, ls[LS_CONTACT], bit_on_n, last_iterations, tangent
-    ):
+    """Rebuild the tangent when it is stale (periodically, after a slow or rejected step,
+    when the bit meets or leaves the rock), update it by low rank when only the contact set
+    changed (a rebuild when more nodes changed than the update's rank allows or with
+    ``tangent_update_rank: 0``); select (or invert) the matrix of this step size."""
+    stiff, damp, diagonal, cached_inverse, cached_step, included, state = tangent[:7]
+    if control.newton:
+        rebuild = _rebuild_needed(control, bit_on_n, last_iterations, state)
+        changed = _contact_set_changed(ls[LS_CONTACT], included)
         work, physical = ls[LS_WORK], ls[LS_PHYSICAL]
         q_total, qd_total = work[W_Q], work[W_QD]
-        sched_n = drive_schedule(t, control.ramp_time)
-        total_state(system, sched_n, physical[0], physical[1], physical[2], q_total, qd_total,
-                    work[W_QDD])  # fmt: skip
-        build_tangent(system, q_total, qd_total, bit_rock[0], bit_rock[1], bit_rock[2], stiff,
-                      damp)  # fmt: skip
-        tangent_contact[:] = ls[LS_CONTACT]
-        state[T_BIT] = 1.0 if bit_on_n else 0.0
-        state[T_OK] = 1.0
-        state[T_SINCE] = 0.0
-        state[T_MATRIX_DT] = -1.0
-        cached_step[:] = -1.0
-        run[R_TANGENTS] += 1
+        if rebuild or changed:
+            sched_n = drive_schedule(t, control.ramp_time)
+            total_state(system, sched_n, physical[0], physical[1], physical[2], q_total,
+                        qd_total, work[W_QDD])  # fmt: skip
+        if not rebuild and changed and control.tangent_update_rank > 0:
+            nodes, signs, new_k, new_c = tangent[9]
+            count = contact_changes(system, q_total, qd_total, included, nodes, signs, new_k,
+                                    new_c, nodes.size)  # fmt: skip
+            if count > 0:
+                apply_changes(system, stiff, damp, tangent[7], tangent[8], included, nodes,
+                              signs, new_k, new_c, count)  # fmt: skip
+                state[T_MATRIX_DT] = -1.0
+                cached_step[:] = -1.0
+                run[R_TANGENT_UPDATES] += 1
+            rebuild = count < 0
+        elif changed:
+            rebuild = True
+        if rebuild:
+            build_tracked_tangent(system, q_total, qd_total, bit_rock[0], bit_rock[1],
+                                  bit_rock[2], stiff, damp, tangent[7], tangent[8],
+                                  included)  # fmt: skip
+            state[T_BIT] = 1.0 if bit_on_n else 0.0
+            state[T_OK] = 1.0
+            state[T_SINCE] = 0.0
+            state[T_MATRIX_DT] = -1.0
+            cached_step[:] = -1.0
+            run[R_TANGENTS] += 1
     if step != state[T_MATRIX_DT]:
         slot = -1
         for k in range(N_CACHED):
@@ -266,7 +295,8 @@ def integrate_realisation(system, control, alpha, gamma, mu, q0, qd0, series, st
     bit_rock = (alpha, gamma, mu)
     outputs = (series, station_series, station_scalars, integrals, window, run)
     ls = begin(system, control, bit_rock, q0, qd0, outputs)
-    tangent = tangent_arrays(q0.size, ls[LS_CONTACT].size, control.tangent_refresh)
+    tangent = tangent_arrays(q0.size, ls[LS_CONTACT].size, control.tangent_refresh,
+                             control.tangent_update_rank // BLOCK_FIELDS)  # fmt: skip
     q = np.empty(q0.size)
     eps_time = 1e-12 * control.t_final
     t, i_out, halvings, last_iterations = 0.0, 0, 0, 0

@@ -160,6 +160,7 @@ def step_control(settings: SimulationSettings, accuracy: AccuracyRule | None = N
         max_halvings=int(settings.max_halvings),
         newton=settings.iteration == "newton",
         tangent_refresh=int(settings.tangent_refresh),
+        tangent_update_rank=int(settings.tangent_update_rank),
         ramp_time=float(settings.drive_ramp_time),
         t_start=float(settings.t_start),
         recovered_stress=settings.stress_points == "recovered",

@@ -122,6 +122,7 @@ RUN = (
     "segment_change_rop",
     "segment_change_efficiency",
     "segment_change_max_von_mises",
+    "n_tangent_updates",
 )
 (
     R_STATUS,
@@ -159,6 +160,7 @@ RUN = (
     R_SEG_CHANGE_ROP,  # last segment minus the one before: rop (m/s), ...
     R_SEG_CHANGE_EFFICIENCY,  # ... efficiency (1) ...
     R_SEG_CHANGE_STRESS,  # ... and max von Mises stress (Pa)
+    R_TANGENT_UPDATES,  # low-rank updates of the tangent at a change of the contact set
 ) = range(len(RUN))
 
 #: Why a step is rejected, an iteration ends or a run fails (run[R_FAILURE]): one set.

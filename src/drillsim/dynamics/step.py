@@ -18,6 +18,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from drillsim.dynamics.contact_update import apply_changes, contact_changes, woodbury_update
 from drillsim.dynamics.newmark import evaluate, residual
 from drillsim.dynamics.records import (
     ACCEPTED,
@@ -28,11 +29,12 @@ from drillsim.dynamics.records import (
     ITERATION,
     NONFINITE,
     R_FACTORISATIONS,
+    R_TANGENT_UPDATES,
     R_TANGENTS,
     REC_ENERGY,
     REC_KINETIC,
 )
-from drillsim.dynamics.tangent import build_tangent, iteration_matrix
+from drillsim.dynamics.tangent import build_tracked_tangent, iteration_matrix
 from drillsim.fe.element import DOFS_PER_NODE, U
 
 # Scalars of the tangent's state (tangent[-1][k]).
@@ -59,18 +61,42 @@ def _correct(control, inverse, diagonal, r, correction):
 @numba.njit(cache=True)
 def _refresh_inside(system, step, bit_rock, tangent, work, run):
     """Rebuild the tangent at the current iterate and its S⁻¹ for this step (slow Newton)."""
-    stiff, damp, diagonal, cached_inverse, cached_step, tangent_contact, state = tangent
-    q_total, qd_total, normal = work[1], work[2], work[5]
+    stiff, damp, diagonal, cached_inverse, cached_step, included, state = tangent[:7]
+    q_total, qd_total = work[1], work[2]
     slot = int(state[T_SLOT])
-    build_tangent(system, q_total, qd_total, bit_rock[0], bit_rock[1], bit_rock[2], stiff, damp)
+    build_tracked_tangent(system, q_total, qd_total, bit_rock[0], bit_rock[1], bit_rock[2],
+                          stiff, damp, tangent[7], tangent[8], included)  # fmt: skip
     cached_step[:] = -1.0
     iteration_matrix(system, stiff, damp, step, True, cached_inverse[slot], diagonal)
     cached_step[slot] = step
     run[R_FACTORISATIONS] += 1
-    for nd in range(normal.size):
-        tangent_contact[nd] = normal[nd] < 0.0
     state[T_BIT] = 1.0 if qd_total[system.n_dofs - DOFS_PER_NODE + U] > 0.0 else 0.0
     run[R_TANGENTS] += 1
+
+
+@numba.njit(cache=True)
+def follow_contact_set(system, control, step, bit_rock, tangent, work, run):
+    """Bring the tangent and this step's S⁻¹ to the pressed set of the iterate in ``work``
+    (semi-smooth Newton, :mod:`drillsim.dynamics.contact_update`): a low-rank update for up
+    to ``control.tangent_update_rank`` / 4 changed nodes, a rebuild at the iterate beyond."""
+    stiff, damp, _, cached_inverse, cached_step, included, state = tangent[:7]
+    nodes, signs, new_k, new_c = tangent[9]
+    q_total, qd_total = work[1], work[2]
+    count = contact_changes(system, q_total, qd_total, included, nodes, signs, new_k, new_c,
+                            nodes.size)  # fmt: skip
+    if count == 0:
+        return
+    if count < 0:
+        _refresh_inside(system, step, bit_rock, tangent, work, run)
+        return
+    apply_changes(system, stiff, damp, tangent[7], tangent[8], included, nodes, signs, new_k,
+                  new_c, count)  # fmt: skip
+    slot = int(state[T_SLOT])
+    woodbury_update(system, cached_inverse[slot], step, nodes, new_k, new_c, count)
+    for k in range(cached_step.size):  # the other step sizes' inverses are of the old set
+        if k != slot:
+            cached_step[k] = -1.0
+    run[R_TANGENT_UPDATES] += 1
 
 
 @numba.njit(cache=True)
@@ -86,7 +112,9 @@ def iterate(
     physical : tuple of ndarray
         (Φqₙ, Φq̇ₙ, Φq̈ₙ).
     tangent : tuple
-        (G_K, G_C, diagonal, cached (S⁻¹)ᵀ, their steps, contact set, state ``T_*``).
+        (G_K, G_C, diagonal, cached (S⁻¹)ᵀ, their steps, pressed set, state ``T_*``, the
+        pressed nodes' blocks of G_K and G_C, a contact update's scratch):
+        :func:`~drillsim.dynamics.bookkeeping.tangent_arrays`.
     work : tuple of ndarray
         The arrays of :func:`~drillsim.dynamics.newmark.evaluate`.
     rates_work : tuple of ndarray
@@ -110,6 +138,8 @@ def iterate(
     for iteration in range(control.max_iterations):
         iterations += 1
         evaluate(system, q, physical, step, sched, bit_rock, work, iteration == 0)
+        if control.newton and control.tangent_update_rank > 0:
+            follow_contact_set(system, control, step, bit_rock, tangent, work, run)
         residual(system, q, q_n, qd_n, qdd_n, step, sched, reduced_force, qd, qdd, r)
         _correct(control, cached_inverse[int(state[T_SLOT])], diagonal, r, correction)
         increment = 0.0

@@ -94,6 +94,8 @@ class StepControl(NamedTuple):
     max_halvings: int
     newton: bool
     tangent_refresh: int
+    # rank of a contact update of the tangent (4 per node changed); 0: rebuild instead
+    tangent_update_rank: int
     ramp_time: float
     t_start: float  # start of the analysis window, s
     recovered_stress: bool  # also the nodes (recovered strains) for the largest stress

@@ -59,89 +59,120 @@ def add_weighted_gram(matrix, system, field_a, field_b, nodes, weights, count):
             matrix[cols_a[i], cols_b[j]] += product[i, j]
 
 
-@numba.njit(cache=True)
-def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
-    """Reduced tangent G_K (stiffness) and G_C (damping) of −(wall + friction + bit forces).
+#: Fields of a node's 4 × 4 tangent blocks (rows and columns): u, v, w, θx, as in
+#: ``ReducedSystem.field_basis``.
+BLOCK_FIELDS = 4
 
-    The wall terms are the slopes of the one wall law of :mod:`drillsim.mechanics.contact`
-    (paper eqs. 2–4), with its convention at δ = 0 (a node on the closed pressed set gets
-    the slopes of the pressed side): for a pressed node with unit normal n, the normal block
-    ∂f/∂δ n nᵀ + f/r (I − n nᵀ) (:func:`~drillsim.mechanics.contact.normal_block`) on
-    (v, w) and ∂f/∂δ̇ n nᵀ in damping (:func:`~drillsim.mechanics.contact.normal_force_slopes`);
-    the friction slopes −∂F_a/∂u̇ and −∂T/∂θ̇x in damping and the dependence of the friction
-    force and torque on f through the normal displacement and velocity
-    (:func:`~drillsim.mechanics.contact.wall_friction_slopes`). The bit slopes −∂F_BR/∂u̇,
-    −∂T_BR/∂ω (and −∂T_BR/∂u̇ through |F_BR|) go in damping. Left out: the geometric
-    stiffness and the gyroscopic terms (small against Λ and 4/Δt²), and the turning of n in
-    δ̇ = n · (v̇, ẇ), whose term c_FS δ³ (I − n nᵀ)(v̇, ẇ)/r vanishes for a radial velocity
-    (tests/test_contact.py checks the rest against finite differences of the force).
+
+@numba.njit(cache=True)
+def wall_blocks(system, q, qd, n, block_k, block_c):
+    """Whether node n is on the wall's closed pressed set, and its tangent blocks.
+
+    Parameters
+    ----------
+    system : ReducedSystem
+    q, qd : ndarray, shape (n_dofs,)
+        Total displacement (m, rad) and velocity (m/s, rad/s).
+    n : int
+        Node index.
+    block_k, block_c : ndarray, shape (4, 4)
+        Filled for a pressed node: the 4 × 4 blocks on (u, v, w, θx) of the node's wall terms
+        in −∂F/∂Q and −∂F/∂Q̇ (N/m, N s/m; see :func:`build_tangent`), so that its part of
+        G_K is φᵀ ``block_k`` φ with φ the 4 rows of Φ at the node.
+
+    Returns
+    -------
+    bool
+        The node is pressed (the blocks are left untouched if not).
     """
     wall = system.wall
     gap, k1, k2, c_fs = wall[WALL_GAP], wall[WALL_K1], wall[WALL_K2], wall[WALL_DAMPING]
     mu_fs, r_bh, eps = wall[WALL_FRICTION], wall[WALL_RADIUS], wall[WALL_SIGN_VELOCITY]
+    i = DOFS_PER_NODE * n
+    v, w = q[i + V], q[i + W]
+    r = np.sqrt(v * v + w * w)
+    delta = r - gap
+    if delta < 0.0 or r == 0.0:
+        return False
+    ny, nz = v / r, w / r
+    rate = ny * qd[i + V] + nz * qd[i + W]
+    if not pressed(delta, rate, k1, k2, c_fs):
+        return False
+    fn, _ = normal_force(delta, rate, k1, k2, c_fs)
+    kn, cn = normal_force_slopes(delta, rate, k1, k2, c_fs)
+    k_vv, k_ww, k_vw = normal_block(kn, fn, r, ny, nz)
+    # Slopes of the friction force and torque (negated: the tangent is of −F).
+    fa_f, ft_f, fa_u, ft_t = wall_friction_slopes(fn, qd[i + U], qd[i + THETA_X], mu_fs, r_bh, eps)
+    fu, ft = -fa_f, -ft_f
+    block_k[:, :] = 0.0
+    block_c[:, :] = 0.0
+    block_k[1, 1] = k_vv
+    block_k[2, 2] = k_ww
+    block_k[1, 2] = k_vw
+    block_k[2, 1] = k_vw
+    block_k[0, 1] = fu * kn * ny
+    block_k[0, 2] = fu * kn * nz
+    block_k[3, 1] = ft * kn * ny
+    block_k[3, 2] = ft * kn * nz
+    block_c[1, 1] = cn * ny * ny
+    block_c[2, 2] = cn * nz * nz
+    block_c[1, 2] = cn * ny * nz
+    block_c[2, 1] = cn * ny * nz
+    block_c[0, 0] = -fa_u
+    block_c[3, 3] = -ft_t
+    block_c[0, 1] = fu * cn * ny
+    block_c[0, 2] = fu * cn * nz
+    block_c[3, 1] = ft * cn * ny
+    block_c[3, 2] = ft * cn * nz
+    return True
+
+
+@numba.njit(cache=True)
+def is_pressed(system, q, qd, n):
+    """Whether node n is on the wall's closed pressed set (:func:`wall_blocks`' test)."""
+    wall = system.wall
+    gap, k1, k2, c_fs = wall[WALL_GAP], wall[WALL_K1], wall[WALL_K2], wall[WALL_DAMPING]
+    i = DOFS_PER_NODE * n
+    v, w = q[i + V], q[i + W]
+    r = np.sqrt(v * v + w * w)
+    delta = r - gap
+    if delta < 0.0 or r == 0.0:
+        return False
+    return pressed(delta, (v * qd[i + V] + w * qd[i + W]) / r, k1, k2, c_fs)
+
+
+# The (row field, column field) of the blocks' entries that can be nonzero, by matrix.
+_K_ENTRIES = ((1, 1), (2, 2), (1, 2), (2, 1), (0, 1), (0, 2), (3, 1), (3, 2))
+_C_ENTRIES = ((1, 1), (2, 2), (1, 2), (2, 1), (0, 0), (3, 3), (0, 1), (0, 2), (3, 1), (3, 2))
+
+
+@numba.njit(cache=True)
+def build_tracked_tangent(system, q, qd, alpha, gamma, mu, stiff, damp, blocks_k, blocks_c,
+                          included):  # fmt: skip
+    """:func:`build_tangent`, keeping each pressed node's blocks (``blocks_k[n]``,
+    ``blocks_c[n]``, shape (n_nodes, 4, 4)) and the pressed set (``included``, bool): what a
+    later change of the contact set subtracts (:mod:`drillsim.dynamics.contact_update`)."""
     stiff[:, :] = 0.0
     damp[:, :] = 0.0
     n_nodes = q.size // DOFS_PER_NODE
     nodes = np.empty(n_nodes, dtype=np.int64)
-    # Weights per contact node: 8 stiffness terms, 10 damping terms.
-    ws = np.empty((8, n_nodes))
-    wd = np.empty((10, n_nodes))
+    ws = np.empty((len(_K_ENTRIES), n_nodes))
+    wd = np.empty((len(_C_ENTRIES), n_nodes))
     count = 0
     for n in range(n_nodes):
-        i = DOFS_PER_NODE * n
-        v, w = q[i + V], q[i + W]
-        r = np.sqrt(v * v + w * w)
-        delta = r - gap
-        if delta < 0.0 or r == 0.0:
+        included[n] = wall_blocks(system, q, qd, n, blocks_k[n], blocks_c[n])
+        if not included[n]:
             continue
-        ny, nz = v / r, w / r
-        rate = ny * qd[i + V] + nz * qd[i + W]
-        if not pressed(delta, rate, k1, k2, c_fs):
-            continue
-        fn, _ = normal_force(delta, rate, k1, k2, c_fs)
-        kn, cn = normal_force_slopes(delta, rate, k1, k2, c_fs)
-        k_vv, k_ww, k_vw = normal_block(kn, fn, r, ny, nz)
-        # Slopes of the friction force and torque (negated: the tangent is of −F).
-        fa_f, ft_f, fa_u, ft_t = wall_friction_slopes(
-            fn, qd[i + U], qd[i + THETA_X], mu_fs, r_bh, eps
-        )
-        fu, ft = -fa_f, -ft_f
         nodes[count] = n
-        ws[0, count] = k_vv  # v v
-        ws[1, count] = k_ww  # w w
-        ws[2, count] = k_vw  # v w and w v
-        ws[3, count] = fu * kn * ny  # u v
-        ws[4, count] = fu * kn * nz  # u w
-        ws[5, count] = ft * kn * ny  # θ v
-        ws[6, count] = ft * kn * nz  # θ w
-        wd[0, count] = cn * ny * ny
-        wd[1, count] = cn * nz * nz
-        wd[2, count] = cn * ny * nz
-        wd[3, count] = -fa_u  # u u
-        wd[4, count] = -ft_t  # θ θ
-        wd[5, count] = fu * cn * ny
-        wd[6, count] = fu * cn * nz
-        wd[7, count] = ft * cn * ny
-        wd[8, count] = ft * cn * nz
+        for e, (a, b) in enumerate(_K_ENTRIES):
+            ws[e, count] = blocks_k[n, a, b]
+        for e, (a, b) in enumerate(_C_ENTRIES):
+            wd[e, count] = blocks_c[n, a, b]
         count += 1
-    add_weighted_gram(stiff, system, 1, 1, nodes, ws[0], count)
-    add_weighted_gram(stiff, system, 2, 2, nodes, ws[1], count)
-    add_weighted_gram(stiff, system, 1, 2, nodes, ws[2], count)
-    add_weighted_gram(stiff, system, 2, 1, nodes, ws[2], count)
-    add_weighted_gram(stiff, system, 0, 1, nodes, ws[3], count)
-    add_weighted_gram(stiff, system, 0, 2, nodes, ws[4], count)
-    add_weighted_gram(stiff, system, 3, 1, nodes, ws[5], count)
-    add_weighted_gram(stiff, system, 3, 2, nodes, ws[6], count)
-    add_weighted_gram(damp, system, 1, 1, nodes, wd[0], count)
-    add_weighted_gram(damp, system, 2, 2, nodes, wd[1], count)
-    add_weighted_gram(damp, system, 1, 2, nodes, wd[2], count)
-    add_weighted_gram(damp, system, 2, 1, nodes, wd[2], count)
-    add_weighted_gram(damp, system, 0, 0, nodes, wd[3], count)
-    add_weighted_gram(damp, system, 3, 3, nodes, wd[4], count)
-    add_weighted_gram(damp, system, 0, 1, nodes, wd[5], count)
-    add_weighted_gram(damp, system, 0, 2, nodes, wd[6], count)
-    add_weighted_gram(damp, system, 3, 1, nodes, wd[7], count)
-    add_weighted_gram(damp, system, 3, 2, nodes, wd[8], count)
+    for e, (a, b) in enumerate(_K_ENTRIES):
+        add_weighted_gram(stiff, system, a, b, nodes, ws[e], count)
+    for e, (a, b) in enumerate(_C_ENTRIES):
+        add_weighted_gram(damp, system, a, b, nodes, wd[e], count)
     bit = n_nodes - 1
     ub, wb = qd[DOFS_PER_NODE * bit + U], qd[DOFS_PER_NODE * bit + THETA_X]
     if ub > 0.0:
@@ -155,6 +186,32 @@ def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
         # −∂T_BR/∂u̇ = μ R_bh ξ(ω) ∂|F_BR|/∂u̇.
         one[0] = mu * system.borehole_radius * xi(wb) * slope_u
         add_weighted_gram(damp, system, 3, 0, nodes, one, 1)
+
+
+@numba.njit(cache=True)
+def build_tangent(system, q, qd, alpha, gamma, mu, stiff, damp):
+    """Reduced tangent G_K (stiffness) and G_C (damping) of −(wall + friction + bit forces).
+
+    The wall terms are the slopes of the one wall law of :mod:`drillsim.mechanics.contact`
+    (paper eqs. 2–4), with its convention at δ = 0 (a node on the closed pressed set gets
+    the slopes of the pressed side): for a pressed node with unit normal n, the normal block
+    ∂f/∂δ n nᵀ + f/r (I − n nᵀ) (:func:`~drillsim.mechanics.contact.normal_block`) on
+    (v, w) and ∂f/∂δ̇ n nᵀ in damping (:func:`~drillsim.mechanics.contact.normal_force_slopes`);
+    the friction slopes −∂F_a/∂u̇ and −∂T/∂θ̇x in damping and the dependence of the friction
+    force and torque on f through the normal displacement and velocity
+    (:func:`~drillsim.mechanics.contact.wall_friction_slopes`); each node's terms are its
+    4 × 4 blocks (:func:`wall_blocks`). The bit slopes −∂F_BR/∂u̇,
+    −∂T_BR/∂ω (and −∂T_BR/∂u̇ through |F_BR|) go in damping. Left out: the geometric
+    stiffness and the gyroscopic terms (small against Λ and 4/Δt²), and the turning of n in
+    δ̇ = n · (v̇, ẇ), whose term c_FS δ³ (I − n nᵀ)(v̇, ẇ)/r vanishes for a radial velocity
+    (tests/test_contact.py checks the rest against finite differences of the force).
+    """
+    n_nodes = q.size // DOFS_PER_NODE
+    blocks_k = np.empty((n_nodes, BLOCK_FIELDS, BLOCK_FIELDS))
+    blocks_c = np.empty((n_nodes, BLOCK_FIELDS, BLOCK_FIELDS))
+    included = np.zeros(n_nodes, dtype=np.bool_)
+    build_tracked_tangent(system, q, qd, alpha, gamma, mu, stiff, damp, blocks_k, blocks_c,
+                          included)  # fmt: skip
 
 
 @numba.njit(cache=True)
