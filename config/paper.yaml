@@ -25,6 +25,9 @@ simulation:
   window_length: 2.5             # segments (docs/model.md, "Windows that reach stationarity")
   time_step: 2.0e-4              # first step of the adaptive control, unit of the output grid
   output_stride: 25              # 5 ms (200 Hz: the stick-slip and its harmonics)
+  step_tolerance: 3.0e-7         # the paper's c[M] alone is not converged at the default 3e-6
+                                 # (efficiency 2.7 %, stress 2.8 % off 1e-7 from the static
+                                 # start; 3e-7: 0.02 %, 0.5 %): docs/model.md, "The accuracy decision"
 
 study:
   # Efficiency figure: 15 x 12 grid (V0 steps of 10/7 m/h, Omega steps of 15/11 rpm).

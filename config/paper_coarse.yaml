@@ -12,6 +12,7 @@ simulation:
   window: fixed                  # the paper's fixed window and plain means, with the
   window_weight: uniform         # stationarity verdict on the last two 2.5 s segments
   window_length: 2.5
+  step_tolerance: 3.0e-7         # c[M] alone: not converged at 3e-6 (docs/model.md, "The accuracy decision")
 study:
   efficiency_window: {V0_m_per_h: [10.0, 30.0], Omega_rpm: [45.0, 60.0], n_V0: 3, n_Omega: 3}
   rop_window: {V0_m_per_h: [10.0, 40.0], Omega_rpm: [45.0, 70.0], n_V0: 4, n_Omega: 3}

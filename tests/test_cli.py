@@ -79,7 +79,7 @@ def test_modes_json_of_the_repository_config(tmp_path):
 def test_modes_default_count_is_the_reduced_basis(small_config, tmp_path):
     result = run_cli("modes", small_config, "--json", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert len(json.loads(result.stdout)) == 98  # model.reduced_basis.n_modes
+    assert len(json.loads(result.stdout)) == 49  # model.reduced_basis.n_modes
 
 
 @pytest.mark.parametrize("command", ["static", "model"])

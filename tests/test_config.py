@@ -25,7 +25,7 @@ def test_defaults_are_the_paper_values():
     assert (p.bit_rock.alpha, p.bit_rock.gamma, p.bit_rock.mu) == (400.0, 30e3, 0.4)
     # Our choices (docs/model.md, "The accuracy decision"): the paper's 49 modes are
     # n_modes: 49 with axial_torsional_cutoff_hz: null, static_corrections: [].
-    assert p.reduced_basis.n_modes == 98 and p.reduced_basis.axial_torsional_cutoff_hz == 320.0
+    assert p.reduced_basis.n_modes == 49 and p.reduced_basis.axial_torsional_cutoff_hz == 160.0
     assert p.damping_stiffness == 5e-4
     assert p.gap == pytest.approx(0.015)
 

@@ -25,7 +25,14 @@ V0, OMEGA = 25.0 * M_PER_H, 57.5 * RPM  # the default study's convergence cell
 def models():
     """The paper's damping and the default one, each with every torsional mode < 320 Hz."""
     return {
-        beta: build_model(ModelParameters.from_dict({"damping_stiffness": beta}))
+        beta: build_model(
+            ModelParameters.from_dict(
+                {
+                    "damping_stiffness": beta,
+                    "reduced_basis": {"n_modes": 98, "axial_torsional_cutoff_hz": 320.0},
+                }
+            )
+        )
         for beta in (0.0, 5.0e-4)
     }
 

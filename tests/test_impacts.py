@@ -415,7 +415,15 @@ def test_static_start_matches_the_fixed_step_release():
             model,
             case["V0_m_per_h"] * M_PER_H,
             case["Omega_rpm"] * RPM,
-            SimulationSettings(t_final=case["t_final"], output_stride=25, stress_points="centres"),
+            # The paper's damping from the static start is not converged at the default
+            # tolerance 3e-6 (efficiency 2.7 % off 1e-7, docs/model.md "The accuracy
+            # decision"): the reference is compared at 1e-7.
+            SimulationSettings(
+                t_final=case["t_final"],
+                output_stride=25,
+                stress_points="centres",
+                step_tolerance=1e-7,
+            ),
         )
         assert result.status[0] == STATUS_OK
         for name in ("rop", "efficiency", "max_von_mises"):

@@ -156,10 +156,10 @@ def test_paper_basis_has_49_orthonormal_modes(paper_model):
     assert 22.0 < basis.frequencies_hz[-1] < 23.5
 
 
-def test_default_basis_is_98_modes_the_bit_modes_and_4_static_corrections(paper_model):
+def test_default_basis_is_49_modes_the_bit_modes_and_4_static_corrections(paper_model):
     default = ModelParameters().reduced_basis
-    assert default.n_modes == 98
-    assert default.axial_torsional_cutoff_hz == 320.0
+    assert default.n_modes == 49
+    assert default.axial_torsional_cutoff_hz == 160.0
     assert default.static_corrections == (
         "bit_force",
         "bit_torque",
@@ -169,19 +169,20 @@ def test_default_basis_is_98_modes_the_bit_modes_and_4_static_corrections(paper_
     basis = reduced_basis(paper_model, default)
     lowest = reduced_basis(
         paper_model,
-        ReducedBasisSettings(n_modes=98, static_corrections=(), axial_torsional_cutoff_hz=None),
+        ReducedBasisSettings(n_modes=49, static_corrections=(), axial_torsional_cutoff_hz=None),
     )
-    # The 98 lowest + every axial (12.67 (2n - 1) Hz) and torsional (7.86 (2n - 1) Hz) mode
-    # below 320 Hz not among them (13 axial, 20 torsional in all) + 4 corrections.
-    assert basis.kinds.count("axial") == 13 and basis.kinds.count("torsional") == 20
-    extra = 13 + 20 - lowest.kinds.count("axial") - lowest.kinds.count("torsional")
-    assert basis.size == 98 + extra + 4
+    # The 49 lowest + every axial (12.67 (2n - 1) Hz) and torsional (7.86 (2n - 1) Hz) mode
+    # below 160 Hz not among them (6 axial, 10 torsional in all) + 4 corrections: the
+    # 67 vectors of docs/model.md, "The accuracy decision".
+    assert basis.kinds.count("axial") == 6 and basis.kinds.count("torsional") == 10
+    extra = 6 + 10 - lowest.kinds.count("axial") - lowest.kinds.count("torsional")
+    assert basis.size == 49 + extra + 4 == 67
     modes = np.array([k != "static-correction" for k in basis.kinds])
     assert np.all(np.diff(basis.frequencies_hz[modes]) > -1e-9)  # modes in spectral order
     # (ARPACK's iterates depend on the request size: equal to round-off.)
     scale = np.abs(lowest.vectors).max()
-    np.testing.assert_allclose(basis.vectors[:, :98], lowest.vectors, rtol=0, atol=1e-9 * scale)
-    assert np.all(basis.frequencies_hz[98 : 98 + extra] < 320.0)
+    np.testing.assert_allclose(basis.vectors[:, :49], lowest.vectors, rtol=0, atol=1e-9 * scale)
+    assert np.all(basis.frequencies_hz[49 : 49 + extra] < 160.0)
     assert basis.kinds[-4:] == ("static-correction",) * 4
     # The paper's 49 modes are the first 49 of them.
     np.testing.assert_allclose(

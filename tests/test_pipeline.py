@@ -517,7 +517,7 @@ def test_the_estimate_counts_the_jobs_snakemake_will_run(completed, tmp_path):
         assert result.returncode == 0, result.stderr[-3000:]
         return result.stdout
 
-    assert estimate_line() == "estimate: nothing to run (the 40 jobs are up to date)\n"
+    assert estimate_line() == "estimate: nothing to run (the 43 jobs are up to date)\n"
     for name in (REDONE_BLOCK, f"{TINY}/maps/statistics.nc"):
         (workdir / name).unlink()
     planned = planned_jobs(workdir)

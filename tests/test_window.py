@@ -193,7 +193,7 @@ def test_sliding_window_equals_a_fixed_window_run(small_model, sliding_run):
         "rop",
         "efficiency",
         "max_von_mises",
-        "max_von_mises_time",
+        "max_von_mises_t",
         "max_wall_force",
         "max_line_load",
         "mean_wall_force",
