@@ -121,3 +121,38 @@ def test_more_changes_than_the_rank_allows_ask_for_a_rebuild(system):
     nodes, signs, new_k, new_c = update_arrays(4)
     assert contact_changes(system, moved, qd, included, nodes, signs, new_k, new_c, 4) == -1
     assert contact_changes(system, q, qd, included, nodes, signs, new_k, new_c, 4) == 0
+
+
+@pytest.mark.slow
+def test_the_grazing_lift_off_nodes_do_not_chatter():
+    """benchmarks/bench_chatter.py's reproducer: the default physics with the verification's
+    doubled basis (127 vectors) at the default tolerance, resting on the wall, (25 m/h,
+    57.5 rpm). Rebuilding the tangent at every contact change, its lift-off nodes chattered:
+    51 624 steps, 101 257 rebuilds and a spurious lateral regime (RMS lateral speed 5.6 mm/s,
+    wall force 379 kN). With the contact updates it takes the steps of the default basis's
+    quiet run (8161) and stays in the quiet regime."""
+    from pathlib import Path
+
+    from drillsim.config import load_config
+    from drillsim.dynamics.simulate import simulate
+    from drillsim.model.build import build_model
+    from drillsim.units import M_PER_H, RPM
+
+    config = load_config(Path(__file__).resolve().parents[1] / "config" / "config.yaml")
+    section = dict(config["model"])
+    section["reduced_basis"] = {
+        **section["reduced_basis"],
+        "n_modes": 98,
+        "axial_torsional_cutoff_hz": 320.0,
+    }
+    model = build_model(ModelParameters.from_dict(section))
+    settings = SimulationSettings.from_dict(
+        {**config["simulation"], "window": "fixed", "t_start": 4.0, "t_final": 6.0}
+    )
+    result = simulate(model, 25 * M_PER_H, 57.5 * RPM, settings, progress=False)
+    counts = result.step_counts
+    assert counts["n_steps"][0] <= 1.1 * 8161
+    assert counts["n_tangents"][0] <= 2 * 106  # the quiet run's periodic rebuilds
+    assert counts["n_iterations"][0] <= 2.5 * counts["n_steps"][0]
+    assert result.lateral_velocity_rms[0] < 1e-4  # m/s: the quiet regime's 6e-6
+    assert result.max_wall_force[0] < 1.1 * 86.3e3  # N: the pipe's weight on the wall
