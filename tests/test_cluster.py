@@ -63,11 +63,15 @@ def test_the_tiny_study_through_slurm_gives_the_local_numbers(completed, tmp_pat
     # Every job but the local `all` and `plots` went to SLURM, as one sbatch job each.
     submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", text)
     jobs = job_stats(text)
-    # 25 of the study, 14 of its verification (3 models, 10 runs, the rule).
-    assert len(submitted) == sum(jobs.values()) - jobs["all"] - jobs.get("plots", 0) == 39
+    # The plan's 43 (25 of the study, 3 verification models, 12 runs at the convergence cell,
+    # the checkpoint answer_cells, the verification rule, `all`) and, after the checkpoint,
+    # the 18 runs at the optima's 3 other cells (6 levels each): 61, all but `all` on SLURM.
+    assert sum(jobs.values()) == 43  # Snakemake's table before the checkpoint
+    assert len(submitted) == 61 - jobs["all"] - jobs.get("plots", 0) == 60
     assert all((workdir / name).is_file() for name in OUTPUTS)
     assert_every_netcdf_opens(workdir)
-    # The model, 7 nominal and 8 block files, 4 maps, the convergence, and the
-    # verification's 3 models, 10 runs and its dataset.
-    assert assert_same_numbers(completed, workdir) == 1 + 7 + 8 + 4 + 1 + 3 + 10 + 1
+    # The model, 7 nominal and 8 block files, 5 maps (intervals.nc included), the
+    # convergence, and the verification's 3 models, 30 runs (6 levels × the convergence
+    # cell's nominal and realisations + 3 optima cells' nominal) and its dataset.
+    assert assert_same_numbers(completed, workdir) == 1 + 7 + 8 + 5 + 1 + 3 + 30 + 1
     assert planned_jobs(workdir) == {}

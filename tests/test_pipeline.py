@@ -523,7 +523,7 @@ def test_the_estimate_counts_the_jobs_snakemake_will_run(completed, tmp_path):
     planned = planned_jobs(workdir)
     assert planned["simulate_block"] == 1 and "simulate_nominal" not in planned
     assert estimate_line().startswith(
-        f"estimate: {sum(planned.values())} jobs to run of the study's 40 (1 simulation), "
+        f"estimate: {sum(planned.values())} jobs to run of the study's 43 (1 simulation), "
     )
 
 
