@@ -101,3 +101,21 @@ def test_only_the_jobs_snakemake_plans_are_counted():
     assert nothing.line() == "estimate: nothing to run (the 43 jobs are up to date)"
     with pytest.raises(ValueError, match="no summary table"):
         pending_outputs("Nothing to be done.")
+
+
+def test_a_sample_too_small_for_the_chance_constraint_is_said_at_planning_time():
+    """The default study (8 realisations) cannot show P(constraint) ≥ 0.9 at 95 % even if
+    every realisation is safe; the paper's 128 can."""
+    from drillsim.pipeline.estimate import undecidable_constraint
+
+    default = validate_config(load_config(REPO / "config" / "config.yaml"))
+    line = undecidable_constraint(default)
+    assert line == (
+        "warning: monte_carlo.n_realizations = 8 cannot show the stress limit met with "
+        "confidence: with every realisation safe the Wilson lower bound on P(constraint) is "
+        "0.676 < 1 - p_risk = 0.9 at 95%; 35 realisations are needed"
+    )
+    paper = validate_config(
+        load_config(REPO / "config" / "config.yaml", REPO / "config" / "paper.yaml")
+    )
+    assert undecidable_constraint(paper) is None

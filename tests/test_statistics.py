@@ -213,3 +213,16 @@ def test_the_binomial_intervals_are_scipys():
                     )
     low, high = wilson_interval(np.array([[3, 0], [5, 8]]), np.array([[8, 0], [8, 8]]))
     assert low.shape == (2, 2) and np.isnan(low[0, 1]) and high[1, 1] == 1.0
+
+
+def test_realisations_to_decide_the_chance_constraint():
+    """All N safe, the Wilson lower bound is N/(N + z²): 35 reach 0.9 at 95 %, 34 do not
+    (issue 30: the default study's 8 give at most 0.676)."""
+    from drillsim.analysis.statistics import realisations_to_decide, wilson_interval
+
+    assert realisations_to_decide(0.1, 0.95) == 35
+    assert float(wilson_interval(35, 35)[0]) >= 0.9 > float(wilson_interval(34, 34)[0])
+    assert float(wilson_interval(8, 8)[0]) == pytest.approx(8 / (8 + 1.959964**2), rel=1e-6)
+    assert realisations_to_decide(0.05, 0.95) == 73
+    with pytest.raises(ValueError, match="^p_risk: "):
+        realisations_to_decide(0.0)

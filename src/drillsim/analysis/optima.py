@@ -289,6 +289,12 @@ class RobustOptimum:
     decision : str
         :func:`drillsim.analysis.decisions.decision` of that difference: ``decisive``,
         ``not decisive`` or ``not distinguishable``.
+    confidence : float
+        Level of the intervals (the Wilson bound on P(constraint) included).
+    n_realizations : int or None
+        Realisations at the optimum's cell (None where ``stats`` does not say): with fewer
+        than :func:`~drillsim.analysis.statistics.realisations_to_decide` the constraint
+        cannot be met with confidence whatever they show.
     """
 
     optimum: CellEstimate
@@ -307,6 +313,8 @@ class RobustOptimum:
     difference_high: float = math.nan
     resolution: float = 0.0
     decision: str = "not decisive"
+    confidence: float = 0.95
+    n_realizations: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-Python dict (for YAML/JSON output); tuples become lists."""
@@ -460,4 +468,10 @@ def robust_optimum(
         difference_high=float(high),
         resolution=float(resolution),
         decision=decisions.decision(difference, low, high, resolution),
+        confidence=float(confidence),
+        n_realizations=(
+            int(grid_values(stats, "n_realizations", GRID_DIMS)[best])
+            if "n_realizations" in stats
+            else None
+        ),
     )

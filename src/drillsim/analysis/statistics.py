@@ -17,6 +17,7 @@ counts them (``n_failed``). In the constraint probability they count as violatio
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 from typing import Any, NamedTuple
@@ -139,6 +140,24 @@ def wilson_interval(
         Interval bounds, dimensionless, in [0, 1].
     """
     return _proportion_interval(successes, n, confidence, "wilson")
+
+
+def realisations_to_decide(p_risk: float, confidence: float = 0.95) -> int:
+    """The fewest realisations with which "P(constraint met) ≥ 1 − p_risk with confidence"
+    can be shown at all: every one safe and the Wilson lower bound (:func:`wilson_interval`)
+    ≥ 1 − p_risk.
+
+    With x = n the Wilson bound is n/(n + z²), so n ≥ z²(1 − p_risk)/p_risk (35 at
+    p_risk = 0.1 and 95 %: the paper's 128 realisations are enough, the default config's 8
+    are not).
+    """
+    if not 0.0 < p_risk < 1.0:
+        raise ValueError(f"p_risk: must be in (0, 1), got {p_risk}")
+    z = scipy.stats.norm.ppf(0.5 + 0.5 * _check_confidence(confidence))
+    n = max(1, math.ceil(z * z * (1.0 - p_risk) / p_risk - 1e-9))
+    while wilson_interval(n, n, confidence)[0] < 1.0 - p_risk:  # round-off at the edge
+        n += 1
+    return int(n)
 
 
 def clopper_pearson_interval(

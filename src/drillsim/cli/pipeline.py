@@ -89,7 +89,7 @@ def _pipeline_estimate(snakemake_args: Sequence[str]):
     from pathlib import Path
 
     from drillsim.config import validate_config
-    from drillsim.pipeline.estimate import estimate, pending_outputs
+    from drillsim.pipeline.estimate import estimate, pending_outputs, undecidable_constraint
     from drillsim.pipeline.grids import study_name
 
     files = [p for p in [Path("config/config.yaml")] if p.is_file()]
@@ -122,6 +122,9 @@ def _pipeline_estimate(snakemake_args: Sequence[str]):
                 pending = pending_outputs(summary.stdout)
             except ValueError:
                 pending = None
+    warning = undecidable_constraint(config)
+    if warning is not None:
+        print(f"drillsim: {warning}", file=sys.stderr)
     return estimate(config, cores, pending)
 
 

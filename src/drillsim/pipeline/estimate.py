@@ -214,3 +214,31 @@ def pending_outputs(summary: str) -> list[tuple[str, str]]:
         raise ValueError(f"not a summary table: {lines[start]!r}") from None
     rows = [line.split("\t") for line in lines[start + 1 :] if "\t" in line]
     return [(row[rule], row[name]) for row in rows if row[plan].strip() != "no update"]
+
+
+def undecidable_constraint(config: Mapping[str, Any]) -> str | None:
+    """The planning-time warning of a study whose Monte Carlo sample is too small to show
+    its chance constraint with confidence, even if every realisation is safe (issue 30,
+    item 4), or None.
+
+    The robust optimum's constraint is met with confidence when the Wilson lower bound on
+    P(UTS − max σ_VM ≥ 0) reaches 1 − ``study.p_risk`` at ``study.confidence``; with N
+    realisations, all safe, that bound is N/(N + z²)
+    (:func:`drillsim.analysis.statistics.realisations_to_decide`).
+    """
+    from drillsim.analysis.statistics import realisations_to_decide, wilson_interval
+
+    plan = StudyPlan.from_config(config)
+    study = config["study"]
+    p_risk, confidence = float(study["p_risk"]), float(study["confidence"])
+    needed = realisations_to_decide(p_risk, confidence)
+    n = plan.n_realizations
+    if n >= needed or not plan.stochastic_cells:
+        return None
+    best = float(wilson_interval(n, n, confidence)[0])
+    return (
+        f"warning: monte_carlo.n_realizations = {n} cannot show the stress limit met with "
+        f"confidence: with every realisation safe the Wilson lower bound on P(constraint) is "
+        f"{best:.3f} < 1 - p_risk = {1 - p_risk:g} at {confidence:.0%}; {needed} realisations "
+        "are needed"
+    )

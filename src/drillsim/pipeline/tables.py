@@ -240,7 +240,9 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
                     "met with confidence"
                     if entry["constraint_met_with_confidence"]
                     else f"NOT met with confidence (Wilson lower bound "
-                    f"{best['p_constraint_low']:.3f} < {1 - entry['p_risk']:g})"
+                    f"{best['p_constraint_low']:.3f} < {1 - entry['p_risk']:g}"
+                    + _needed_text(entry)
+                    + ")"
                 )
                 + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
             }
@@ -276,6 +278,20 @@ def interval_parts_text(optima: Mapping[str, Any], name: str) -> str:
         f" (Monte Carlo ± {parts['mc'] / factor:.3g}, numerical ± "
         f"{parts['numerical'] / factor:.3g}, combined ± {parts['total'] / factor:.3g} {unit})"
     )
+
+
+def _needed_text(entry) -> str:
+    """ "; N realisations would be needed" where the sample cannot decide at all."""
+    from drillsim.analysis.statistics import realisations_to_decide
+
+    confidence = entry.get("confidence")
+    if confidence is None:
+        return ""
+    needed = realisations_to_decide(float(entry["p_risk"]), float(confidence))
+    n = entry.get("n_realizations")
+    if n is None or int(n) >= needed:
+        return ""
+    return f"; {int(n)} realisations cannot show it, {needed} are needed"
 
 
 def _p_parts_text(parts: Mapping[str, list] | None) -> str:
