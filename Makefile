@@ -40,7 +40,7 @@ test: install
 test-slow: install
 	$(BIN)/pytest -q -m "slow and not defaults"
 
-# The default config's solution verification, the verdicts docs/model.md states (≈ 6 min on
+# The default config's solution verification, the verdicts docs/model.md states (≈ 7 min on
 # 2 cores): on demand and after any change of the defaults, not in CI.
 test-defaults: install
 	$(BIN)/pytest -q -m defaults
