@@ -29,9 +29,10 @@ import xarray as xr
 
 from drillsim.analysis.maps import GRID_DIMS, REALIZATION_DIM, failed_realisations, grid_values
 from drillsim.analysis.statistics import constraint_met, wilson_interval
+from drillsim.quantities import PAPER_OBSERVABLES
 
 #: The observables whose numerical error is estimated (the accuracy rule's).
-RULED = ("rop", "efficiency", "max_von_mises")
+RULED = PAPER_OBSERVABLES
 
 
 @dataclass(frozen=True)

@@ -25,9 +25,6 @@ from drillsim.config.building import finite_number
 from drillsim.config.schema_file import schema_default
 from drillsim.units import M_PER_H
 
-#: The observables the rule is about, each with its resolution's attribute.
-RULED = ("rop", "efficiency", "max_von_mises")
-
 
 @dataclass(frozen=True)
 class AccuracyRule:
