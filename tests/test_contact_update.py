@@ -20,7 +20,7 @@ from drillsim.dynamics.tangent import (
     iteration_matrix,
 )
 from drillsim.fe.element import DOFS_PER_NODE, THETA_X, U, V, W
-from drillsim.mechanics.contact import WALL_GAP
+from drillsim.mechanics.contact import WALL_GAP, wall_forces
 
 STEP = 2.0e-4  # s
 
@@ -69,6 +69,13 @@ def _moved(system, q, rng, k):
     return moved, nodes
 
 
+def _normal(system, q, qd):
+    """The normal force of every node (N, < 0 on the wall), as the force evaluation leaves it."""
+    normal = np.zeros(q.size // DOFS_PER_NODE)
+    wall_forces(q, qd, system.wall, np.zeros_like(q), normal)
+    return normal
+
+
 def _tracked(system, q, qd):
     m, n = system.omega_squared.size, q.size // DOFS_PER_NODE
     stiff, damp = np.zeros((m, m)), np.zeros((m, m))
@@ -97,7 +104,8 @@ def test_a_contact_update_equals_a_rebuild_to_round_off(system, seed, k):
     inverse = _inverse_t(system, stiff, damp)
     moved, touched = _moved(system, q, rng, k)
     nodes, signs, new_k, new_c = update_arrays(8)
-    count = contact_changes(system, moved, qd, included, nodes, signs, new_k, new_c, 8)
+    normal = _normal(system, moved, qd)
+    count = contact_changes(system, moved, qd, normal, included, nodes, signs, new_k, new_c, 8)
     assert count == k and sorted(nodes[:count]) == sorted(touched)
     apply_changes(system, stiff, damp, blocks_k, blocks_c, included, nodes, signs, new_k,
                   new_c, count)  # fmt: skip
@@ -119,8 +127,10 @@ def test_more_changes_than_the_rank_allows_ask_for_a_rebuild(system):
     *_, included = _tracked(system, q, qd)
     moved, _ = _moved(system, q, rng, 5)
     nodes, signs, new_k, new_c = update_arrays(4)
-    assert contact_changes(system, moved, qd, included, nodes, signs, new_k, new_c, 4) == -1
-    assert contact_changes(system, q, qd, included, nodes, signs, new_k, new_c, 4) == 0
+    normal = _normal(system, moved, qd)
+    assert contact_changes(system, moved, qd, normal, included, nodes, signs, new_k, new_c, 4) == -1
+    normal = _normal(system, q, qd)
+    assert contact_changes(system, q, qd, normal, included, nodes, signs, new_k, new_c, 4) == 0
 
 
 @pytest.mark.slow

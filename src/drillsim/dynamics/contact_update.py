@@ -25,18 +25,21 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from drillsim.dynamics.tangent import BLOCK_FIELDS, is_pressed, wall_blocks
+from drillsim.dynamics.tangent import BLOCK_FIELDS, wall_blocks
 
 
 @numba.njit(cache=True)
-def contact_changes(system, q, qd, included, nodes, signs, new_k, new_c, max_nodes):
-    """The nodes whose pressed state at (q, q̇) differs from the tangent's set.
+def contact_changes(system, q, qd, normal, included, nodes, signs, new_k, new_c, max_nodes):
+    """The nodes whose contact at (q, q̇) differs from the tangent's set.
 
     Parameters
     ----------
     system : ReducedSystem
     q, qd : ndarray, shape (n_dofs,)
         Total displacement and velocity.
+    normal : ndarray, shape (n_nodes,)
+        The normal force of every node at (q, q̇) (N, < 0 on the wall), as the force
+        evaluation left it: a node is in contact where it is negative, the loop's one test.
     included : ndarray of bool, shape (n_nodes,)
         The tangent's pressed set.
     nodes, signs : ndarray, shape (≥ max_nodes,)
@@ -54,14 +57,14 @@ def contact_changes(system, q, qd, included, nodes, signs, new_k, new_c, max_nod
     """
     count = 0
     for n in range(included.size):
-        now = is_pressed(system, q, qd, n)
+        now = normal[n] < 0.0
         if now == included[n]:
             continue
         if count == max_nodes:
             return -1
         nodes[count] = n
         signs[count] = 1.0 if now else -1.0
-        if now:
+        if now:  # f > 0: on the pressed set, so the blocks are filled
             wall_blocks(system, q, qd, n, new_k[count], new_c[count])
         count += 1
     return count

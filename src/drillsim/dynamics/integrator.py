@@ -53,7 +53,6 @@ from drillsim.dynamics.bookkeeping import (
     tangent_arrays,
     window_begins,
 )
-from drillsim.dynamics.contact_update import apply_changes, contact_changes
 from drillsim.dynamics.controller import landing, next_size, retry_size
 from drillsim.dynamics.newmark import consistent_acceleration, newmark_rates, predictor
 from drillsim.dynamics.records import (
@@ -71,7 +70,6 @@ from drillsim.dynamics.records import (
     R_RESTARTS,
     R_STATUS,
     R_T_REACHED,
-    R_TANGENT_UPDATES,
     R_TANGENTS,
     REC_BIT_SPEED,
     REC_BIT_VELOCITY,
@@ -152,42 +150,28 @@ def _contact_set_changed(contact_n, included):
 def _prepare_matrix(system, control, bit_rock, t, step, ls, bit_on_n, last_iterations,
                     tangent, run):  # fmt: skip
     """Rebuild the tangent when it is stale (periodically, after a slow or rejected step,
-    when the bit meets or leaves the rock), update it by low rank when only the contact set
-    changed (a rebuild when more nodes changed than the update's rank allows or with
-    ``tangent_update_rank: 0``); select (or invert) the matrix of this step size."""
+    when the bit meets or leaves the rock) and, with ``tangent_update_rank: 0``, when the
+    contact set changed (otherwise the iteration follows the set from the predictor on:
+    :func:`~drillsim.dynamics.step.follow_contact_set`); select (or invert) the matrix of
+    this step size."""
     stiff, damp, diagonal, cached_inverse, cached_step, included, state = tangent[:7]
-    if control.newton:
-        rebuild = _rebuild_needed(control, bit_on_n, last_iterations, state)
-        changed = _contact_set_changed(ls[LS_CONTACT], included)
+    if control.newton and (
+        _rebuild_needed(control, bit_on_n, last_iterations, state)
+        or (control.tangent_update_rank == 0 and _contact_set_changed(ls[LS_CONTACT], included))
+    ):
         work, physical = ls[LS_WORK], ls[LS_PHYSICAL]
         q_total, qd_total = work[W_Q], work[W_QD]
-        if rebuild or changed:
-            sched_n = drive_schedule(t, control.ramp_time)
-            total_state(system, sched_n, physical[0], physical[1], physical[2], q_total,
-                        qd_total, work[W_QDD])  # fmt: skip
-        if not rebuild and changed and control.tangent_update_rank > 0:
-            nodes, signs, new_k, new_c = tangent[9]
-            count = contact_changes(system, q_total, qd_total, included, nodes, signs, new_k,
-                                    new_c, nodes.size)  # fmt: skip
-            if count > 0:
-                apply_changes(system, stiff, damp, tangent[7], tangent[8], included, nodes,
-                              signs, new_k, new_c, count)  # fmt: skip
-                state[T_MATRIX_DT] = -1.0
-                cached_step[:] = -1.0
-                run[R_TANGENT_UPDATES] += 1
-            rebuild = count < 0
-        elif changed:
-            rebuild = True
-        if rebuild:
-            build_tracked_tangent(system, q_total, qd_total, bit_rock[0], bit_rock[1],
-                                  bit_rock[2], stiff, damp, tangent[7], tangent[8],
-                                  included)  # fmt: skip
-            state[T_BIT] = 1.0 if bit_on_n else 0.0
-            state[T_OK] = 1.0
-            state[T_SINCE] = 0.0
-            state[T_MATRIX_DT] = -1.0
-            cached_step[:] = -1.0
-            run[R_TANGENTS] += 1
+        sched_n = drive_schedule(t, control.ramp_time)
+        total_state(system, sched_n, physical[0], physical[1], physical[2], q_total, qd_total,
+                    work[W_QDD])  # fmt: skip
+        build_tracked_tangent(system, q_total, qd_total, bit_rock[0], bit_rock[1], bit_rock[2],
+                              stiff, damp, tangent[7], tangent[8], included)  # fmt: skip
+        state[T_BIT] = 1.0 if bit_on_n else 0.0
+        state[T_OK] = 1.0
+        state[T_SINCE] = 0.0
+        state[T_MATRIX_DT] = -1.0
+        cached_step[:] = -1.0
+        run[R_TANGENTS] += 1
     if step != state[T_MATRIX_DT]:
         slot = -1
         for k in range(N_CACHED):

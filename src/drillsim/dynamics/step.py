@@ -81,9 +81,9 @@ def follow_contact_set(system, control, step, bit_rock, tangent, work, run):
     to ``control.tangent_update_rank`` / 4 changed nodes, a rebuild at the iterate beyond."""
     stiff, damp, _, cached_inverse, cached_step, included, state = tangent[:7]
     nodes, signs, new_k, new_c = tangent[9]
-    q_total, qd_total = work[1], work[2]
-    count = contact_changes(system, q_total, qd_total, included, nodes, signs, new_k, new_c,
-                            nodes.size)  # fmt: skip
+    q_total, qd_total, normal = work[1], work[2], work[5]
+    count = contact_changes(system, q_total, qd_total, normal, included, nodes, signs, new_k,
+                            new_c, nodes.size)  # fmt: skip
     if count == 0:
         return
     if count < 0:

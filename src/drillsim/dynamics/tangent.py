@@ -127,20 +127,6 @@ def wall_blocks(system, q, qd, n, block_k, block_c):
     return True
 
 
-@numba.njit(cache=True)
-def is_pressed(system, q, qd, n):
-    """Whether node n is on the wall's closed pressed set (:func:`wall_blocks`' test)."""
-    wall = system.wall
-    gap, k1, k2, c_fs = wall[WALL_GAP], wall[WALL_K1], wall[WALL_K2], wall[WALL_DAMPING]
-    i = DOFS_PER_NODE * n
-    v, w = q[i + V], q[i + W]
-    r = np.sqrt(v * v + w * w)
-    delta = r - gap
-    if delta < 0.0 or r == 0.0:
-        return False
-    return pressed(delta, (v * qd[i + V] + w * qd[i + W]) / r, k1, k2, c_fs)
-
-
 # The (row field, column field) of the blocks' entries that can be nonzero, by matrix.
 _K_ENTRIES = ((1, 1), (2, 2), (1, 2), (2, 1), (0, 1), (0, 2), (3, 1), (3, 2))
 _C_ENTRIES = ((1, 1), (2, 2), (1, 2), (2, 1), (0, 0), (3, 3), (0, 1), (0, 2), (3, 1), (3, 2))
