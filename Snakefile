@@ -92,7 +92,10 @@ if workflow.is_main_process:
         [
             ([path for path in PRODUCTS if path.endswith(".nc")], []),
             (_models, []),
-            (nominal_files() + block_files(), [*rules.aggregate.output, *_verification]),
+            (
+                nominal_files() + block_files() + fallback_files(),
+                [*rules.aggregate.output, *_verification],
+            ),
             (
                 verification.run_files(
                     config,

@@ -123,6 +123,9 @@ uncertainty:
   mu: {mean: 0.4, dispersion: 0.005}         # 1
   seed: 2015
   design: random                 # random | sobol | lhs (lhs: raising n_realizations reruns all)
+                                 # | collocation (Smolyak nodes and check points, issue 30)
+  level: 1                       # collocation: the Smolyak level (7 nodes at 1, 28 at 2)
+  check_points: 2                # collocation: random runs per cell checking the surrogate
 
 monte_carlo:
   n_realizations: 8              # per cell of the rop grid (the paper: 128)

@@ -883,3 +883,67 @@ def test_default_config_verification_as_documented(tmp_path):
     assert max(float(r["ratio"]) for r in totals) < 0.5  # the rule met with room
     deterministic = xr.open_dataset(home / "maps" / "deterministic.nc")
     assert deterministic.attrs["n_cells_not_stationary"] <= 1
+
+
+# ------------------------------------------------------------------ stochastic collocation
+
+
+def test_the_tiny_study_by_collocation_end_to_end_and_its_level_raised(completed, tmp_path):
+    """uncertainty.design: collocation (issue 30): each cell's 2 check points and 7 nodes
+    run as blocks (the nominal runs cached), the statistics are the collocation's, each
+    cell passed its check or has no statistics and its reason, the convergence verdicts are
+    the level's; raising the level to 2 plans only the new nodes' blocks (and the last
+    block, which grows)."""
+    workdir = tmp_path / "work"
+    shutil.copytree(completed, workdir, symlinks=True)
+
+    def collocation(data, level=1):
+        data.setdefault("uncertainty", {}).update(design="collocation", level=level)
+
+    config = write_variant(workdir, "collocation", collocation)
+    assert planned_jobs(workdir, config).get("simulate_block") == 4 * 5  # 9 runs, blocks of 2
+    result = snakemake(workdir, "--cores", "2", "all", config=config)
+    assert result.returncode == 0, result.stderr[-5000:]
+    with xr.open_dataset(workdir / TINY / "maps" / "statistics.nc") as stats:
+        assert stats.attrs["statistics"] == "collocation" and stats.attrs["level"] == 1
+        assert (stats["n_realizations"].values == 9).all()
+        ok = stats["collocation_ok"].values == 1
+        assert np.isfinite(stats["mean_rop"].values[ok]).all()
+        assert np.isnan(stats["mean_rop"].values[~ok]).all()
+        assert stats.attrs["check_failures"].count("\n") + 1 >= int((~ok).sum())
+        for name in ("rop", "efficiency", "max_von_mises"):
+            passed = stats[f"check_error_{name}"].values[ok]
+            assert (passed <= stats[f"check_bound_{name}"].values[ok]).all()
+    with (workdir / TINY / "convergence" / "verdict.json").open() as handle:
+        verdicts = json.load(handle)["cells"]
+    assert verdicts and all("the surrogate" in v["reason"] or v["converged"] or
+                            "collocation check failed" in v["reason"] for v in verdicts)  # fmt: skip
+    with xr.open_dataset(workdir / TINY / "maps" / "statistics.nc") as stats:
+        method = stats["statistics_method"].values  # 1: collocation, 2: Monte Carlo
+        assert ((method == 1) == (stats["collocation_ok"].values == 1)).all()
+        assert set(method.ravel()) <= {1, 2}
+    raised = write_variant(workdir, "collocation2", lambda d: collocation(d, level=2))
+    jobs = planned_jobs(workdir, raised)
+    # 30 runs: blocks 0-3 (realisations 0-7) are kept, 4 (8 → 8, 9) and 5-14 are run
+    assert jobs.get("simulate_block") == 4 * 11 and "simulate_nominal" not in jobs
+
+    # A rop resolution no surrogate can meet: every cell fails its check and falls back to
+    # its 4 Monte Carlo realisations, no collocation block or nominal run is redone.
+    def unmeetable(data):
+        collocation(data)
+        data["study"]["rop_resolution_m_per_h"] = 1e-12
+
+    strict = write_variant(workdir, "collocation_strict", unmeetable)
+    jobs = planned_jobs(workdir, strict)
+    assert jobs.get("montecarlo_fallback") == 4 and "simulate_block" not in jobs
+    result = snakemake(workdir, "--cores", "2", "all", config=strict)
+    assert result.returncode == 0, result.stderr[-5000:]
+    with xr.open_dataset(workdir / TINY / "maps" / "statistics.nc") as stats:
+        assert (stats["statistics_method"].values == 2).all()
+        assert (stats["collocation_ok"].values == 0).all()
+        assert (stats["n_realizations"].values == 4).all()
+        assert np.isfinite(stats["mean_rop"].values).all()
+        assert "rop misses its check points" in stats.attrs["check_failures"]
+    with (workdir / TINY / "convergence" / "verdict.json").open() as handle:
+        verdicts = json.load(handle)["cells"]
+    assert all(v["n_realizations"] == 4 for v in verdicts)

@@ -8,6 +8,7 @@ from scipy.special import gammaln
 
 from drillsim.config import ConfigError, schema, schema_defaults, validate_config
 from drillsim.uq.laws import (
+    COLLOCATION,
     DESIGNS,
     PARAMETER_NAMES,
     BitRockLaws,
@@ -277,7 +278,8 @@ _DELETE = object()
         (
             ("design",),
             "grid",
-            r"^uncertainty\.design: 'grid' is not one of \['random', 'sobol', 'lhs'\]$",
+            r"^uncertainty\.design: 'grid' is not one of "
+            r"\['random', 'sobol', 'lhs', 'collocation'\]$",
         ),
         # What a schema cannot say (drillsim.uq.laws).
         (("alpha", "mean"), float("nan"), r"^uncertainty\.alpha\.mean: must be a finite number"),
@@ -322,7 +324,9 @@ def test_missing_keys_take_the_schema_defaults():
 
 
 def test_the_designs_are_the_schema_designs():
-    assert DESIGNS == tuple(schema()["properties"]["uncertainty"]["properties"]["design"]["enum"])
+    """The Monte Carlo designs and collocation (issue 30)."""
+    enum = tuple(schema()["properties"]["uncertainty"]["properties"]["design"]["enum"])
+    assert (*DESIGNS, COLLOCATION) == enum
 
 
 def test_study_from_config_accepts_the_paper_section():

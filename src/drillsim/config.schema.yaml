@@ -284,9 +284,30 @@ properties:
       design:
         description: >
           random (independent streams per realisation), sobol (scrambled Sobol' points) or
-          lhs (Latin hypercube: point i depends on n_realizations, so raising it reruns every block)
-        enum: [random, sobol, lhs]
+          lhs (Latin hypercube: point i depends on n_realizations, so raising it reruns every
+          block), the Monte Carlo designs; or collocation (stochastic collocation: the nodes
+          of a Smolyak design on the exact laws and check_points random realisations, the
+          statistics from the polynomial chaos expansion on the nodes, checked per cell;
+          monte_carlo.n_realizations is then not used; docs/results.md "Collocation")
+        enum: [random, sobol, lhs, collocation]
         default: random
+      level:
+        description: >
+          collocation: the Smolyak level l (1 + 6 nodes at level 1, 28 at level 2); the
+          statistics at level l are checked against level l - 1 on the same runs (the
+          designs are nested: raising the level adds runs, keeps the others)
+        type: integer
+        minimum: 1
+        maximum: 4
+        default: 1
+      check_points:
+        description: >
+          collocation: random realisations per cell (realisations 0 .. K-1 of the random
+          design) where the surrogate is compared with the simulator; a cell whose
+          surrogate misses them by more than the accuracy rule is not summarised by it
+        type: integer
+        minimum: 1
+        default: 2
 
   monte_carlo:
     description: size of the Monte Carlo study and its split into jobs

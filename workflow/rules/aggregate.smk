@@ -5,6 +5,7 @@ rule aggregate:
     input:
         nominal=nominal_files(),
         blocks=block_files(),
+        fallback=fallback_files(),
     output:
         deterministic=f"{RESULTS}/maps/deterministic.nc",
         stochastic=f"{RESULTS}/maps/stochastic.nc",

@@ -15,7 +15,16 @@ import time
 from snakemake.exceptions import WorkflowError
 from snakemake_interface_executor_plugins.settings import DeploymentMethod
 
-from drillsim.pipeline import checks, damage, declarations, grids, homes, jobs, verification
+from drillsim.pipeline import (
+    checks,
+    damage,
+    declarations,
+    fallback,
+    grids,
+    homes,
+    jobs,
+    verification,
+)
 from drillsim.io import provenance
 from drillsim.config import ConfigError, validate_config
 
@@ -133,6 +142,20 @@ def block_files():
     ]
 
 
+def cell_block_files(wildcards):
+    """The block files of the cell of a job's wildcards."""
+    cell = grids.Cell.from_labels(wildcards.V0, wildcards.Omega)
+    return [grids.block_path(cell, k, PLAN.cells_dir) for k in range(PLAN.n_blocks)]
+
+
+def fallback_files():
+    """With the collocation design, every cell's fallback file (its check, and its Monte
+    Carlo realisations where the check failed: drillsim.pipeline.fallback); else none."""
+    if not PLAN.is_collocation:
+        return []
+    return [fallback.fallback_path(c, PLAN.cells_dir) for c in STOCHASTIC_CELLS]
+
+
 def time_history_inputs(wildcards):
     """Input of plot_time_histories: the nominal file of the chosen cell; for the optimum
     (known only after `optimize`) every nominal file of the rop grid."""
@@ -197,6 +220,8 @@ FIGURES = [
 
 NOMINAL_SECONDS = jobs.simulation_seconds(config, batch=1)
 BLOCK_SECONDS = jobs.simulation_seconds(config, batch=PLAN.block_size)
+# A collocation cell's Monte Carlo fall-back: at most monte_carlo.n_realizations runs.
+FALLBACK_SECONDS = jobs.simulation_seconds(config, batch=config["monte_carlo"]["n_realizations"])
 
 
 def memory_mb(kind):

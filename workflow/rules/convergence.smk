@@ -1,9 +1,11 @@
-# Monte Carlo convergence of the ROP at the robust optimum and the configured cells.
+# Monte Carlo convergence of the ROP at the robust optimum and the configured cells (with
+# the collocation design, the convergence in the level: the statistics map says it).
 
 
 rule convergence:
     input:
         stochastic=rules.aggregate.output.stochastic,
+        statistics=rules.aggregate.output.statistics,
         optima=rules.optimize.output.json,
     output:
         dataset=f"{RESULTS}/convergence/convergence.nc",

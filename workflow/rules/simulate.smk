@@ -64,3 +64,30 @@ rule simulate_block:
         " --V0 {wildcards.V0}m/h --Omega {wildcards.Omega}rpm"
         " --realizations {params.realizations} --threads {threads} {params.window}"
         " --out {output} > {log} 2>&1"
+
+
+# With uncertainty.design: collocation, one job per cell after its blocks: the check of the
+# cell's surrogate, and the cell's Monte Carlo realisations where it fails (issue 30; a
+# passing cell costs one check). drillsim.pipeline.fallback.
+rule montecarlo_fallback:
+    input:
+        model=rules.model.output[0],
+        blocks=cell_block_files,
+        window=shared_window_input,
+    output:
+        f"{RESULTS}/cells/{CELL}/montecarlo.nc",
+    params:
+        config=script_config("montecarlo_fallback.py"),
+        source=script_source("montecarlo_fallback.py"),
+    log:
+        f"{LOGS}/cells/{CELL}/montecarlo.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/cells/{CELL}/montecarlo.tsv"
+    threads: 1
+    resources:
+        mem_mb=memory_mb("cell"),
+        runtime=simulation_runtime(FALLBACK_SECONDS),
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/montecarlo_fallback.py"

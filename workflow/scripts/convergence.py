@@ -17,6 +17,10 @@ with jobs.job_log(snakemake.log[0]):
     with xr.open_dataset(snakemake.input.stochastic) as stochastic:
         stochastic = stochastic.load()
     cells = convergence.convergence_cells(plan, optima)
+    statistics = None
+    if plan.is_collocation:  # the level's verdicts, and the cells that fell back
+        with xr.open_dataset(snakemake.input.statistics) as opened:
+            statistics = opened.load()
     dataset, verdicts = convergence.convergence_study(
         stochastic,
         cells,
@@ -25,6 +29,7 @@ with jobs.job_log(snakemake.log[0]):
         rop_resolution=plan.rop_resolution,
         uts=plan.uts,
         p_risk=plan.p_risk,
+        statistics=statistics,
     )
     write_dataset_atomic(dataset, snakemake.output.dataset)
     tables.write_table(

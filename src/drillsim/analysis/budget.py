@@ -27,6 +27,8 @@ import numpy as np
 import scipy.stats
 import xarray as xr
 
+from drillsim.analysis.collocation_cells import constraint_bounds as collocation_constraint_bounds
+from drillsim.analysis.collocation_cells import is_collocation
 from drillsim.analysis.maps import GRID_DIMS, REALIZATION_DIM, failed_realisations, grid_values
 from drillsim.analysis.statistics import constraint_met, wilson_interval
 from drillsim.quantities import PAPER_OBSERVABLES
@@ -191,7 +193,28 @@ def with_numerical_error(
     out["mean_rop_high_mc"] = statistics["mean_rop_high"].copy()
     out["mean_rop_low"] = out["mean_rop_low_total"]
     out["mean_rop_high"] = out["mean_rop_high_total"]
-    low, high = constraint_bounds(stochastic, uts, error, confidence)
+    if is_collocation(statistics):
+        low, high = collocation_constraint_bounds(
+            statistics,
+            stochastic,
+            uts,
+            lambda stress: error.absolute("max_von_mises", stress),
+            confidence,
+        )
+        if "fallback_max_von_mises" in statistics:  # the cells that fell back to Monte Carlo
+            mc = xr.Dataset(
+                {
+                    name: statistics[f"fallback_{name}"].rename(
+                        fallback_realization=REALIZATION_DIM
+                    )
+                    for name in ("rop", "efficiency", "max_von_mises", "status")
+                }
+            )
+            mc_low, mc_high = constraint_bounds(mc, uts, error, confidence)
+            fell_back = grid_values(statistics, "statistics_method", GRID_DIMS) == 2
+            low, high = np.where(fell_back, mc_low, low), np.where(fell_back, mc_high, high)
+    else:
+        low, high = constraint_bounds(stochastic, uts, error, confidence)
     out["p_constraint_low_mc"] = statistics["p_constraint_low"].copy()
     out["p_constraint_high_mc"] = statistics["p_constraint_high"].copy()
     level = f"{100 * confidence:g} %"

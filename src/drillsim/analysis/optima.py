@@ -469,9 +469,19 @@ def robust_optimum(
         resolution=float(resolution),
         decision=decisions.decision(difference, low, high, resolution),
         confidence=float(confidence),
-        n_realizations=(
-            int(grid_values(stats, "n_realizations", GRID_DIMS)[best])
-            if "n_realizations" in stats
-            else None
-        ),
+        n_realizations=_monte_carlo_realisations(stats, best),
     )
+
+
+def _monte_carlo_realisations(stats, best) -> int | None:
+    """The Monte Carlo realisations behind a cell's P(constraint), None where the
+    statistics do not say or the cell's are a collocation surrogate's (its 10⁵ samples
+    decide: drillsim.analysis.collocation_cells)."""
+    if "n_realizations" not in stats:
+        return None
+    if (
+        "statistics_method" in stats
+        and grid_values(stats, "statistics_method", GRID_DIMS)[best] != 2
+    ):
+        return None
+    return int(grid_values(stats, "n_realizations", GRID_DIMS)[best])

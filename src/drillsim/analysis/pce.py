@@ -35,66 +35,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from drillsim.uq.quadrature import Recurrence as _Recurrence
+from drillsim.uq.quadrature import marginals
+
 
 class NotFittable(ValueError):
     """No expansion can be fitted to the samples (too few, no spread, rank deficient)."""
 
 
 # ------------------------------------------------------------------------ the basis
-
-
-def marginals(distribution) -> list:
-    """The independent marginals of a chaospy distribution (univariate or ``chaospy.J``).
-
-    Raises
-    ------
-    ValueError
-        If the components are stochastically dependent.
-    """
-    if getattr(distribution, "stochastic_dependent", False):
-        raise ValueError(
-            "distribution: the inputs must be independent (a chaospy.J of univariate laws)"
-        )
-    if len(distribution) == 1:
-        return [distribution]
-    return [distribution[j] for j in range(len(distribution))]
-
-
-@dataclass(frozen=True)
-class _Recurrence:
-    """Orthonormal polynomials of one law in the standardised variable z = (x − m)/σ."""
-
-    mean: float
-    std: float
-    a: np.ndarray  # a'_k, k = 0 … p−1
-    sqrt_b: np.ndarray  # √b'_k, k = 0 … p (entry 0 unused)
-
-    @classmethod
-    def of(cls, marginal, degree: int) -> _Recurrence:
-        a, b = np.asarray(marginal.ttr(np.arange(degree + 1)), dtype=float).reshape(2, -1)
-        mean, variance = float(a[0]), float(b[1]) if degree >= 1 else float("nan")
-        if degree >= 1 and not (np.isfinite(variance) and variance > 0):
-            raise ValueError(f"distribution: non-positive variance {variance} of {marginal}")
-        std = math.sqrt(variance) if degree >= 1 else 1.0
-        a_std = (a - mean) / std
-        b_std = b / std**2
-        if np.any(b_std[1:] <= 0) or not np.all(np.isfinite(b_std[1:])):
-            raise ValueError(f"distribution: invalid recurrence coefficients of {marginal}")
-        sqrt_b = np.sqrt(np.where(np.arange(b_std.size) >= 1, b_std, 1.0))
-        return cls(mean=mean, std=std, a=a_std, sqrt_b=sqrt_b)
-
-    def evaluate(self, x: np.ndarray, degree: int) -> np.ndarray:
-        """p_0 … p_degree at ``x`` (raw variable): shape (degree + 1, n)."""
-        z = (np.asarray(x, dtype=float) - self.mean) / self.std
-        values = np.empty((degree + 1, z.size))
-        values[0] = 1.0
-        if degree >= 1:
-            values[1] = (z - self.a[0]) / self.sqrt_b[1]
-        for k in range(1, degree):
-            values[k + 1] = (
-                (z - self.a[k]) * values[k] - self.sqrt_b[k] * values[k - 1]
-            ) / self.sqrt_b[k + 1]
-        return values
 
 
 def multi_indices(dimension: int, degree: int) -> np.ndarray:

@@ -345,13 +345,35 @@ def stochastic_map(block_files: Iterable[str | os.PathLike]):
     return combined
 
 
-def statistics_map(stochastic, uts: float, confidence: float = 0.95):
-    """Monte Carlo statistics per cell (:func:`drillsim.analysis.cells.cell_statistics`)."""
-    from drillsim.analysis.cells import cell_statistics
+def statistics_map(
+    stochastic,
+    uts: float,
+    confidence: float = 0.95,
+    uncertainty=None,
+    accuracy=None,
+    fallback=(),
+):
+    """Statistics per cell: Monte Carlo (:func:`drillsim.analysis.cells.cell_statistics`),
+    or with an ``uncertainty`` section of design ``collocation`` the collocation's, checked
+    cell by cell against the accuracy rule ``accuracy`` (an
+    :class:`~drillsim.config.accuracy.AccuracyRule`; the defaults' when None)
+    (:func:`drillsim.analysis.collocation_cells.collocation_statistics`), with the Monte
+    Carlo statistics of the cells whose check failed from their ``fallback`` files
+    (:func:`drillsim.pipeline.fallback.merge_fallback`)."""
+    if uncertainty is not None and uncertainty["design"] == "collocation":
+        from drillsim.analysis.collocation_cells import collocation_statistics
+        from drillsim.config.accuracy import AccuracyRule
+        from drillsim.pipeline.fallback import fallback_map, merge_fallback
 
-    stats = cell_statistics(stochastic, uts, confidence=confidence)
+        rule = accuracy if accuracy is not None else AccuracyRule.from_config()
+        stats = collocation_statistics(stochastic, uncertainty, uts, rule, confidence)
+        stats = merge_fallback(stats, fallback_map(list(fallback)), uts, confidence)
+        title = "drillsim stochastic collocation statistics per grid cell"
+    else:
+        from drillsim.analysis.cells import cell_statistics
+
+        stats = cell_statistics(stochastic, uts, confidence=confidence)
+        title = "drillsim Monte Carlo statistics per grid cell"
     stats = _grid_coords_display(stats)
-    stats.attrs.update(
-        {"title": "drillsim Monte Carlo statistics per grid cell", **_provenance(stochastic.attrs)}
-    )
+    stats.attrs.update({"title": title, **_provenance(stochastic.attrs)})
     return stats

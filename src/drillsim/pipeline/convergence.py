@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from drillsim.analysis.collocation_cells import is_collocation
 from drillsim.pipeline.aggregation import _provenance
 from drillsim.pipeline.grids import Cell, StudyPlan
 from drillsim.units import M_PER_H
@@ -38,6 +39,7 @@ def convergence_study(
     rop_resolution: float = 0.5 * M_PER_H,
     uts: float | None = None,
     p_risk: float = 0.10,
+    statistics=None,
 ):
     """Monte Carlo convergence conv(N) of the ROP at the given cells: the curves
     (:func:`cell_curve`), their verdicts (:func:`cell_verdict`) and their dataset
@@ -57,6 +59,10 @@ def convergence_study(
     uts, p_risk : float
         The structural limit (Pa) and the accepted risk of the chance constraint (no
         constraint check when ``uts`` is None).
+    statistics : xarray.Dataset, optional
+        The study's statistics map; a collocation one
+        (:func:`drillsim.analysis.collocation_cells.collocation_statistics`) gives the
+        cells :func:`level_verdict` instead of :func:`cell_verdict`.
 
     Returns
     -------
@@ -68,14 +74,78 @@ def convergence_study(
     curves, verdicts = [], []
     for cell, role in cells:
         selected = stochastic.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
+        at = None
+        if statistics is not None and is_collocation(statistics):
+            at = statistics.sel(V0=cell.V0, Omega=cell.Omega, method="nearest")
+            if int(at.get("statistics_method", 1)) == 2:  # fell back to Monte Carlo
+                selected, at = fallback_realisations(at), None
         curve = cell_curve(selected, confidence)
         curves.append(curve)
+        if at is not None:
+            verdicts.append(level_verdict(curve, at, cell, role, rel_tol, rop_resolution, p_risk))
+            continue
         verdicts.append(
             cell_verdict(
                 curve, selected, cell, role, rel_tol, confidence, rop_resolution, uts, p_risk
             )
         )
     return convergence_dataset(curves, cells, rel_tol, confidence, stochastic.attrs), verdicts
+
+
+def fallback_realisations(at):
+    """The Monte Carlo realisations of a cell that fell back
+    (:func:`drillsim.pipeline.fallback.merge_fallback`), as a cell of a stochastic map."""
+    import xarray as xr
+
+    names = ("rop", "efficiency", "max_von_mises", "status")
+    data = {n: at[f"fallback_{n}"].rename(fallback_realization="realization") for n in names}
+    selected = xr.Dataset(data)
+    return selected.assign_coords(realization=np.arange(selected.sizes["realization"]))
+
+
+def level_verdict(
+    curve, at, cell: Cell, role: str, rel_tol: float, rop_resolution: float, p_risk: float
+) -> dict[str, Any]:
+    """The verdict on a collocation cell: the convergence in the level replaces the one in
+    N (issue 30, item 3). ``converged`` when the cell passed its check
+    (:func:`drillsim.analysis.collocation_cells.collocation_statistics`: the surrogate meets
+    its check points and the mean moved with the level within the accuracy rule), the
+    surrogate's error of E[ROP] is at most half the rop resolution, and P(constraint)'s
+    bounds lie on one side of 1 − P_risk. ``relative_change`` is |E_l − E_(l−1)| / E_l of
+    the ROP (``conv_converged``: within ``rel_tol``); the ``conv`` columns are the runs'
+    (not a Monte Carlo sample's) and are given for completeness."""
+    row = cell_verdict(curve, at, cell, role, rel_tol, rop_resolution=rop_resolution)
+    mean = float(at["mean_rop"])
+    half_width = float(at["mean_rop_high"]) - mean
+    change = float(at["level_change_rop"])
+    p_low, p_high = float(at["p_constraint_low"]), float(at["p_constraint_high"])
+    reasons = []
+    if int(at["collocation_ok"]) != 1:
+        reasons.append("the collocation check failed: run this cell by Monte Carlo")
+    elif not half_width <= 0.5 * rop_resolution:
+        reasons.append(
+            f"E[ROP] ± {half_width / M_PER_H:.3g} m/h (the surrogate's error) is wider than "
+            f"half the resolution ({0.5 * rop_resolution / M_PER_H:.3g} m/h)"
+        )
+    if p_low < 1.0 - p_risk <= p_high:
+        reasons.append(
+            f"P(constraint met) in [{p_low:.3f}, {p_high:.3f}] straddles "
+            f"1 - P_risk = {1.0 - p_risk:g}: feasibility not settled"
+        )
+    relative = change / abs(mean) if mean else math.nan
+    row.update(
+        {
+            "relative_change": relative,
+            "conv_converged": bool(relative <= rel_tol),
+            "mean_rop_half_width_m_per_h": half_width / M_PER_H,
+            "p_constraint_low": p_low,
+            "p_constraint_high": p_high,
+            "converged": not reasons,
+            "reason": "; ".join(reasons),
+            "mean_rop_m_per_h": mean / M_PER_H,
+        }
+    )
+    return row
 
 
 def cell_curve(selected, confidence: float = 0.95):

@@ -26,16 +26,24 @@ from typing import Any
 
 from drillsim.io.provenance import canonical_json
 
+#: What the study plan (:meth:`drillsim.pipeline.grids.StudyPlan.from_config`) reads: the
+#: ``study``, ``monte_carlo`` and ``uncertainty`` sections (the design sets the
+#: realisations per cell) and, when ``study.uts_pa`` is null, the model's UTS.
+PLAN: tuple[str, ...] = ("study", "monte_carlo", "uncertainty", "model.ultimate_tensile_strength")
+
 #: The config parts each ``workflow/scripts/*.py`` reads, as dotted paths (a section or a
-#: key). The study plan (:meth:`drillsim.pipeline.grids.StudyPlan.from_config`) reads the
-#: ``study`` and ``monte_carlo`` sections and, when ``study.uts_pa`` is null, the model's
-#: UTS; the summary's provenance paragraph (:func:`drillsim.report.provenance_rst`) the
-#: sections it describes and the names of the config files (:data:`RUN_CONTEXT`).
+#: key): the plan's (:data:`PLAN`); the summary's provenance paragraph
+#: (:func:`drillsim.report.provenance_rst`) the sections it describes and the names of the
+#: config files (:data:`RUN_CONTEXT`).
 SCRIPT_CONFIG: dict[str, tuple[str, ...]] = {
-    "aggregate.py": ("study", "monte_carlo", "model.ultimate_tensile_strength"),
-    "optimize.py": ("study", "monte_carlo", "model.ultimate_tensile_strength"),
-    "answer_cells.py": ("study", "monte_carlo", "model.ultimate_tensile_strength"),
-    "convergence.py": ("study", "monte_carlo", "model.ultimate_tensile_strength"),
+    "aggregate.py": (
+        *PLAN,
+        "verification.rel_tol",
+        "verification.half_width_fraction",
+    ),
+    "optimize.py": PLAN,
+    "answer_cells.py": PLAN,
+    "convergence.py": PLAN,
     "verification.py": (
         "study.name",
         "study.convergence_cells",
@@ -45,8 +53,14 @@ SCRIPT_CONFIG: dict[str, tuple[str, ...]] = {
         "study.stress_resolution_pa",
         "verification",
     ),
+    "montecarlo_fallback.py": (
+        *PLAN,
+        "simulation",
+        "verification.rel_tol",
+        "verification.half_width_fraction",
+    ),
     "sensitivity.py": ("uncertainty", "sensitivity"),
-    "plot_maps.py": ("study", "monte_carlo", "model.ultimate_tensile_strength", "plots"),
+    "plot_maps.py": (*PLAN, "plots"),
     "plot_time_histories.py": ("study.name", "plots"),
     "plot_convergence.py": ("plots",),
     "plot_sensitivity.py": ("plots",),

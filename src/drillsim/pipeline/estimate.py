@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from drillsim.pipeline import jobs, verification
+from drillsim.pipeline.fallback import fallback_path
 from drillsim.pipeline.grids import StudyPlan, block_path, nominal_path
 from drillsim.units import HOUR, MINUTE
 
@@ -130,6 +131,13 @@ def study_jobs(config: Mapping[str, Any]) -> list[Job]:
         for c in plan.stochastic_cells
         for k in range(plan.n_blocks)
     ]
+    if plan.is_collocation:
+        # One check per cell (drillsim.pipeline.fallback), priced as a check: whether its
+        # Monte Carlo realisations run is known only after the cell's blocks.
+        out += [
+            Job("montecarlo_fallback", fallback_path(c, plan.cells_dir), OTHER_JOB_SECONDS)
+            for c in plan.stochastic_cells
+        ]
     levels = verification.levels(config)
     k = verification.settings(config)["n_realizations"]
     results = plan.results_dir
@@ -233,8 +241,8 @@ def undecidable_constraint(config: Mapping[str, Any]) -> str | None:
     p_risk, confidence = float(study["p_risk"]), float(study["confidence"])
     needed = realisations_to_decide(p_risk, confidence)
     n = plan.n_realizations
-    if n >= needed or not plan.stochastic_cells:
-        return None
+    if n >= needed or not plan.stochastic_cells or plan.is_collocation:
+        return None  # collocation: P(constraint) from 1e5 samples of the checked surrogate
     best = float(wilson_interval(n, n, confidence)[0])
     return (
         f"warning: monte_carlo.n_realizations = {n} cannot show the stress limit met with "

@@ -300,6 +300,7 @@ class StudyPlan:
     rop_resolution: float = 0.5 * M_PER_H
     efficiency_resolution: float = 0.01
     name: str = DEFAULT_STUDY
+    design: str = "random"
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> StudyPlan:
@@ -329,7 +330,7 @@ class StudyPlan:
         return cls(
             efficiency_window=efficiency,
             rop_window=rop,
-            n_realizations=int(monte_carlo["n_realizations"]),
+            n_realizations=_design_size(config, int(monte_carlo["n_realizations"])),
             block_size=int(monte_carlo["block_size"]),
             uts=float(uts),
             p_risk=float(study["p_risk"]),
@@ -340,7 +341,14 @@ class StudyPlan:
             rop_resolution=float(study["rop_resolution_m_per_h"]) * M_PER_H,
             efficiency_resolution=float(study["efficiency_resolution"]),
             name=study_name(config),
+            design=config_section(config, "uncertainty")["design"],
         )
+
+    @property
+    def is_collocation(self) -> bool:
+        """Whether the cells' realisations are a collocation design's
+        (``uncertainty.design: collocation``)."""
+        return self.design == "collocation"
 
     @property
     def results_dir(self) -> str:
@@ -368,3 +376,15 @@ class StudyPlan:
 
     def block_realizations(self, block: int) -> range:
         return block_realizations(block, self.block_size, self.n_realizations)
+
+
+def _design_size(config: Mapping[str, Any], n_realizations: int) -> int:
+    """Realisations per cell of the rop grid: ``monte_carlo.n_realizations``, or with
+    ``uncertainty.design: collocation`` its nodes and check points
+    (:meth:`drillsim.uq.laws.UncertaintyStudy.design_size`)."""
+    uncertainty = config_section(config, "uncertainty")
+    if uncertainty["design"] != "collocation":
+        return n_realizations
+    from drillsim.uq.laws import UncertaintyStudy
+
+    return UncertaintyStudy.from_config(uncertainty).design_size(n_realizations)

@@ -119,7 +119,8 @@ def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
     The simulation settings, the laws, seed and design, and whether time series are kept;
     *not* the number of realisations or the block size (so that raising
     ``monte_carlo.n_realizations`` leaves existing blocks untouched), except for the
-    ``lhs`` design, whose point ``i`` depends on the design size.
+    ``lhs`` design, whose point ``i`` depends on the design size; nor, for the
+    ``collocation`` design, its level (raising it only adds nodes).
     """
     uncertainty = uncertainty_section(config)
     monte_carlo = config_section(config, "monte_carlo")
@@ -130,6 +131,10 @@ def block_job_config(config: Mapping[str, Any]) -> dict[str, Any]:
     }
     if uncertainty["design"] == "lhs":
         job["monte_carlo"]["n_realizations"] = int(monte_carlo["n_realizations"])
+    if uncertainty["design"] == "collocation":
+        # Node j is the same at every level (drillsim.uq.laws.collocation_parameters):
+        # raising the level adds blocks and keeps the others.
+        del job["uncertainty"]["level"]
     return job
 
 

@@ -49,8 +49,15 @@ PARAMETER_NAMES: tuple[str, ...] = ("alpha", "gamma", "mu")
 #: SI unit of each parameter.
 PARAMETER_UNITS: dict[str, str] = {"alpha": "s/m", "gamma": "N", "mu": "1"}
 
-#: Sampling designs accepted by :func:`sample_realisations`.
+#: Sampling designs accepted by :func:`design_uniforms`.
 DESIGNS: tuple[str, ...] = ("random", "sobol", "lhs")
+
+#: The design whose realisations are a Smolyak design's nodes and a few random check
+#: points (:func:`collocation_parameters`), not samples of the laws.
+COLLOCATION = "collocation"
+
+#: The highest Smolyak level a realisation index is looked up in (the schema's maximum).
+MAX_COLLOCATION_LEVEL = 4
 
 _SECTION = "uncertainty"
 
@@ -139,12 +146,30 @@ class UncertaintyStudy:
     seed : int
         Study seed (≥ 0); realisation ``i`` uses the stream ``SeedSequence([seed, i])``.
     design : str
-        Sampling design, one of :data:`DESIGNS`.
+        Sampling design, one of :data:`DESIGNS` or :data:`COLLOCATION`.
+    level : int
+        ``collocation``: the Smolyak level l (the statistics are checked against l − 1).
+    check_points : int
+        ``collocation``: random realisations run beside the nodes, where the surrogate is
+        checked against the simulator (:func:`collocation_parameters`).
     """
 
     laws: BitRockLaws
     seed: int
     design: str
+    level: int = 1
+    check_points: int = 2
+
+    @property
+    def is_collocation(self) -> bool:
+        return self.design == COLLOCATION
+
+    def design_size(self, n_realizations: int) -> int:
+        """Realisations per cell: ``n_realizations`` (Monte Carlo) or the collocation
+        design's check points and nodes (:func:`collocation_size`)."""
+        if self.is_collocation:
+            return collocation_size(self.laws, self.level, self.check_points)
+        return int(n_realizations)
 
     @classmethod
     def from_config(cls, section: Mapping[str, Any] | None) -> UncertaintyStudy:
@@ -158,7 +183,13 @@ class UncertaintyStudy:
             One line naming the key (see :meth:`BitRockLaws.from_config`).
         """
         section = _checked_section(section)
-        return cls(laws=_laws(section), seed=int(section["seed"]), design=section["design"])
+        return cls(
+            laws=_laws(section),
+            seed=int(section["seed"]),
+            design=section["design"],
+            level=int(section["level"]),
+            check_points=int(section["check_points"]),
+        )
 
 
 # --------------------------------------------------------------------------- validation
@@ -445,3 +476,71 @@ def sample_realisations(
         name: np.asarray(marginals[name].inv(uniforms[:, column]), dtype=float).reshape(-1)
         for column, name in enumerate(PARAMETER_NAMES)
     }
+
+
+# -------------------------------------------------------------------- collocation design
+
+
+def collocation_size(laws: BitRockLaws, level: int, check_points: int) -> int:
+    """Realisations of a collocation cell: the check points and the nested nodes of the
+    Smolyak designs up to ``level`` (1 + 6 at level 1, 28 at level 2, in three dimensions).
+    """
+    from drillsim.uq.quadrature import nested_nodes
+
+    return int(check_points) + len(nested_nodes(joint_distribution(laws), level))
+
+
+def collocation_parameters(
+    laws: BitRockLaws, indices: Any, seed: int, level: int, check_points: int
+) -> dict[str, np.ndarray]:
+    """The bit-rock parameters of realisations of ``uncertainty.design: collocation``.
+
+    Realisations 0 … K − 1 (K = ``check_points``) are the ``random`` design's realisations
+    0 … K − 1 (the same as a Monte Carlo study's); realisation K + j is node j of
+    :func:`drillsim.uq.quadrature.nested_nodes`: the mean first, then the nodes
+    each Smolyak level adds. Node j is the same whatever the level, so raising the level
+    adds realisations and leaves the others' parameters (and their cached runs) as they
+    were; ``level`` is where the look-up starts (a higher index is looked up at the
+    levels above, up to :data:`MAX_COLLOCATION_LEVEL`).
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        As :func:`sample_realisations`.
+    """
+    from drillsim.uq.quadrature import nested_nodes
+
+    realisation_indices = _validate_indices(indices)
+    check_points = _parse_seed(check_points, "check_points")
+    distribution = joint_distribution(laws)
+    nodes = nested_nodes(distribution, level)
+    highest = int(realisation_indices.max()) if realisation_indices.size else 0
+    while highest >= check_points + len(nodes) and level < MAX_COLLOCATION_LEVEL:
+        level += 1  # node j is the same at every level that has it
+        nodes = nested_nodes(distribution, level)
+    if highest >= check_points + len(nodes):
+        raise ValueError(
+            f"indices: must be < {check_points + len(nodes)} (the level-{level} design's "
+            f"{len(nodes)} nodes and {check_points} check points), got {highest}"
+        )
+    is_check = realisation_indices < check_points
+    values = np.empty((realisation_indices.size, len(PARAMETER_NAMES)))
+    if np.any(is_check):
+        checks = sample_realisations(laws, realisation_indices[is_check], seed, "random")
+        values[is_check] = np.column_stack([checks[name] for name in PARAMETER_NAMES])
+    values[~is_check] = nodes[realisation_indices[~is_check] - check_points]
+    return {name: values[:, column].copy() for column, name in enumerate(PARAMETER_NAMES)}
+
+
+def study_parameters(
+    study: UncertaintyStudy, indices: Any, n_realizations: int | None = None
+) -> dict[str, np.ndarray]:
+    """The parameters of realisations ``indices`` of a study, whatever its design:
+    :func:`collocation_parameters` or :func:`sample_realisations` (``n_realizations``, the
+    design size, for ``lhs``)."""
+    if study.is_collocation:
+        return collocation_parameters(
+            study.laws, indices, study.seed, study.level, study.check_points
+        )
+    design_size = n_realizations if study.design == "lhs" else None
+    return sample_realisations(study.laws, indices, study.seed, study.design, design_size)

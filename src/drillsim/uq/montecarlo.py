@@ -170,13 +170,12 @@ def run_cell(
         )
         attrs["bit_rock"] = "nominal (model.bit_rock)"
         return result.to_dataset(attrs=attrs, realizations=np.array([0]))
-    from drillsim.uq.laws import UncertaintyStudy, sample_realisations
+    from drillsim.uq.laws import UncertaintyStudy, study_parameters
 
     indices = np.asarray(list(realizations), dtype=np.int64)
     study = UncertaintyStudy.from_config(uncertainty_section(config))
     monte_carlo = config_section(config, "monte_carlo")
-    design_size = monte_carlo["n_realizations"] if study.design == "lhs" else None
-    draws = sample_realisations(study.laws, indices, study.seed, study.design, design_size)
+    draws = study_parameters(study, indices, monte_carlo["n_realizations"])
     result = simulate(
         model,
         V0,
@@ -214,7 +213,8 @@ def cell_realizations(
     config: Mapping[str, Any], block: int | None = None, realizations: str | None = None
 ) -> range | None:
     """The realisations a cell job runs: block ``block`` (``monte_carlo.block_size`` and
-    ``monte_carlo.n_realizations`` of the config, or their defaults), ``START:STOP``, or
+    ``monte_carlo.n_realizations`` of the config, or their defaults; with the collocation
+    design its size), ``START:STOP``, or
     neither: None, the nominal bit-rock parameters.
 
     >>> cell_realizations({"monte_carlo": {"n_realizations": 10, "block_size": 4}}, block=2)
@@ -223,8 +223,12 @@ def cell_realizations(
     (range(3, 5), None)
     """
     if block is not None:
+        from drillsim.uq.laws import UncertaintyStudy
+
         monte_carlo = config_section(config, "monte_carlo")
-        return block_realizations(block, monte_carlo["block_size"], monte_carlo["n_realizations"])
+        study = UncertaintyStudy.from_config(uncertainty_section(config))
+        size = study.design_size(monte_carlo["n_realizations"])
+        return block_realizations(block, monte_carlo["block_size"], size)
     if realizations is not None:
         return parse_realizations(realizations)
     return None

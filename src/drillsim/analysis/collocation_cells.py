@@ -1,0 +1,351 @@
+"""Stochastic collocation statistics of each grid cell (issue 30), beside the Monte Carlo
+ones of :mod:`drillsim.analysis.cells`.
+
+With ``uncertainty.design: collocation`` a cell's realisations are K random check points
+and the nested nodes of Smolyak's designs on the exact laws
+(:func:`drillsim.uq.laws.collocation_parameters`). Per cell and observable y (rop,
+efficiency, max σ_VM and the other per-realisation scalars):
+
+1. the expansion of total degree l projected on the level-l design, and the one of degree
+   l − 1 on the level-(l − 1) design, from the same runs (the designs are nested);
+2. **the check** (a verdict that can fail): for each ruled observable, the surrogate's
+   largest miss at the check points, ε = max_k |y(x_k) − ŷ(x_k)|, must be within the
+   accuracy rule without its Monte Carlo part, b = min(rel_tol·|E y|, r/2)
+   (:meth:`drillsim.config.accuracy.AccuracyRule.bound`), and either explain the spread
+   (ε ≤ ½ std y: the response is a smooth function of the parameters) or be negligible
+   (ε ≤ b/10); and the mean must have converged in the level, |E_l y − E_(l−1) y| ≤ b.
+   A chaotic cell (issue 30: μ × (1 + 1e-9) moves rop by 0.6 %) misses its check points by
+   about its own spread and fails. A cell that fails, or has a failed run, gets NaN
+   statistics — it is never summarised by a polynomial — and the reason; the study says to
+   run it by Monte Carlo;
+3. the statistics of a cell that passes: the mean and standard deviation from the
+   expansion (Σ c², never negative), the mean's interval ± max(ε, |E_l − E_(l−1)|) (the
+   surrogate's error), the quantiles and P(UTS − max σ_VM ≥ 0) from
+   :data:`SURROGATE_SAMPLES` samples of the surrogate (seeded by the study seed), the
+   latter's bounds with the stress moved up and down by its surrogate error and the Wilson
+   interval of that many samples.
+
+The output has the variables of :func:`drillsim.analysis.cells.cell_statistics` (so the
+maps, optima and figures read either) and the check's: ``collocation_ok``,
+``check_error_<y>``, ``check_bound_<y>``, ``level_change_<y>``, ``std_<y>``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from drillsim import quantities
+from drillsim.analysis.cells import _grid_coords, _with_attrs
+from drillsim.analysis.collocation import project
+from drillsim.analysis.maps import (
+    GRID_DIMS,
+    OBSERVABLES,
+    REALIZATION_DIM,
+    check_map,
+    check_uts,
+    failed_realisations,
+    grid_values,
+)
+from drillsim.analysis.statistics import wilson_interval
+from drillsim.uq.quadrature import level_weights
+
+#: Samples of the surrogate for the quantiles and P(constraint) (issue 30: ≥ 1e5).
+SURROGATE_SAMPLES = 100_000
+
+#: ε ≤ b / NEGLIGIBLE_FRACTION passes whatever the spread: the response is constant
+#: within a tenth of what the accuracy rule accepts.
+NEGLIGIBLE_FRACTION = 10.0
+
+
+#: The check's per-cell variables, ``<kind>_<observable>``, and what they are.
+CHECK_VARIABLES = {
+    "check_error": "the surrogate's largest miss at the check points of",
+    "check_bound": "the accuracy rule's bound (no Monte Carlo part) of",
+    "level_change": "|E_l - E_(l-1)|, the change of the mean with the level, of",
+    "std": "the surrogate's standard deviation of",
+}
+
+
+class CollocationDesign:
+    """The runs of a collocation cell: their parameters, which are check points, and the
+    weights of the level-l and level-(l − 1) designs on the nodes.
+
+    Parameters
+    ----------
+    study : drillsim.uq.laws.UncertaintyStudy
+        ``design`` must be ``collocation``.
+    """
+
+    def __init__(self, study):
+        from drillsim.uq.laws import PARAMETER_NAMES, collocation_parameters, joint_distribution
+        from drillsim.uq.quadrature import nested_nodes
+
+        if not study.is_collocation:
+            raise ValueError(f"uncertainty.design: is {study.design!r}, not 'collocation'")
+        self.study = study
+        self.distribution = joint_distribution(study.laws)
+        self.level = int(study.level)
+        self.n_check = int(study.check_points)
+        nodes = nested_nodes(self.distribution, self.level)
+        self.size = self.n_check + len(nodes)
+        draws = collocation_parameters(
+            study.laws, np.arange(self.size), study.seed, self.level, self.n_check
+        )
+        self.parameters = np.column_stack([draws[name] for name in PARAMETER_NAMES])
+        self.nodes = self.parameters[self.n_check :]
+        self.weights = level_weights(self.distribution, self.level, self.nodes)
+        self.lower_weights = level_weights(self.distribution, self.level - 1, self.nodes)
+
+    def surrogates(self, values: np.ndarray):
+        """The degree-l and degree-(l − 1) expansions of one cell's node values."""
+        return (
+            project(self.nodes, self.weights, values, self.distribution, self.level),
+            project(self.nodes, self.lower_weights, values, self.distribution, self.level - 1),
+        )
+
+    def samples(self) -> np.ndarray:
+        """:data:`SURROGATE_SAMPLES` points of the joint law, (n, 3), from the study seed."""
+        from drillsim.uq.laws import PARAMETER_NAMES, scipy_distributions
+
+        laws = scipy_distributions(self.study.laws)
+        rng = np.random.default_rng(np.random.SeedSequence([self.study.seed, 30]))
+        return np.column_stack(
+            [laws[name].rvs(size=SURROGATE_SAMPLES, random_state=rng) for name in PARAMETER_NAMES]
+        )
+
+
+def _cell_values(ds: xr.Dataset, design: CollocationDesign):
+    dims = GRID_DIMS + (REALIZATION_DIM,)
+    check_map(ds, OBSERVABLES + ("status",), dims)
+    if ds.sizes[REALIZATION_DIM] != design.size:
+        raise ValueError(
+            f"stochastic map: {ds.sizes[REALIZATION_DIM]} realisations per cell, the "
+            f"level-{design.level} collocation design with {design.n_check} check points "
+            f"has {design.size}"
+        )
+    failed = failed_realisations(ds).transpose(*dims).values
+    return failed, dims
+
+
+def collocation_statistics(
+    ds: xr.Dataset,
+    uncertainty,
+    uts: float,
+    accuracy,
+    confidence: float = 0.95,
+    probs: tuple[float, ...] = (0.05, 0.5, 0.95),
+    stress_shift=None,
+) -> xr.Dataset:
+    """Collocation statistics of each cell of the stochastic map, with the check.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Stochastic map, dims (V0, Omega, realization), the collocation design's runs.
+    uncertainty : mapping
+        The ``uncertainty`` config section (laws, seed, level, check points).
+    uts : float
+        Ultimate tensile strength, Pa.
+    accuracy : drillsim.config.accuracy.AccuracyRule
+        The rule the check applies.
+    confidence : float
+        Level of the Wilson interval of P(constraint) on the surrogate's samples.
+    probs : tuple of float
+        Probabilities of the reported quantiles.
+    stress_shift : callable, optional
+        f(stress) → a numerical error of the stress (Pa) added to the surrogate's own
+        in the bounds of P(constraint) (:func:`drillsim.analysis.budget.with_numerical_error`).
+
+    Returns
+    -------
+    xarray.Dataset
+        The variables of :func:`drillsim.analysis.cells.cell_statistics`, and
+        ``collocation_ok`` (1 where the check passed), ``check_error_<y>``,
+        ``check_bound_<y>``, ``level_change_<y>``, ``std_<y>`` for the ruled observables;
+        attributes ``statistics`` ("collocation"), ``level``, ``check_points``,
+        ``surrogate_samples``, ``check_failures`` (one line per failed cell), and
+        ``uncertainty`` and ``accuracy_rule`` (JSON: what :func:`constraint_bounds` needs
+        to redo the bounds).
+    """
+    import json
+
+    from drillsim.io.provenance import canonical_json
+    from drillsim.uq.laws import UncertaintyStudy
+    from drillsim.uq.montecarlo import uncertainty_section
+
+    uts = check_uts(uts)
+    section = uncertainty_section({"uncertainty": dict(uncertainty)})
+    design = CollocationDesign(UncertaintyStudy.from_config(section))
+    failed, dims = _cell_values(ds, design)
+    shape = failed.shape[:-1]
+    samples = design.samples()
+    names = [n for n in OBSERVABLES] + [
+        n for n in quantities.statistics_variables() if n in ds and n not in OBSERVABLES
+    ]
+    values = {name: grid_values(ds, name, dims) for name in names}
+    nan = np.full(shape, np.nan)
+    out = {
+        key: nan.copy()
+        for key in ("p_constraint", "p_constraint_low", "p_constraint_high", "n_met")
+    }
+    means = {n: nan.copy() for n in names}
+    halfs = {n: nan.copy() for n in names}
+    checks = {(kind, n): nan.copy() for n in OBSERVABLES for kind in CHECK_VARIABLES}
+    quantile_values = {n: np.full(shape + (len(probs),), np.nan) for n in OBSERVABLES}
+    ok = np.zeros(shape, dtype=np.int8)
+    failures = []
+    check_points = design.parameters[: design.n_check]
+    for index in np.ndindex(shape):
+        where = f"(V0 {float(ds['V0'].values[index[0]]):.6g} m/s, Omega " \
+                f"{float(ds['Omega'].values[index[1]]):.6g} rad/s)"  # fmt: skip
+        if failed[index].any():
+            failures.append(f"{where}: {int(failed[index].sum())} failed run(s)")
+            continue
+        passed = True
+        cell_surrogates = {}
+        for name in names:
+            y = values[name][index]
+            high, low = design.surrogates(y[design.n_check :])
+            cell_surrogates[name] = high
+            change = abs(high.mean - low.mean)
+            miss = float(np.max(np.abs(high(check_points) - y[: design.n_check])))
+            means[name][index] = high.mean
+            halfs[name][index] = max(miss, change)
+            if name not in OBSERVABLES:
+                continue
+            std = float(np.sqrt(high.variance))
+            bound = accuracy.bound(name, high.mean)
+            for kind, value in (("check_error", miss), ("check_bound", bound),
+                                ("level_change", change), ("std", std)):  # fmt: skip
+                checks[(kind, name)][index] = value
+            smooth = miss <= 0.5 * std or miss <= bound / NEGLIGIBLE_FRACTION
+            if not (miss <= bound and smooth and change <= bound):
+                passed = False
+                failures.append(
+                    f"{where}: {name} misses its check points by {miss:.3g} (rule {bound:.3g}, "
+                    f"std {std:.3g}), level change {change:.3g}"
+                )
+        if not passed:
+            for name in names:
+                means[name][index] = halfs[name][index] = np.nan
+            continue
+        ok[index] = 1
+        for name in OBSERVABLES:
+            predicted = cell_surrogates[name](samples)
+            quantile_values[name][index] = np.quantile(predicted, probs)
+        stress = cell_surrogates["max_von_mises"](samples)
+        error = halfs["max_von_mises"][index]
+        if stress_shift is not None:
+            error = error + np.asarray(stress_shift(stress))
+        n = stress.size
+        met = int(np.count_nonzero(stress <= uts))
+        met_low = int(np.count_nonzero(stress + error <= uts))
+        met_high = int(np.count_nonzero(stress - error <= uts))
+        out["p_constraint"][index] = met / n
+        out["n_met"][index] = met
+        out["p_constraint_low"][index] = float(wilson_interval(met_low, n, confidence)[0])
+        out["p_constraint_high"][index] = float(wilson_interval(met_high, n, confidence)[1])
+
+    def on_grid(v, units, long_name):
+        return _with_attrs(v, GRID_DIMS, units, long_name)
+
+    rop = means["rop"]
+    data_vars = {
+        "mean_rop": on_grid(rop, "m s-1", "expected rate of penetration E[ROP] (collocation)"),
+        "mean_rop_se": on_grid(halfs["rop"] / 2.0, "m s-1",
+                               "half the surrogate's error of E[ROP]"),  # fmt: skip
+        "mean_rop_low": on_grid(rop - halfs["rop"], "m s-1",
+                                "E[ROP] less the surrogate's error"),  # fmt: skip
+        "mean_rop_high": on_grid(rop + halfs["rop"], "m s-1",
+                                 "E[ROP] plus the surrogate's error"),  # fmt: skip
+        "p_constraint": on_grid(out["p_constraint"], "1",
+                                "probability that UTS - max von Mises >= 0 (surrogate)"),
+        "p_constraint_low": on_grid(out["p_constraint_low"], "1",
+                                    "lower bound of p_constraint: the surrogate's stress "
+                                    "raised by its error, Wilson on its samples"),
+        "p_constraint_high": on_grid(out["p_constraint_high"], "1",
+                                     "upper bound of p_constraint: the surrogate's stress "
+                                     "lowered by its error, Wilson on its samples"),
+        "n_realizations": on_grid(np.full(shape, design.size, dtype=np.int64), "1",
+                                  "number of runs (nodes and check points)"),
+        "n_failed": on_grid(failed.sum(axis=-1).astype(np.int64), "1",
+                            "number of failed runs"),
+        "n_constraint_met": on_grid(np.nan_to_num(out["n_met"]).astype(np.int64), "1",
+                                    "surrogate samples with UTS - max von Mises >= 0"),
+        "collocation_ok": on_grid(ok, "1", "1 where the collocation check passed"),
+    }  # fmt: skip
+    for name, units, label in (
+        ("rop", "m s-1", "rate of penetration"),
+        ("efficiency", "1", "efficiency"),
+        ("max_von_mises", "Pa", "maximum von Mises stress"),
+    ):
+        by_quantile = np.where(ok[..., None] == 1, quantile_values[name], np.nan)
+        data_vars[f"{name}_quantiles"] = _with_attrs(
+            by_quantile, GRID_DIMS + ("quantile",), units, f"quantiles of {label} (surrogate)"
+        )
+    for name in names:
+        if name == "rop":
+            continue
+        q = quantities.BY_NAME.get(name)
+        units = q.units if q is not None else ds[name].attrs.get("units", "1")
+        mean, half = means[name], halfs[name]
+        data_vars[f"mean_{name}"] = on_grid(mean, units, f"collocation mean of {name}")
+        data_vars[f"mean_{name}_low"] = on_grid(mean - half, units, f"mean of {name} less "
+                                                "the surrogate's error")  # fmt: skip
+        data_vars[f"mean_{name}_high"] = on_grid(mean + half, units, f"mean of {name} plus "
+                                                 "the surrogate's error")  # fmt: skip
+    for (kind, name), value in checks.items():
+        units = {"rop": "m s-1", "efficiency": "1", "max_von_mises": "Pa"}[name]
+        data_vars[f"{kind}_{name}"] = on_grid(
+            np.where(failed.any(axis=-1), np.nan, value), units, f"{CHECK_VARIABLES[kind]} {name}"
+        )
+    return xr.Dataset(
+        data_vars,
+        coords=_grid_coords(ds, probs),
+        attrs={
+            "uts": uts,
+            "uts_units": "Pa",
+            "confidence": float(confidence),
+            "statistics": "collocation",
+            "level": design.level,
+            "check_points": design.n_check,
+            "surrogate_samples": SURROGATE_SAMPLES,
+            "check_failures": "\n".join(failures),
+            "uncertainty": canonical_json(section),
+            "accuracy_rule": json.dumps(accuracy.to_dict(), sort_keys=True),
+        },
+    )
+
+
+def constraint_bounds(statistics: xr.Dataset, stochastic: xr.Dataset, uts: float,
+                      stress_error, confidence: float = 0.95):  # fmt: skip
+    """The bounds of P(UTS − max σ_VM ≥ 0) of :func:`collocation_statistics` with the
+    surrogate's stress moved by its own error and ``stress_error(stress)`` (Pa) more.
+
+    Returns
+    -------
+    low, high : numpy.ndarray
+        On (V0, Omega), NaN where the check failed.
+    """
+    import json
+
+    from drillsim.config.accuracy import AccuracyRule
+
+    redone = collocation_statistics(
+        stochastic,
+        json.loads(statistics.attrs["uncertainty"]),
+        uts,
+        AccuracyRule(**json.loads(statistics.attrs["accuracy_rule"])),
+        confidence,
+        stress_shift=stress_error,
+    )
+    return (
+        grid_values(redone, "p_constraint_low", GRID_DIMS),
+        grid_values(redone, "p_constraint_high", GRID_DIMS),
+    )
+
+
+def is_collocation(statistics: xr.Dataset) -> bool:
+    """Whether a statistics map is :func:`collocation_statistics`'."""
+    return statistics.attrs.get("statistics") == "collocation"

@@ -1,0 +1,188 @@
+"""drillsim.analysis.collocation_cells: the collocation statistics of a cell and the check
+that sends a rough response to Monte Carlo (issue 30, items 1-2), on synthetic responses
+of the three bit-rock parameters."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from drillsim.analysis.collocation_cells import CollocationDesign, collocation_statistics
+from drillsim.config.accuracy import AccuracyRule
+from drillsim.units import M_PER_H
+from drillsim.uq.laws import (
+    UncertaintyStudy,
+    collocation_parameters,
+    sample_realisations,
+    scipy_distributions,
+)
+
+UTS = 650e6
+
+
+def section(level=1, check_points=2, scale=1.0):
+    return {
+        "design": "collocation",
+        "level": level,
+        "check_points": check_points,
+        "alpha": {"mean": 400.0, "dispersion": 0.005 * scale},
+        "gamma": {"mean": 30e3, "dispersion": 0.01 * scale},
+        "mu": {"mean": 0.4, "dispersion": 0.005 * scale},
+    }
+
+
+def study(level=1, check_points=2, scale=1.0):
+    return UncertaintyStudy.from_config(section(level, check_points, scale))
+
+
+def stochastic_map(the_study, response):
+    """A 1 x 2 map whose realisations are the design's runs, observables from
+    ``response(alpha, gamma, mu, cell)``."""
+    design = CollocationDesign(the_study)
+    a, g, m = design.parameters.T
+    values = {
+        name: np.empty((1, 2, design.size)) for name in ("rop", "efficiency", "max_von_mises")
+    }
+    for cell in range(2):
+        rop, efficiency, stress = response(a, g, m, cell)
+        values["rop"][0, cell] = rop
+        values["efficiency"][0, cell] = efficiency
+        values["max_von_mises"][0, cell] = stress
+    dims = ("V0", "Omega", "realization")
+    data = {name: (dims, v) for name, v in values.items()}
+    data["status"] = (dims, np.zeros((1, 2, design.size), dtype=np.int32))
+    return xr.Dataset(
+        data,
+        coords={"V0": [25 * M_PER_H], "Omega": [5.0, 6.0], "realization": np.arange(design.size)},
+    )
+
+
+def linear(a, g, m, cell):
+    rop = (24.5 + 1e-4 * (a - 400) - 2e-6 * (g - 3e4) + 0.5 * (m - 0.4)) * M_PER_H
+    efficiency = 0.25 + 1e-5 * (a - 400) + 0.3 * (m - 0.4) + 0.01 * cell
+    stress = 50e6 + 100.0 * (g - 3e4) + 2e7 * (m - 0.4)
+    return rop, efficiency, stress
+
+
+def test_realisation_j_is_the_same_whatever_the_level():
+    """Nested designs: level 2's runs start with level 1's; check points are the random
+    design's realisations 0..K-1."""
+    one, two = study(1), study(2)
+    low = collocation_parameters(one.laws, np.arange(9), one.seed, 1, 2)
+    high = collocation_parameters(two.laws, np.arange(30), two.seed, 2, 2)
+    for name in ("alpha", "gamma", "mu"):
+        np.testing.assert_array_equal(low[name], high[name][:9])
+    random = sample_realisations(one.laws, [0, 1], one.seed, "random")
+    for name in ("alpha", "gamma", "mu"):
+        np.testing.assert_array_equal(low[name][:2], random[name])
+    assert low["alpha"][2] == 400.0 and one.design_size(8) == 9 and two.design_size(8) == 30
+
+
+def test_a_linear_response_has_its_exact_moments_and_passes_the_check():
+    the_study = study()
+    stats = collocation_statistics(stochastic_map(the_study, linear), section(), UTS,
+                                   AccuracyRule.from_config())  # fmt: skip
+    assert stats["collocation_ok"].values.tolist() == [[1, 1]]
+    laws = scipy_distributions(the_study.laws)
+    sd = {name: float(law.std()) for name, law in laws.items()}
+    mean = {name: float(law.mean()) for name, law in laws.items()}
+    expected_std = np.sqrt((1e-4 * sd["alpha"]) ** 2 + (2e-6 * sd["gamma"]) ** 2
+                           + (0.5 * sd["mu"]) ** 2) * M_PER_H  # fmt: skip
+    expected_mean = (24.5 + 1e-4 * (mean["alpha"] - 400) - 2e-6 * (mean["gamma"] - 3e4)
+                     + 0.5 * (mean["mu"] - 0.4)) * M_PER_H  # fmt: skip
+    assert float(stats["mean_rop"][0, 0]) == pytest.approx(expected_mean, rel=1e-12)
+    assert float(stats["std_rop"][0, 0]) == pytest.approx(expected_std, rel=1e-9)
+    assert float(stats["check_error_rop"][0, 0]) < 1e-12 * expected_mean
+    np.testing.assert_allclose(stats["mean_efficiency"].values, [[0.25, 0.26]], rtol=1e-9)
+    assert stats["p_constraint"].values.tolist() == [[1.0, 1.0]]
+    assert float(stats["p_constraint_low"][0, 0]) > 0.9999  # decided: 1e5 samples, all safe
+    # the quantiles of the surrogate: the median of a linear response of near-normal laws
+    median = float(stats["rop_quantiles"].sel(quantile=0.5)[0, 0])
+    assert median == pytest.approx(expected_mean, abs=0.02 * expected_std)
+
+
+def test_an_ishigami_like_response_at_level_2_has_its_known_mean():
+    """A smooth nonlinear response at ten times the default dispersions: level 2's mean
+    within the rule, and the level change says how far level 1 was."""
+    the_study = study(level=2, scale=10.0)
+
+    def smooth(a, g, m, cell):
+        x = (a / 400 - 1) / 0.05
+        z = (m / 0.4 - 1) / 0.05
+        rop = (24.0 + 0.3 * np.sin(x) + 0.05 * np.sin(x) * z**2) * M_PER_H
+        return rop, 0.25 + 0.001 * x, 50e6 + 1e5 * z
+
+    stats = collocation_statistics(stochastic_map(the_study, smooth), section(2, 2, 10.0), UTS,
+                                   AccuracyRule.from_config())  # fmt: skip
+    design = CollocationDesign(the_study)
+    reference = np.mean(smooth(*design.samples().T, 0)[0])  # 1e5 samples of the law
+    assert stats["collocation_ok"].values.tolist() == [[1, 1]]
+    assert float(stats["mean_rop"][0, 0]) == pytest.approx(reference, abs=1e-3 * M_PER_H)
+
+
+def test_a_discontinuous_response_is_sent_to_monte_carlo():
+    """A rop that jumps with mu (a chaotic cell's look-alike): the surrogate misses its
+    check points; the cell's statistics are NaN, never a polynomial's, and the reason is
+    given."""
+    the_study = study()
+
+    def rough(a, g, m, cell):
+        rop, efficiency, stress = linear(a, g, m, cell)
+        if cell == 1:
+            rop = rop + 0.5 * M_PER_H * np.sign(np.sin(1e4 * m))
+        return rop, efficiency, stress
+
+    stats = collocation_statistics(stochastic_map(the_study, rough), section(), UTS,
+                                   AccuracyRule.from_config())  # fmt: skip
+    assert stats["collocation_ok"].values.tolist() == [[1, 0]]
+    assert np.isnan(stats["mean_rop"].values[0, 1]) and np.isnan(stats["p_constraint"][0, 1])
+    assert np.isfinite(stats["mean_rop"].values[0, 0])
+    assert "rop misses its check points" in stats.attrs["check_failures"]
+
+
+def test_the_map_must_hold_the_design_runs():
+    the_study = study()
+    ds = stochastic_map(the_study, linear).isel(realization=slice(0, 5))
+    with pytest.raises(ValueError, match="5 realisations per cell, the level-1"):
+        collocation_statistics(ds, section(), UTS, AccuracyRule.from_config())
+
+
+def test_a_cell_that_fails_its_check_takes_its_monte_carlo_statistics():
+    """drillsim.pipeline.fallback.merge_fallback: the rough cell's statistics are the Monte
+    Carlo realisations', statistics_method says which cell used which, and the numerical
+    error's bounds of P(constraint) read the fallback's stresses."""
+    from drillsim.analysis.budget import NumericalError, with_numerical_error
+    from drillsim.analysis.cells import cell_statistics
+    from drillsim.pipeline.fallback import merge_fallback
+
+    the_study = study()
+
+    def rough(a, g, m, cell):
+        rop, efficiency, stress = linear(a, g, m, cell)
+        if cell == 1:
+            rop = rop + 0.5 * M_PER_H * np.sign(np.sin(1e4 * m))
+        return rop, efficiency, stress
+
+    stochastic = stochastic_map(the_study, rough)
+    stats = collocation_statistics(stochastic, section(), UTS, AccuracyRule.from_config())
+    draws = sample_realisations(the_study.laws, np.arange(16), the_study.seed, "random")
+    rop, efficiency, stress = rough(draws["alpha"], draws["gamma"], draws["mu"], 1)
+    dims = ("V0", "Omega", "realization")
+    mc = xr.Dataset(
+        {
+            "rop": (dims, rop[None, None]),
+            "efficiency": (dims, efficiency[None, None]),
+            "max_von_mises": (dims, stress[None, None]),
+            "status": (dims, np.zeros((1, 1, 16), dtype=np.int32)),
+        },
+        coords={"V0": stochastic["V0"].values, "Omega": [6.0], "realization": np.arange(16)},
+    )
+    merged = merge_fallback(stats, mc, UTS)
+    assert merged["statistics_method"].values.tolist() == [[1, 2]]
+    expected = cell_statistics(mc, UTS)
+    assert float(merged["mean_rop"][0, 1]) == float(expected["mean_rop"][0, 0])
+    assert float(merged["p_constraint_low"][0, 1]) == float(expected["p_constraint_low"][0, 0])
+    assert float(merged["mean_rop"][0, 0]) == float(stats["mean_rop"][0, 0])  # untouched
+    widened = with_numerical_error(merged, stochastic, UTS, NumericalError())
+    np.testing.assert_allclose(widened["p_constraint_low"].values, merged["p_constraint_low"])

@@ -1,0 +1,34 @@
+"""Snakemake script of rule `montecarlo_fallback`: a collocation cell's check, and its
+Monte Carlo realisations where the check fails (drillsim.pipeline.fallback)."""
+
+from drillsim.config.accuracy import AccuracyRule
+from drillsim.pipeline import fallback, grids, jobs
+from drillsim.uq import montecarlo
+
+with jobs.job_log(snakemake.log[0]) as log:
+    config = jobs.script_config(snakemake, "montecarlo_fallback.py")
+    plan = grids.StudyPlan.from_config(config)
+    uncertainty = montecarlo.uncertainty_section(config)
+    accuracy = AccuracyRule.from_config(config)
+    runs = fallback.monte_carlo_config(config)
+    cell = grids.Cell.from_labels(snakemake.wildcards.V0, snakemake.wildcards.Omega)
+    written = fallback.write_fallback(
+        uncertainty,
+        accuracy,
+        runs,
+        cell,
+        list(snakemake.input.blocks),
+        snakemake.input.model,
+        plan.uts,
+        snakemake.output[0],
+        window_from=snakemake.input.window[0] if snakemake.input.window else None,
+        threads=snakemake.threads,
+        confidence=plan.confidence,
+    )
+    if written.attrs[fallback.FALLBACK_ATTRIBUTE] == "monte_carlo":
+        log.notice(
+            f"{cell}: the collocation check failed ({written.attrs['check_failures']}); "
+            f"ran {written.sizes['realization']} Monte Carlo realisations"
+        )
+    else:
+        print(f"{cell}: the collocation check passed")
