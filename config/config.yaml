@@ -122,13 +122,18 @@ uncertainty:
   gamma: {mean: 30.0e+3, dispersion: 0.01}   # N
   mu: {mean: 0.4, dispersion: 0.005}         # 1
   seed: 2015
-  design: random                 # random | sobol | lhs (lhs: raising n_realizations reruns all)
-                                 # | collocation (Smolyak nodes and check points, issue 30)
+  # collocation (issue 30): each cell from 2 check points and the 7 nodes of the level-1
+  # Smolyak design on the exact laws, the statistics from the expansion where the cell's
+  # check passes (every cell of this study: docs/results.md "Collocation"), Monte Carlo
+  # (monte_carlo.n_realizations) where it fails; random | sobol | lhs: Monte Carlo for every
+  # cell (config/montecarlo.yaml; lhs: raising n_realizations reruns all)
+  design: collocation
   level: 1                       # collocation: the Smolyak level (7 nodes at 1, 28 at 2)
   check_points: 2                # collocation: random runs per cell checking the surrogate
 
 monte_carlo:
-  n_realizations: 8              # per cell of the rop grid (the paper: 128)
+  n_realizations: 8              # per cell of the rop grid by Monte Carlo (the paper: 128); with
+                                 # collocation, of a cell whose check fails
   block_size: 4                  # realisations per job; changing it re-lays every block
   time_series: false             # keep every realisation's time series in the block files
 

@@ -44,6 +44,10 @@ study:
     n_Omega: 11
   convergence_cells: [[35.0, 60.0], [40.0, 70.0]]   # the paper's deterministic and robust optima
 
+uncertainty:
+  design: random                 # Monte Carlo, as the paper: its regime (straight start,
+                                 # impacts) is chaotic, where a surrogate fails its check
+
 monte_carlo:
   n_realizations: 128            # the paper's
   block_size: 16                 # 8 blocks per cell

@@ -17,6 +17,10 @@ study:
   efficiency_window: {V0_m_per_h: [10.0, 30.0], Omega_rpm: [45.0, 60.0], n_V0: 3, n_Omega: 3}
   rop_window: {V0_m_per_h: [10.0, 40.0], Omega_rpm: [45.0, 70.0], n_V0: 4, n_Omega: 3}
   convergence_cells: [[20.0, 57.5]]
+uncertainty:
+  design: random                 # Monte Carlo, as the paper: its regime (straight start,
+                                 # impacts) is chaotic, where a surrogate fails its check
+
 monte_carlo:
   n_realizations: 2
   block_size: 2

@@ -27,6 +27,10 @@ study:
     n_Omega: 3
   convergence_cells: [[40.0, 70.0]]  # the paper's robust optimum
 
+uncertainty:
+  design: random                 # Monte Carlo, as the paper: its regime (straight start,
+                                 # impacts) is chaotic, where a surrogate fails its check
+
 monte_carlo:
   n_realizations: 2              # the paper: 128; 16 would take 8 times the blocks' cost
   block_size: 2

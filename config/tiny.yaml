@@ -27,6 +27,10 @@ study:
     n_Omega: 2
   convergence_cells: [[40.0, 45.0]]
 
+uncertainty:
+  design: random                 # the tiny study by Monte Carlo (its collocation twin:
+                                 # tests/test_pipeline.py), the default config's is collocation
+
 monte_carlo:
   n_realizations: 4
   block_size: 2

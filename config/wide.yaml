@@ -7,6 +7,7 @@
 # 32 realisations per cell allow an expansion of degree <= 3 (20 terms).
 
 uncertainty:
+  design: random                             # Monte Carlo: the Sobol' indices' own fit
   alpha: {mean: 400.0, dispersion: 0.10}     # s/m
   gamma: {mean: 30.0e+3, dispersion: 0.20}   # N
   mu: {mean: 0.4, dispersion: 0.15}          # 1

@@ -106,8 +106,10 @@ def test_config_yaml_writes_out_the_schema_defaults():
     # values it sets on purpose are the example convergence cell of the default study and
     # its analysis window: sliding 2 s Hann-weighted windows from 2 s, capped at 14 s (the
     # library's default window is the whole simulation, [0, 2] s, fixed, plain means:
-    # docs/model.md, "Windows that reach stationarity").
+    # docs/model.md, "Windows that reach stationarity"), and its stochastic design,
+    # collocation (the library's default design is Monte Carlo's random: issue 30).
     on_purpose = {
+        "uncertainty.design": "collocation",
         "study.convergence_cells": [[25.0, 57.5]],
         "simulation.t_start": 2.0,
         "simulation.t_final": 14.0,

@@ -104,12 +104,17 @@ def test_only_the_jobs_snakemake_plans_are_counted():
 
 
 def test_a_sample_too_small_for_the_chance_constraint_is_said_at_planning_time():
-    """The default study (8 realisations) cannot show P(constraint) ≥ 0.9 at 95 % even if
-    every realisation is safe; the paper's 128 can."""
+    """The default study by Monte Carlo (8 realisations, config/montecarlo.yaml) cannot
+    show P(constraint) ≥ 0.9 at 95 % even if every realisation is safe; the paper's 128 can,
+    and the default study by collocation decides it from its surrogate (no warning)."""
     from drillsim.pipeline.estimate import undecidable_constraint
 
     default = validate_config(load_config(REPO / "config" / "config.yaml"))
-    line = undecidable_constraint(default)
+    assert undecidable_constraint(default) is None
+    monte_carlo = validate_config(
+        load_config(REPO / "config" / "config.yaml", REPO / "config" / "montecarlo.yaml")
+    )
+    line = undecidable_constraint(monte_carlo)
     assert line == (
         "warning: monte_carlo.n_realizations = 8 cannot show the stress limit met with "
         "confidence: with every realisation safe the Wilson lower bound on P(constraint) is "

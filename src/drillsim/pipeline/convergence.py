@@ -143,6 +143,7 @@ def level_verdict(
             "converged": not reasons,
             "reason": "; ".join(reasons),
             "mean_rop_m_per_h": mean / M_PER_H,
+            "convergence_in": "level",  # the figure's title says so (verdict.json)
         }
     )
     return row

@@ -51,6 +51,7 @@ SCRIPT_CONFIG: dict[str, tuple[str, ...]] = {
         "study.rop_resolution_m_per_h",
         "study.efficiency_resolution",
         "study.stress_resolution_pa",
+        "uncertainty.design",
         "verification",
     ),
     "montecarlo_fallback.py": (

@@ -146,12 +146,20 @@ def find_optima(
         if robust["feasible"] and "mean_rop_numerical" in statistics:
             cell = (robust["optimum"]["V0"], robust["optimum"]["Omega"])
             at = statistics.sel(V0=cell[0], Omega=cell[1])
+            # The stochastic part ("mc"): a Monte Carlo half-width, or at a collocation cell
+            # the surrogate's error (drillsim.analysis.collocation_cells).
+            collocation = "statistics_method" in at and int(at["statistics_method"]) == 1
+            label = "collocation" if collocation else "Monte Carlo"
             optima["intervals"] = {
-                "mean_rop": _interval_entry(statistics, cell, "mean_rop"),
-                "stress_margin": _interval_entry(statistics, cell, "stress_margin"),
+                "mean_rop": {**_interval_entry(statistics, cell, "mean_rop"), "label": label},
+                "stress_margin": {
+                    **_interval_entry(statistics, cell, "stress_margin"),
+                    "label": label,
+                },
                 "p_constraint": {
                     "mc": [float(at["p_constraint_low_mc"]), float(at["p_constraint_high_mc"])],
                     "total": [float(at["p_constraint_low"]), float(at["p_constraint_high"])],
+                    "label": label,
                 },
             }
     return optima
@@ -275,7 +283,7 @@ def interval_parts_text(optima: Mapping[str, Any], name: str) -> str:
     if not parts:
         return ""
     return (
-        f" (Monte Carlo ± {parts['mc'] / factor:.3g}, numerical ± "
+        f" ({parts.get('label', 'Monte Carlo')} ± {parts['mc'] / factor:.3g}, numerical ± "
         f"{parts['numerical'] / factor:.3g}, combined ± {parts['total'] / factor:.3g} {unit})"
     )
 
@@ -299,7 +307,8 @@ def _p_parts_text(parts: Mapping[str, list] | None) -> str:
     if not parts:
         return ""
     low, high = parts["mc"]
-    return f" (Monte Carlo alone [{low:.3f}, {high:.3f}]; with the stress's numerical error above)"
+    label = parts.get("label", "Monte Carlo")
+    return f" ({label} alone [{low:.3f}, {high:.3f}]; with the stress's numerical error above)"
 
 
 def decision_text(entry: Mapping[str, Any], objective: str) -> str:

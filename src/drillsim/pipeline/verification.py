@@ -255,8 +255,9 @@ def verification_study(
     ----------
     config : mapping
         The validated pipeline config: its ``verification`` section and
-        ``study.convergence_cells``, ``study.name`` (where the runs are) and
-        ``study.confidence``, all it reads (``SCRIPT_CONFIG["verification.py"]`` of
+        ``study.convergence_cells``, ``study.name`` (where the runs are),
+        ``study.confidence`` and ``uncertainty.design`` (collocation: no Monte Carlo part in
+        the rule), all it reads (``SCRIPT_CONFIG["verification.py"]`` of
         :mod:`drillsim.pipeline.declarations`).
     stochastic : xarray.Dataset
         The study's per-realisation observables at (at least) the verified cells of the
@@ -289,6 +290,9 @@ def verification_study(
     cells = list(dict.fromkeys([*distinct_cells(config["study"]["convergence_cells"]), *answer]))
     results = results_dir(study_name(config))
     confidence = float(config["study"]["confidence"])
+    # With the collocation design the cell's runs are nodes, not a Monte Carlo sample: the
+    # rule has no Monte Carlo part there (min(rel_tol |v|, r/2)).
+    collocation = (config.get("uncertainty") or {}).get("design") == "collocation"
     rows, level_rows = [], []
     for cell in cells:
         base_nominal = _open(os.path.join(root, nominal_cell_path(cell, cells_dir(results))))
@@ -321,7 +325,7 @@ def verification_study(
                 )
         for sample, (base, _) in samples.items():
             for name in study_values:
-                mc = rules.half_width(study_values[name], confidence)
+                mc = math.nan if collocation else rules.half_width(study_values[name], confidence)
                 base_mean = (
                     float(np.nanmean(base[name])) if np.isfinite(base[name]).any() else math.nan
                 )
