@@ -186,3 +186,22 @@ def test_a_cell_that_fails_its_check_takes_its_monte_carlo_statistics():
     assert float(merged["mean_rop"][0, 0]) == float(stats["mean_rop"][0, 0])  # untouched
     widened = with_numerical_error(merged, stochastic, UTS, NumericalError())
     np.testing.assert_allclose(widened["p_constraint_low"].values, merged["p_constraint_low"])
+
+
+def test_the_sobol_indices_of_a_collocation_cell_are_its_expansions():
+    """drillsim.analysis.sensitivity.projected_indices: a linear response's indices are
+    (a_j σ_j)² / Σ (a_k σ_k)², exactly, from the 7 nodes; the check points confirm the fit."""
+    from drillsim.analysis.sensitivity import FIT_OK, projected_indices
+
+    the_study = study(scale=10.0)
+    design = CollocationDesign(the_study)
+    slopes = np.array([1e-4, -2e-6, 0.5])
+    values = design.parameters @ slopes
+    result = projected_indices(design, values)
+    sd = np.array([float(law.std()) for law in scipy_distributions(the_study.laws).values()])
+    expected = (slopes * sd) ** 2 / np.sum((slopes * sd) ** 2)
+    np.testing.assert_allclose(result.first_order, expected, rtol=1e-8)
+    np.testing.assert_allclose(result.total_order, expected, rtol=1e-8)
+    assert result.status == FIT_OK and result.loo_error < 1e-20
+    rough = values + 1e-2 * np.sign(np.sin(1e4 * design.parameters[:, 2]))  # spread 6e-3
+    assert projected_indices(design, rough).status != FIT_OK

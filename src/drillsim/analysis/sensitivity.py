@@ -222,6 +222,50 @@ def sobol_indices(
     )
 
 
+def projected_indices(design, values, loo_tolerance: float = 0.05) -> SensitivityResult:
+    """Sobol' indices of one collocation cell from the expansion projected on its nodes
+    (:class:`drillsim.analysis.collocation_cells.CollocationDesign`, issue 30): the one the
+    cell's statistics come from. In place of the leave-one-out error, the surrogate's
+    squared miss at the check points over its variance (``loo_error``), ``ok`` within
+    ``loo_tolerance``."""
+    values = np.asarray(values, dtype=float).reshape(-1)
+    d = design.nodes.shape[1]
+    nan = np.full(d, np.nan)
+
+    def not_fitted(why: str) -> SensitivityResult:
+        mean = float(np.mean(values)) if values.size else math.nan
+        return SensitivityResult(nan, nan.copy(), math.nan, -1, 0, int(values.size), mean,
+                                 math.nan, FIT_NONE, f"not fitted: {why}")  # fmt: skip
+
+    if not np.all(np.isfinite(values)):
+        return not_fitted("a failed run among the nodes and check points")
+    pce = design.surrogates(values[design.n_check :])[0]
+    if not pce.variance > 0.0:
+        return not_fitted("the output does not vary over the nodes")
+    first, total = pce.first_order, pce.total_order
+    check_indices(first, total)
+    miss = np.max(np.abs(pce(design.parameters[: design.n_check]) - values[: design.n_check]))
+    error = float(miss**2 / pce.variance)
+    ok = error <= loo_tolerance
+    reason = (
+        f"{'ok' if ok else 'poor fit'}: check-point error {100 * error:.2g} % "
+        f"{'<=' if ok else '>'} {100 * loo_tolerance:g} % (projection on the level-"
+        f"{design.level} nodes, degree {pce.degree}, {pce.n_terms} terms)"
+    )
+    return SensitivityResult(
+        first,
+        total,
+        error,
+        pce.degree,
+        pce.n_terms,
+        int(values.size),
+        pce.mean,
+        math.sqrt(pce.variance),
+        FIT_OK if ok else FIT_POOR,
+        reason,
+    )
+
+
 # ------------------------------------------------------------------------ the study
 
 
@@ -230,6 +274,7 @@ def sensitivity_map(
     laws,
     settings: SensitivitySettings | None = None,
     observables: Sequence[str] = tuple(OBSERVABLES),
+    design=None,
 ):
     """Sobol' indices of the observables per grid cell of a stochastic map.
 
@@ -243,6 +288,9 @@ def sensitivity_map(
     settings : SensitivitySettings, optional
     observables : sequence of str
         Names among :data:`OBSERVABLES`.
+    design : drillsim.analysis.collocation_cells.CollocationDesign, optional
+        The collocation design whose runs the map holds: the indices from the expansion
+        projected on its nodes (:func:`projected_indices`) instead of a least-squares fit.
 
     Returns
     -------
@@ -261,7 +309,9 @@ def sensitivity_map(
 
     settings = settings or SensitivitySettings()
     stochastic = stochastic.transpose("V0", "Omega", "realization")
-    cells = _fit_cells(stochastic, joint_distribution(laws), PARAMETER_NAMES, settings, observables)
+    cells = _fit_cells(
+        stochastic, joint_distribution(laws), PARAMETER_NAMES, settings, observables, design
+    )
     data = {
         **_index_variables(cells, PARAMETER_NAMES),
         **_moment_variables(cells, observables),
@@ -294,6 +344,7 @@ def _fit_cells(
     parameters: Sequence[str],
     settings: SensitivitySettings,
     observables: Sequence[str],
+    design=None,
 ) -> dict[str, Any]:
     """:func:`sobol_indices` of every observable in every cell, as arrays.
 
@@ -329,9 +380,12 @@ def _fit_cells(
         for i in range(n_v0):
             for j in range(n_omega):
                 y = np.where(failed[i, j], np.nan, values[i, j])
-                result = sobol_indices(
-                    inputs[i, j], y, distribution, settings.max_degree, settings.loo_tolerance
-                )
+                if design is not None:
+                    result = projected_indices(design, y, settings.loo_tolerance)
+                else:
+                    result = sobol_indices(
+                        inputs[i, j], y, distribution, settings.max_degree, settings.loo_tolerance
+                    )
                 first[k, i, j], total[k, i, j] = result.first_order, result.total_order
                 loo[k, i, j], degree[k, i, j] = result.loo_error, result.degree
                 terms[k, i, j], samples[k, i, j] = result.n_terms, result.n_samples
