@@ -918,6 +918,7 @@ def test_the_tiny_study_by_collocation_end_to_end_and_its_level_raised(completed
         verdicts = json.load(handle)["cells"]
     assert verdicts and all("the surrogate" in v["reason"] or v["converged"] or
                             "collocation check failed" in v["reason"] for v in verdicts)  # fmt: skip
+    assert "statistics by collocation at" in (workdir / TINY / "optima.md").read_text()
     with xr.open_dataset(workdir / TINY / "maps" / "statistics.nc") as stats:
         method = stats["statistics_method"].values  # 1: collocation, 2: Monte Carlo
         assert ((method == 1) == (stats["collocation_ok"].values == 1)).all()
@@ -947,3 +948,5 @@ def test_the_tiny_study_by_collocation_end_to_end_and_its_level_raised(completed
     with (workdir / TINY / "convergence" / "verdict.json").open() as handle:
         verdicts = json.load(handle)["cells"]
     assert all(v["n_realizations"] == 4 for v in verdicts)
+    optima = (workdir / TINY / "optima.md").read_text()
+    assert "statistics by collocation at 0 cells, by Monte Carlo at 4" in optima

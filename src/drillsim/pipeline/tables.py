@@ -84,7 +84,9 @@ def find_optima(
         :class:`~drillsim.analysis.optima.DeterministicOptimum`), ``robust_rop_optimum`` (from
         :class:`~drillsim.analysis.optima.RobustOptimum`): each either the optimum's fields with
         ``"feasible": true`` or ``{"feasible": false, "reason": ...}`` when no cell is
-        feasible; ``settings`` (UTS in Pa, P_risk, confidence, realisations); and with a
+        feasible; ``settings`` (UTS in Pa, P_risk, confidence, realisations); with the
+        collocation design ``statistics`` (the cells by collocation, by Monte Carlo, with
+        none, and the check's failures); and with a
         budget ``numerical_error`` (its relative errors) and ``intervals`` (the robust
         optimum's E[ROP] and stress margin: Monte Carlo, numerical and combined
         half-widths, SI; P(constraint) bounds, Monte Carlo and combined).
@@ -140,6 +142,14 @@ def find_optima(
             "efficiency_resolution": plan.efficiency_resolution,
         },
     }
+    if "statistics_method" in statistics:  # collocation: which cells used which (issue 30)
+        method = statistics["statistics_method"].values
+        optima["statistics"] = {
+            "collocation": int((method == 1).sum()),
+            "monte_carlo": int((method == 2).sum()),
+            "none": int((method == 0).sum()),
+            "check_failures": str(statistics.attrs.get("check_failures", "")),
+        }
     if budget:
         optima["numerical_error"] = {k: v.to_dict() for k, v in budget.items()}
         robust = optima["robust_rop_optimum"]
@@ -252,10 +262,27 @@ def optima_rows(optima: Mapping[str, Any]) -> list[dict[str, Any]]:
                     + _needed_text(entry)
                     + ")"
                 )
-                + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible",
+                + f"; {entry['n_feasible']} of {entry['n_cells']} cells feasible"
+                + _methods_text(optima.get("statistics")),
             }
         )
     return rows
+
+
+def _methods_text(methods: Mapping[str, Any] | None) -> str:
+    """``; statistics by collocation at 8 cells, by Monte Carlo at 1 (its collocation check
+    failed: maps/statistics.nc, check_failures)`` of a collocation study, nothing else."""
+    if not methods:
+        return ""
+    text = f"; statistics by collocation at {methods['collocation']} cells"
+    if methods["monte_carlo"]:
+        text += (
+            f", by Monte Carlo at {methods['monte_carlo']} (their collocation check failed: "
+            "maps/statistics.nc, check_failures)"
+        )
+    if methods["none"]:
+        text += f", none at {methods['none']} (failed runs)"
+    return text
 
 
 def _plus_minus(value: float, factor: float, unit: str) -> str:
