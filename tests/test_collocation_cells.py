@@ -65,6 +65,14 @@ def linear(a, g, m, cell):
     return rop, efficiency, stress
 
 
+def rough(a, g, m, cell):
+    """``linear``, but cell 1's rop jumps with mu (a chaotic cell's look-alike)."""
+    rop, efficiency, stress = linear(a, g, m, cell)
+    if cell == 1:
+        rop = rop + 0.5 * M_PER_H * np.sign(np.sin(1e4 * m))
+    return rop, efficiency, stress
+
+
 def test_realisation_j_is_the_same_whatever_the_level():
     """Nested designs: level 2's runs start with level 1's; check points are the random
     design's realisations 0..K-1."""
@@ -127,12 +135,6 @@ def test_a_discontinuous_response_is_sent_to_monte_carlo():
     given."""
     the_study = study()
 
-    def rough(a, g, m, cell):
-        rop, efficiency, stress = linear(a, g, m, cell)
-        if cell == 1:
-            rop = rop + 0.5 * M_PER_H * np.sign(np.sin(1e4 * m))
-        return rop, efficiency, stress
-
     stats = collocation_statistics(stochastic_map(the_study, rough), section(), UTS,
                                    AccuracyRule.from_config())  # fmt: skip
     assert stats["collocation_ok"].values.tolist() == [[1, 0]]
@@ -157,12 +159,6 @@ def test_a_cell_that_fails_its_check_takes_its_monte_carlo_statistics():
     from drillsim.pipeline.fallback import merge_fallback
 
     the_study = study()
-
-    def rough(a, g, m, cell):
-        rop, efficiency, stress = linear(a, g, m, cell)
-        if cell == 1:
-            rop = rop + 0.5 * M_PER_H * np.sign(np.sin(1e4 * m))
-        return rop, efficiency, stress
 
     stochastic = stochastic_map(the_study, rough)
     stats = collocation_statistics(stochastic, section(), UTS, AccuracyRule.from_config())

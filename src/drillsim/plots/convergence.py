@@ -159,18 +159,15 @@ def _conv_title(verdict: Mapping[str, Any], tolerance: float) -> str:
     beside the verdict, not its reason); for a collocation cell, E[ROP]'s change with the
     level (:func:`drillsim.pipeline.convergence.level_verdict`)."""
     change = verdict.get("relative_change")
-    if verdict.get("convergence_in") == "level":  # a collocation cell: the runs are nodes
-        if change is None or (isinstance(change, float) and math.isnan(change)):
+    level = verdict.get("convergence_in") == "level"  # a collocation cell: the runs are nodes
+    if change is None or (isinstance(change, float) and math.isnan(change)):
+        if level:
             return "collocation: no level-to-level change (the cell's check failed)"
-        steady = float(change) <= tolerance
+        return "conv(N): fewer than 2 realisations"
+    relation = f"{'≤' if float(change) <= tolerance else '>'} {100 * tolerance:g} %"
+    if level:
         return (
             f"collocation, level l − 1 → l: E[ROP] moves {percent(float(change))} "
-            f"{'≤' if steady else '>'} {100 * tolerance:g} % (curves: the runs)"
+            f"{relation} (curves: the runs)"
         )
-    if change is None or (isinstance(change, float) and math.isnan(change)):
-        return "conv(N): fewer than 2 realisations"
-    steady = float(change) <= tolerance
-    return (
-        f"conv(N): largest change over the last half {percent(float(change))} "
-        f"{'≤' if steady else '>'} {100 * tolerance:g} %"
-    )
+    return f"conv(N): largest change over the last half {percent(float(change))} {relation}"
