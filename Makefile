@@ -36,9 +36,11 @@ TEST_WORKERS ?= 2
 test: install
 	$(BIN)/pytest -q -m "not slow and not install" -n $(TEST_WORKERS) --dist loadgroup
 
-# The tests marked slow (long physics checks, whole pipeline runs): what `make test` leaves out.
+# The tests marked slow (long physics checks, whole pipeline runs): what `make test` leaves out,
+# on TEST_WORKERS workers too (in one process it set CI's wall time, 29 min of 32, and the whole
+# CI run used 31.7 CPU-min in 32.5 min: one of the 2 cores idle on average).
 test-slow: install
-	$(BIN)/pytest -q -m "slow and not defaults"
+	$(BIN)/pytest -q -m "slow and not defaults" -n $(TEST_WORKERS) --dist loadgroup
 
 # The default config's solution verification, the verdicts docs/model.md states (≈ 7 min on
 # 2 cores): on demand and after any change of the defaults, not in CI.

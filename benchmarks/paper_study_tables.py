@@ -4,13 +4,15 @@ Run after `snakemake --cores 2 all --configfile config/paper_coarse.yaml` (or
 ``config/paper_grids.yaml``):
 
     python benchmarks/paper_study_tables.py results/paper_coarse [--update-docs]
+    python benchmarks/paper_study_tables.py results/paper_grids --max-columns 15 --update-docs
 
 prints (and with --update-docs writes into docs/reproduction.md between the study's
 markers, ``<!-- paper_coarse:begin -->`` ... ``<!-- paper_coarse:end -->``) the efficiency,
 rop, stress-margin, E[ROP] and P(constraint) maps per cell — a grid wider than
-:data:`MAX_COLUMNS` values of V0 as its range and extreme cells instead, the whole map being
-the study's figures and ``maps/*.nc`` — and the optima against the paper's, and copies the
-study's figures to ``docs/figures/<study>/``.
+``--max-columns`` (:data:`MAX_COLUMNS`) values of V0 as its range and extreme cells instead,
+the whole map being the study's figures and ``maps/*.nc`` —, the paper's points one by one
+with our intervals (their statistical and numerical parts, ``maps/intervals.nc``) and the
+optima against the paper's, and copies the study's figures to ``docs/figures/<study>/``.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from drillsim.analysis.paper import PAPER_RESULTS
 from drillsim.io.atomic import write_text_atomic
 from drillsim.units import M_PER_H, MPA, RPM
 
@@ -69,12 +72,14 @@ def grid_summary(values: xr.DataArray, scale: float, fmt: str, cells) -> str:
     )
 
 
-def grid_table(values: xr.DataArray, scale: float, fmt: str, cells) -> str:
+def grid_table(
+    values: xr.DataArray, scale: float, fmt: str, cells, max_columns: int = MAX_COLUMNS
+) -> str:
     """Markdown table of a map over the cells of one window (rows Ω, columns V0), or its
-    summary when it has more than :data:`MAX_COLUMNS` values of V0."""
+    summary when it has more than ``max_columns`` values of V0."""
     v0s = sorted({c[0] for c in cells})
     omegas = sorted({c[1] for c in cells})
-    if len(v0s) > MAX_COLUMNS:
+    if len(v0s) > max_columns:
         return grid_summary(values, scale, fmt, cells)
     head = "| Ω (rpm) \\ V0 (m/h) | " + " | ".join(f"{v:g}" for v in v0s) + " |"
     lines = [head, "|---" * (len(v0s) + 1) + "|"]
@@ -97,7 +102,76 @@ def window_cells(ds: xr.Dataset, window: str) -> list[tuple[float, float]]:
     return cells
 
 
-def tables(results: Path) -> str:
+def at(ds: xr.Dataset, name: str, v0: float, omega: float) -> float:
+    """``ds[name]`` at the cell nearest (v0 m/h, omega rpm) (NaN: not simulated there)."""
+    return float(ds[name].sel(V0=v0 * M_PER_H, Omega=omega * RPM, method="nearest"))
+
+
+def paper_points(results: Path) -> str:
+    """The paper's optima, one by one: its value against ours at the same cell, with our
+    interval's statistical and numerical parts (``maps/intervals.nc``)."""
+    deterministic = xr.load_dataset(results / "maps" / "deterministic.nc")
+    intervals = xr.load_dataset(results / "maps" / "intervals.nc")
+    error = intervals.attrs.get("numerical_error", "")
+    method = {1: "collocation", 2: "Monte Carlo", 0: "none"}
+    rows = [
+        "| paper's point | quantity | paper | ours | statistical ± (95 %) | numerical ± |",
+        "|---|---|---|---|---|---|",
+    ]
+    for result, paper in PAPER_RESULTS.items():
+        v0, omega = paper["V0"] / M_PER_H, paper["Omega"] / RPM
+        point = f"({v0:g}, {omega:g}) {result.replace('_', ' ')}"
+        if paper["objective"] == "efficiency":
+            value = at(deterministic, "efficiency", v0, omega)
+            numerical = (
+                at(intervals, "mean_efficiency_numerical", v0, omega)
+                * value
+                / max(at(intervals, "mean_efficiency", v0, omega), 1e-300)
+            )
+            rows.append(
+                f"| {point} | efficiency, nominal (%) | {paper['value'] * 100:g} | "
+                f"{value * 100:.2f} | – | {numerical * 100:.2g} |"
+            )
+        elif paper["objective"] == "rop":
+            value = at(deterministic, "rop", v0, omega)
+            numerical = (
+                at(intervals, "mean_rop_numerical", v0, omega)
+                * value
+                / max(at(intervals, "mean_rop", v0, omega), 1e-300)
+            )
+            rows.append(
+                f"| {point} | rop, nominal (m/h) | {paper['value'] / M_PER_H:g} | "
+                f"{value / M_PER_H:.3f} | – | {numerical / M_PER_H:.2g} |"
+            )
+        else:
+            value = at(intervals, "mean_rop", v0, omega)
+            how = method.get(int(at(intervals, "statistics_method", v0, omega)), "?")
+            rows.append(
+                f"| {point} | E[ROP] (m/h; {how}) | {paper['value'] / M_PER_H:g} | "
+                f"{value / M_PER_H:.3f} | "
+                f"{at(intervals, 'mean_rop_mc_half_width', v0, omega) / M_PER_H:.2g} | "
+                f"{at(intervals, 'mean_rop_numerical', v0, omega) / M_PER_H:.2g} |"
+            )
+        margin = at(intervals, "stress_margin_high_total", v0, omega)
+        low = at(intervals, "stress_margin_low_total", v0, omega)
+        rows.append(
+            f"| {point} | UTS − E[max σ_VM] (MPa), total interval | > 0 | "
+            f"[{low / MPA:.1f}, {margin / MPA:.1f}] | "
+            f"{at(intervals, 'stress_margin_mc_half_width', v0, omega) / MPA:.2g} | "
+            f"{at(intervals, 'stress_margin_numerical', v0, omega) / MPA:.2g} |"
+        )
+        rows.append(
+            f"| {point} | P(UTS − max σ_VM ≥ 0) | ≥ 0.9 at the robust optimum | "
+            f"{at(intervals, 'p_constraint', v0, omega):.4f} | "
+            f"[{at(intervals, 'p_constraint_low', v0, omega):.4f}, "
+            f"{at(intervals, 'p_constraint_high', v0, omega):.4f}] | in the bounds |"
+        )
+    rows.append("")
+    rows.append(f"Numerical error (relative, from the verification): {error}")
+    return "\n".join(rows)
+
+
+def tables(results: Path, max_columns: int = MAX_COLUMNS) -> str:
     deterministic = xr.load_dataset(results / "maps" / "deterministic.nc")
     statistics = xr.load_dataset(results / "maps" / "statistics.nc")
     optima = json.loads((results / "optima.json").read_text())
@@ -113,25 +187,25 @@ def tables(results: Path) -> str:
     parts = [
         "Efficiency, nominal parameters (%; paper Fig. 3: 2–14 %, optimum (25, 50) ≈ 16 %):",
         "",
-        grid_table(deterministic["efficiency"], 0.01, ".1f", eff_cells),
+        grid_table(deterministic["efficiency"], 0.01, ".1f", eff_cells, max_columns),
         "",
         "Stress margin UTS − max σ_VM, nominal (MPa; paper Fig. 4: 0–500 MPa, violated only "
         "near (10, 70)):",
         "",
-        grid_table(margin, MPA, ".0f", sorted(set(eff_cells) | set(rop_cells))),
+        grid_table(margin, MPA, ".0f", sorted(set(eff_cells) | set(rop_cells)), max_columns),
         "",
         "Rate of penetration, nominal (m/h; paper Fig. 5: 20–80 m/h, optimum (35, 60) ≈ 90 m/h):",
         "",
-        grid_table(deterministic["rop"], M_PER_H, ".2f", rop_cells),
+        grid_table(deterministic["rop"], M_PER_H, ".2f", rop_cells, max_columns),
         "",
         f"E[ROP] over {int(statistics['n_realizations'].max())} realisations (m/h; paper "
         "Fig. 6: 20–55 m/h, robust optimum (40, 70) ≈ 58 m/h):",
         "",
-        grid_table(statistics["mean_rop"], M_PER_H, ".2f", stat_cells),
+        grid_table(statistics["mean_rop"], M_PER_H, ".2f", stat_cells, max_columns),
         "",
         "P(UTS − max σ_VM ≥ 0) over the realisations:",
         "",
-        grid_table(statistics["p_constraint"], 1.0, ".2f", stat_cells),
+        grid_table(statistics["p_constraint"], 1.0, ".2f", stat_cells, max_columns),
     ]
     return "\n".join(parts)
 
@@ -140,10 +214,14 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", help="the study's home, results/<study>")
     parser.add_argument("--update-docs", action="store_true")
+    parser.add_argument("--max-columns", type=int, default=MAX_COLUMNS)
+    parser.add_argument("--points", action="store_true", help="the paper's points one by one")
     args = parser.parse_args(argv)
     results = Path(args.results)
     study = results.resolve().name
-    text = tables(results)
+    text = tables(results, args.max_columns)
+    if args.points:
+        text = f"{text}\n\nThe paper's points, one by one:\n\n{paper_points(results)}"
     comparison = (results / "comparison.md").read_text().strip()
     comparison = "\n".join(line for line in comparison.splitlines() if not line.startswith("# "))
     comparison = comparison.strip()
