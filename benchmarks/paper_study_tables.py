@@ -164,7 +164,7 @@ def paper_points(results: Path) -> str:
             f"| {point} | P(UTS − max σ_VM ≥ 0) | ≥ 0.9 at the robust optimum | "
             f"{at(intervals, 'p_constraint', v0, omega):.4f} | "
             f"[{at(intervals, 'p_constraint_low', v0, omega):.4f}, "
-            f"{at(intervals, 'p_constraint_high', v0, omega):.4f}] | in the bounds |"
+            f"{at(intervals, 'p_constraint_high', v0, omega):.4f}] | included |"
         )
     rows.append("")
     rows.append(f"Numerical error (relative, from the verification): {error}")
@@ -190,9 +190,13 @@ def tables(results: Path, max_columns: int = MAX_COLUMNS) -> str:
         grid_table(deterministic["efficiency"], 0.01, ".1f", eff_cells, max_columns),
         "",
         "Stress margin UTS − max σ_VM, nominal (MPa; paper Fig. 4: 0–500 MPa, violated only "
-        "near (10, 70)):",
+        "near (10, 70)), over the efficiency window:",
         "",
-        grid_table(margin, MPA, ".0f", sorted(set(eff_cells) | set(rop_cells)), max_columns),
+        grid_table(margin, MPA, ".1f", eff_cells, max_columns),
+        "",
+        "and over the rop window:",
+        "",
+        grid_table(margin, MPA, ".1f", rop_cells, max_columns),
         "",
         "Rate of penetration, nominal (m/h; paper Fig. 5: 20–80 m/h, optimum (35, 60) ≈ 90 m/h):",
         "",

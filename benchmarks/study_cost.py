@@ -4,16 +4,22 @@ Reads the Snakemake benchmark files of a study's home (``results/<study>/benchma
 one per job, its wall time ``s``), gives the job-time distribution per kind (count,
 total, median, worst) and projects the study's wall time on P cores by replaying its
 DAG with a greedy list schedule: a job starts on the first free core once its inputs exist
-(the model, then a cell's nominal run, then its blocks, then its check or Monte Carlo
-fall-back, then the aggregation and what follows it, one after the other), each job
+(the model, then a cell's nominal run, then its blocks and verification runs, then its
+check or Monte Carlo fall-back, then the post-processing), each job
 costing its measured time plus ``--overhead`` seconds (a SLURM job's two Snakemake
 start-ups, ≈ 4 s on an idle node: README, "Cluster"). The projection assumes the P cores
 free for the study and as fast as this machine's; a site's queueing comes on top.
 
+``--fallback-threads T`` adds the study with its Monte Carlo fall-backs (the cells whose
+collocation check failed) on T cores each, as ``--set-threads montecarlo_fallback=T``
+gives them on a cluster: one such job of 128 realisations is otherwise the critical path.
 ``--monte-carlo N`` adds the same study by Monte Carlo with N realisations per rop cell
 in blocks of ``--block-size`` (the paper's 128 in 16), each realisation costing what the
 cell's own measured blocks cost per run (the collocation blocks integrate the same cell
 over the same window), in place of the collocation blocks and checks.
+
+The post-processing jobs (aggregation, verification, optima, plots, report) are counted
+one after the other after the last cell's jobs: an upper bound of that tail.
 
     python benchmarks/study_cost.py results/paper_grids --cores 2 64 512 --monte-carlo 128
 """
@@ -29,8 +35,8 @@ from pathlib import Path
 
 import xarray as xr
 
-#: Post-processing jobs run after the aggregation, in this order (each needs the last).
-AFTER_AGGREGATE = ("aggregate", "convergence", "optimize", "plots")
+#: The jobs of the study's cells; every other kind but the models is post-processing.
+CELL_KINDS = ("nominal", "block", "montecarlo", "verification_run")
 
 
 @dataclass(frozen=True)
@@ -41,21 +47,55 @@ class Job:
 
 
 def job_times(results: Path) -> list[Job]:
-    """Every job of the study that left a benchmark file, with its wall time (s)."""
+    """Every job of the study that left a benchmark file, with its wall time (s).
+
+    Kinds: ``model``; a cell's ``nominal``, ``block`` and ``montecarlo`` (its collocation
+    check or Monte Carlo fall-back); ``verification_model`` and ``verification_run`` (a
+    verification level's model and runs at a cell); the post-processing jobs by rule
+    (``aggregate``, ``plots``, ...)."""
     jobs = []
-    for path in sorted((results / "benchmarks").rglob("*.tsv")):
+    root = results / "benchmarks"
+    for path in sorted(root.rglob("*.tsv")):
         rows = path.read_text().strip().splitlines()
         if len(rows) < 2:
             continue
         seconds = float(rows[-1].split("\t")[0])
-        relative = path.relative_to(results / "benchmarks")
-        if relative.parts[0] == "cells":
-            cell = "/".join(relative.parts[1:3])
-            kind = re.sub(r"~\d+$", "", path.stem)
+        parts = path.relative_to(root).parts
+        cell = None
+        if parts[0] == "cells":
+            cell, kind = "/".join(parts[1:3]), re.sub(r"~\d+$", "", path.stem)
+        elif parts[0] == "verification" and len(parts) > 1:
+            if len(parts) > 3:
+                cell, kind = "/".join(parts[2:4]), "verification_run"
+            else:
+                kind = "verification_model"
         else:
-            cell, kind = None, relative.parts[0].removesuffix(".tsv")
+            kind = parts[0].removesuffix(".tsv")
         jobs.append(Job(kind, cell, seconds))
     return jobs
+
+
+def fallback_cells(results: Path) -> set[str]:
+    """The cells whose collocation check failed and ran Monte Carlo instead."""
+    cells = set()
+    for path in (results / "cells").glob("*/*/montecarlo.nc"):
+        with xr.open_dataset(path) as ds:
+            if ds.attrs.get("montecarlo_fallback", "none") != "none":
+                cells.add("/".join(path.parts[-3:-1]))
+    return cells
+
+
+def split_fallbacks(jobs: list[Job], cells: set[str], threads: int) -> list[Job]:
+    """The Monte Carlo fall-backs run on ``threads`` cores each (``--set-threads
+    montecarlo_fallback=T``; its realisations are integrated side by side): as ``threads``
+    one-core jobs of a ``threads``-th of its time."""
+    out = []
+    for j in jobs:
+        if j.kind == "montecarlo" and j.cell in cells and threads > 1:
+            out += [Job(j.kind, j.cell, j.seconds / threads)] * threads
+        else:
+            out.append(j)
+    return out
 
 
 def runs_per_cell(results: Path) -> dict[str, int]:
@@ -93,29 +133,34 @@ def project(jobs: list[Job], cores: int, overhead: float = 0.0) -> float:
 
     model = sum(j.seconds for j in jobs if j.kind == "model")
     t_model = run(0.0, model)
+    level_models = [run(t_model, j.seconds) for j in jobs if j.kind == "verification_model"]
+    t_levels = max(level_models, default=t_model)
     cells = sorted({j.cell for j in jobs if j.cell is not None})
     # Nominal runs first (Snakemake's greedy order: every ready job, the earliest first),
-    # then each cell's blocks once its nominal run is done, then its check.
+    # then each cell's blocks and verification runs once its nominal run is done, then its
+    # check.
     nominal_end = {}
-    checks = []
     for cell in cells:
         nominal = [j.seconds for j in jobs if j.cell == cell and j.kind == "nominal"]
         nominal_end[cell] = run(t_model, nominal[0]) if nominal else t_model
-    last = max(nominal_end.values(), default=t_model)
     block_end = {}
     for cell in sorted(cells, key=nominal_end.get):
         ends = [
-            run(nominal_end[cell], j.seconds) for j in jobs if j.cell == cell and j.kind == "block"
-        ]
+            run(nominal_end[cell] if j.kind == "block" else max(nominal_end[cell], t_levels),
+                j.seconds)
+            for j in jobs
+            if j.cell == cell and j.kind in ("block", "verification_run")
+        ]  # fmt: skip
         block_end[cell] = max(ends, default=nominal_end[cell])
-    for cell in sorted(cells, key=block_end.get):
-        for j in jobs:
-            if j.cell == cell and j.kind == "montecarlo":
-                checks.append(run(block_end[cell], j.seconds))
-    last = max([last, *block_end.values(), *checks])
-    for kind in AFTER_AGGREGATE:
-        last = last + sum(j.seconds for j in jobs if j.kind == kind) + overhead
-    return last
+    checks = [
+        run(block_end[cell], j.seconds)
+        for cell in sorted(cells, key=block_end.get)
+        for j in jobs
+        if j.cell == cell and j.kind == "montecarlo"
+    ]
+    last = max([t_levels, *nominal_end.values(), *block_end.values(), *checks])
+    post = [j for j in jobs if j.cell is None and j.kind not in ("model", "verification_model")]
+    return last + sum(j.seconds + overhead for j in post)
 
 
 def distribution(jobs: list[Job]) -> list[tuple[str, int, float, float, float]]:
@@ -140,6 +185,9 @@ def main(argv=None) -> None:
     parser.add_argument("--overhead", type=float, default=4.0, help="s per job on a cluster")
     parser.add_argument("--monte-carlo", type=int, default=0, metavar="N")
     parser.add_argument("--block-size", type=int, default=16)
+    parser.add_argument(
+        "--fallback-threads", type=int, default=16, help="cores per Monte Carlo fall-back job"
+    )
     args = parser.parse_args(argv)
     jobs = job_times(args.results)
     print("| job | count | total | median | worst |\n|---|---|---|---|---|")
@@ -148,6 +196,10 @@ def main(argv=None) -> None:
     total = sum(j.seconds for j in jobs)
     print(f"\n{len(jobs)} jobs, {total:.0f} core-s ({total / 3600:.2f} core-hours)\n")
     studies = [("as run", jobs)]
+    fallbacks = fallback_cells(args.results)
+    if fallbacks and args.fallback_threads > 1:
+        split = split_fallbacks(jobs, fallbacks, args.fallback_threads)
+        studies.append((f"as run, fall-backs on {args.fallback_threads} cores", split))
     if args.monte_carlo:
         mc = by_monte_carlo(jobs, runs_per_cell(args.results), args.monte_carlo, args.block_size)
         studies.append((f"Monte Carlo {args.monte_carlo}", mc))

@@ -100,7 +100,7 @@ def readme_jobs():
 
 def test_the_readme_states_each_configs_jobs():
     stated = readme_jobs()
-    assert set(stated) == {"tiny.yaml", "config.yaml", "paper.yaml"}
+    assert set(stated) == {"tiny.yaml", "config.yaml", "paper_grids.yaml", "paper.yaml"}
     actual = {
         name: len(study_jobs(config_of(None if name == "config.yaml" else name))) for name in stated
     }

@@ -179,3 +179,19 @@ def test_a_failed_run_is_marked_as_the_statistics_count_it(written_cells, kept, 
         (v0[0], omega[0]),
         (v0[1], omega[1]),
     ]
+
+
+def test_the_window_note_of_stationary_windows_gives_the_cells_range():
+    # Each cell slides its own window (simulation.window: stationary): the note must say
+    # the range the cells' windows span, not the config's [t_start, cap].
+    ds = xr.Dataset(
+        {
+            "window_start": (("V0", "Omega"), [[4.0, 6.0], [12.0, np.nan]]),
+            "t_reached": (("V0", "Omega"), [[6.0, 8.0], [14.0, np.nan]]),
+        },
+        attrs={"t_start_s": 2.0, "t_final_s": 14.0},
+    )
+    note = plots.window_note(ds)
+    assert note == "observables over each cell's stationary window: starts 4–12 s, ends 6–14 s"
+    fixed = ds.assign(window_start=ds.window_start * 0 + 2.0, t_reached=ds.t_reached * 0 + 14.0)
+    assert plots.window_note(fixed) == "observables over the analysis window [2, 14] s"

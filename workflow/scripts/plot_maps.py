@@ -21,4 +21,5 @@ with jobs.job_log(snakemake.log[0]):
         statistics = statistics.load()
         outputs = dict(snakemake.output.items())
         plots.map_figures(deterministic.load(), statistics, optima, plan, options, outputs)
-        plots.drilling_index_figure(statistics, optima, options, outputs["drilling_indices"])
+        note = plots.window_note(deterministic)  # the cells' own windows
+        plots.drilling_index_figure(statistics, optima, options, outputs["drilling_indices"], note)

@@ -219,11 +219,13 @@ _INDEX_TITLES = {
 
 
 def drilling_index_figure(statistics, optima: Mapping[str, Any], options: PlotOptions,
-                          out: str) -> None:  # fmt: skip
+                          out: str, note: str | None = None) -> None:  # fmt: skip
     """Maps of the Monte Carlo means of the drilling indices over the rop grid (issue 20):
     stick-slip severity, fraction of time stuck, bit-bounce fraction, lateral vibration
     level and mechanical specific energy, each labelled flat where its range lies within
-    its own Monte Carlo half-width."""
+    its own Monte Carlo half-width. ``note``: the window note under the figure (default:
+    :func:`window_note` of ``statistics``; the pipeline gives the deterministic map's, which
+    knows each cell's window)."""
     names = [n for n in quantities.DRILLING_INDICES if f"mean_{n}" in statistics]
     figure, axes = plt.subplots(2, 3, figsize=(15, 8.5), layout="constrained")
     rob_opt = optimum_entry(optima, "robust_rop_optimum")
@@ -239,4 +241,4 @@ def drilling_index_figure(statistics, optima: Mapping[str, Any], options: PlotOp
     for ax in axes.ravel()[len(names) :]:
         ax.set_axis_off()
     figure.suptitle("Drilling indices: Monte Carlo means per cell")
-    save_figure(figure, out, options, window_note(statistics))
+    save_figure(figure, out, options, note if note is not None else window_note(statistics))

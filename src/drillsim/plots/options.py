@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import matplotlib.pyplot as plt
+import numpy as np
 
 from drillsim.config import config_section, schema_default
 from drillsim.io.atomic import atomic_output
@@ -88,7 +89,21 @@ def add_note(figure, note: str):
 
 
 def window_note(ds) -> str | None:
-    """ "observables over [t_start, t_f] s" from a dataset's provenance, None if unknown."""
+    """ "observables over [t_start, t_f] s" from a dataset's provenance, None if unknown.
+
+    A map of stationary windows (``window_start`` and ``t_reached`` per cell) says the
+    range of its cells' windows instead: their starts and ends differ from cell to cell,
+    and the config's [t_start, cap] is none of them."""
+    if "window_start" in ds and "t_reached" in ds:
+        starts = np.asarray(ds["window_start"].values, dtype=float)
+        ends = np.asarray(ds["t_reached"].values, dtype=float)
+        ok = np.isfinite(starts) & np.isfinite(ends)
+        if ok.any() and (np.ptp(starts[ok]) > 0 or np.ptp(ends[ok]) > 0):
+            return (
+                "observables over each cell's stationary window: starts "
+                f"{starts[ok].min():g}–{starts[ok].max():g} s, ends "
+                f"{ends[ok].min():g}–{ends[ok].max():g} s"
+            )
     start, end = ds.attrs.get("t_start_s"), ds.attrs.get("t_final_s")
     if start is None or end is None:
         return None
