@@ -195,3 +195,13 @@ def test_the_window_note_of_stationary_windows_gives_the_cells_range():
     assert note == "observables over each cell's stationary window: starts 4–12 s, ends 6–14 s"
     fixed = ds.assign(window_start=ds.window_start * 0 + 2.0, t_reached=ds.t_reached * 0 + 14.0)
     assert plots.window_note(fixed) == "observables over the analysis window [2, 14] s"
+
+
+def test_the_mean_rop_title_counts_the_realisations_each_cell_had():
+    # A collocation study's fall-back cells ran Monte Carlo: the title says so.
+    from drillsim.plots.maps import realisations_label
+
+    counts = xr.Dataset({"n_realizations": (("V0", "Omega"), [[9, 9], [128, np.nan]])})
+    assert realisations_label(counts, None) == "9 realisations per cell (128 at 1 cell)"
+    same = xr.Dataset({"n_realizations": (("V0", "Omega"), [[8, 8], [8, 8]])})
+    assert realisations_label(same, None) == "8 realisations per cell"

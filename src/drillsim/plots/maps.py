@@ -125,9 +125,30 @@ def mean_rop_figure(
     draw_map(ax, statistics, _mean_rop(statistics), options, "E[ROP] (m/h)")
     mark_optimum(ax, optimum, "robust optimum", **_ROBUST)
     ax.set_title(
-        f"Expected rate of penetration E[ROP], {plan.n_realizations} realisations per cell"
+        f"Expected rate of penetration E[ROP], {realisations_label(statistics, plan)}",
+        fontsize=10,
     )
     save_figure(figure, out, options, note)
+
+
+def realisations_label(statistics, plan: StudyPlan) -> str:
+    """ "9 realisations per cell", or with the cells that differ (a collocation study's
+    Monte Carlo fall-backs): "9 realisations per cell (128 at 1 cell)"; from the map's
+    ``n_realizations``, the plan's count where the map has none."""
+    if "n_realizations" not in statistics:
+        return f"{plan.n_realizations} realisations per cell"
+    counts = np.asarray(statistics["n_realizations"].values, dtype=float).ravel()
+    counts = counts[np.isfinite(counts) & (counts > 0)].astype(int)
+    if counts.size == 0:
+        return f"{plan.n_realizations} realisations per cell"
+    values, cells = np.unique(counts, return_counts=True)
+    usual = int(values[np.argmax(cells)])
+    others = [
+        f"{int(v)} at {int(c)} cell{'s' if c > 1 else ''}"
+        for v, c in zip(values, cells)
+        if v != usual
+    ]
+    return f"{usual} realisations per cell" + (f" ({', '.join(others)})" if others else "")
 
 
 def p_constraint_figure(
