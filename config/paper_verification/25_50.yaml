@@ -1,0 +1,16 @@
+# config/paper.yaml's verification rules at the paper's point (25 m/h, 50 rpm) alone
+# (issue 31, item 3; docs/reproduction.md, "The paper regime verified"): the paper's physics
+# (literal strains, straight start, 49 modes, c[M], [0, 10] s), a one-cell study whose
+# realisations are the paper study's own (realisation i is the same whatever their number),
+# rerun at tol/4 and tol/16, twice the basis, half and twice the mesh and the next window.
+#   drillsim pipeline --cores 2 all --configfile config/paper.yaml config/paper_verification/25_50.yaml
+study:
+  name: paper_verification_25_50
+  efficiency_window: {V0_m_per_h: [25.0, 25.0], Omega_rpm: [50.0, 50.0], n_V0: 1, n_Omega: 1}
+  rop_window: {V0_m_per_h: [25.0, 25.0], Omega_rpm: [50.0, 50.0], n_V0: 1, n_Omega: 1}
+  convergence_cells: [[25.0, 50.0]]
+monte_carlo:
+  n_realizations: 8              # the cell's Monte Carlo statistics (their half-width enters the rule)
+  block_size: 4
+verification:
+  n_realizations: 3
