@@ -102,6 +102,13 @@ def window_cells(ds: xr.Dataset, window: str) -> list[tuple[float, float]]:
     return cells
 
 
+#: The paper's deterministic objectives tabled at its points: label, display scale, format.
+NOMINAL_ROWS = {
+    "efficiency": ("efficiency, nominal (%)", 0.01, ".2f"),
+    "rop": ("rop, nominal (m/h)", M_PER_H, ".3f"),
+}
+
+
 def at(ds: xr.Dataset, name: str, v0: float, omega: float) -> float:
     """``ds[name]`` at the cell nearest (v0 m/h, omega rpm) (NaN: not simulated there)."""
     return float(ds[name].sel(V0=v0 * M_PER_H, Omega=omega * RPM, method="nearest"))
@@ -121,27 +128,17 @@ def paper_points(results: Path) -> str:
     for result, paper in PAPER_RESULTS.items():
         v0, omega = paper["V0"] / M_PER_H, paper["Omega"] / RPM
         point = f"({v0:g}, {omega:g}) {result.replace('_', ' ')}"
-        if paper["objective"] == "efficiency":
-            value = at(deterministic, "efficiency", v0, omega)
-            numerical = (
-                at(intervals, "mean_efficiency_numerical", v0, omega)
-                * value
-                / max(at(intervals, "mean_efficiency", v0, omega), 1e-300)
+        if paper["objective"] in NOMINAL_ROWS:
+            name = paper["objective"]
+            label, scale, fmt = NOMINAL_ROWS[name]
+            value = at(deterministic, name, v0, omega)
+            # The verification's relative error (intervals.nc: of the means) at this value.
+            relative = at(intervals, f"mean_{name}_numerical", v0, omega) / max(
+                at(intervals, f"mean_{name}", v0, omega), 1e-300
             )
             rows.append(
-                f"| {point} | efficiency, nominal (%) | {paper['value'] * 100:g} | "
-                f"{value * 100:.2f} | – | {numerical * 100:.2g} |"
-            )
-        elif paper["objective"] == "rop":
-            value = at(deterministic, "rop", v0, omega)
-            numerical = (
-                at(intervals, "mean_rop_numerical", v0, omega)
-                * value
-                / max(at(intervals, "mean_rop", v0, omega), 1e-300)
-            )
-            rows.append(
-                f"| {point} | rop, nominal (m/h) | {paper['value'] / M_PER_H:g} | "
-                f"{value / M_PER_H:.3f} | – | {numerical / M_PER_H:.2g} |"
+                f"| {point} | {label} | {paper['value'] / scale:g} | "
+                f"{format(value / scale, fmt)} | – | {relative * value / scale:.2g} |"
             )
         else:
             value = at(intervals, "mean_rop", v0, omega)
@@ -152,11 +149,11 @@ def paper_points(results: Path) -> str:
                 f"{at(intervals, 'mean_rop_mc_half_width', v0, omega) / M_PER_H:.2g} | "
                 f"{at(intervals, 'mean_rop_numerical', v0, omega) / M_PER_H:.2g} |"
             )
-        margin = at(intervals, "stress_margin_high_total", v0, omega)
         low = at(intervals, "stress_margin_low_total", v0, omega)
+        high = at(intervals, "stress_margin_high_total", v0, omega)
         rows.append(
             f"| {point} | UTS − E[max σ_VM] (MPa), total interval | > 0 | "
-            f"[{low / MPA:.1f}, {margin / MPA:.1f}] | "
+            f"[{low / MPA:.1f}, {high / MPA:.1f}] | "
             f"{at(intervals, 'stress_margin_mc_half_width', v0, omega) / MPA:.2g} | "
             f"{at(intervals, 'stress_margin_numerical', v0, omega) / MPA:.2g} |"
         )

@@ -35,8 +35,7 @@ from pathlib import Path
 
 import xarray as xr
 
-#: The jobs of the study's cells; every other kind but the models is post-processing.
-CELL_KINDS = ("nominal", "block", "montecarlo", "verification_run")
+from drillsim.pipeline.fallback import FALLBACK_ATTRIBUTE
 
 
 @dataclass(frozen=True)
@@ -80,7 +79,7 @@ def fallback_cells(results: Path) -> set[str]:
     cells = set()
     for path in (results / "cells").glob("*/*/montecarlo.nc"):
         with xr.open_dataset(path) as ds:
-            if ds.attrs.get("montecarlo_fallback", "none") != "none":
+            if ds.attrs.get(FALLBACK_ATTRIBUTE) == "monte_carlo":
                 cells.add("/".join(path.parts[-3:-1]))
     return cells
 
