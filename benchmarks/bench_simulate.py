@@ -9,8 +9,8 @@ step control, reports for one realisation:
 wall time per simulated second, accepted steps, smallest and largest step, iterations
 per step, tangent rebuilds and rejected steps by reason; then a block of 16 realisations
 (per realisation); then the cost of the pieces of one iteration measured inside compiled
-loops (expand Φq, forces, project Φᵀ F, tangent, iteration matrix, stress), and the
-scaling with the number of elements. Kernels are compiled (or loaded from the cache) by a
+loops (expand Φq, forces, the internal and the wall forces alone, project Φᵀ F, tangent,
+iteration matrix, stress), and the scaling with the number of elements. Kernels are compiled (or loaded from the cache) by a
 warm-up run first; its time is printed.
 """
 
@@ -29,6 +29,8 @@ from drillsim.dynamics.newmark import evaluate
 from drillsim.dynamics.simulate import reduced_system, simulate, warm_up
 from drillsim.dynamics.system import expand, project
 from drillsim.dynamics.tangent import build_tangent, iteration_matrix
+from drillsim.fe.element import internal_force
+from drillsim.mechanics.contact import wall_forces
 from drillsim.mechanics.forces import N_SCALARS
 from drillsim.mechanics.observables import running_max_von_mises
 from drillsim.model.build import build_model
@@ -99,6 +101,23 @@ def _loop_project(system, force, k, m):
 
 
 @numba.njit
+def _loop_internal(system, q, k):
+    force = np.zeros(q.size)
+    strain = 0.0
+    for _ in range(k):
+        strain += internal_force(q, system.element_length, system.section, force)
+    return strain
+
+
+@numba.njit
+def _loop_wall(system, q, qd, k):
+    force, normal = np.zeros(q.size), np.zeros(q.size // 6)
+    for _ in range(k):
+        wall_forces(q, qd, system.wall, force, normal)
+    return force[1]
+
+
+@numba.njit
 def _loop_tangent(system, q, qd, k, m):
     stiff, damp = np.zeros((m, m)), np.zeros((m, m))
     for _ in range(k):
@@ -144,6 +163,8 @@ def profile(model):
         (_loop_evaluate, (system, q, 1)),
         (_loop_expand, (system, q, 1)),
         (_loop_project, (system, state, 1, m)),
+        (_loop_internal, (system, state, 1)),
+        (_loop_wall, (system, state, velocity, 1)),
         (_loop_tangent, (system, state, velocity, 1, m)),
         (_loop_matrix, (system, 1, m)),
         (_loop_stress, (state, 1, 0.0)),
@@ -156,6 +177,12 @@ def profile(model):
         ),
         "  expand Φq": microseconds(_loop_expand, system, q, k, repeats=k),
         "  project Φᵀ F": microseconds(_loop_project, system, state, k, m, repeats=k),
+        "  forces: the internal force f_int alone": microseconds(
+            _loop_internal, system, state, k, repeats=k
+        ),
+        "  forces: wall shock and friction alone": microseconds(
+            _loop_wall, system, state, velocity, k, repeats=k
+        ),
         "tangent, resting pipe (≈ 425 nodes on the wall)": microseconds(
             _loop_tangent, system, state, velocity, 100, m, repeats=100
         ),
