@@ -10,8 +10,8 @@ wall time per simulated second, accepted steps, smallest and largest step, itera
 per step, tangent rebuilds and rejected steps by reason; then a block of 16 realisations
 (per realisation); then the cost of the pieces of one iteration measured inside compiled
 loops (expand Φq, forces, the internal and the wall forces alone, project Φᵀ F, tangent,
-iteration matrix, stress), and the scaling with the number of elements. Kernels are compiled (or loaded from the cache) by a
-warm-up run first; its time is printed.
+iteration matrix, stress), and the scaling with the number of elements. Kernels are
+compiled (or loaded from the cache) by a warm-up run first; its time is printed.
 """
 
 from __future__ import annotations

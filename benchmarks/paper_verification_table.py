@@ -25,21 +25,21 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from drillsim.pipeline.verification import OBSERVABLES
+from drillsim.pipeline.verification import OBSERVABLES, RULED
 
-CHECKS = ("step_tolerance", "reduced_basis", "mesh", "window")
-CHECK_NAMES = {
-    "step_tolerance": "step",
-    "reduced_basis": "basis",
-    "mesh": "mesh",
-    "window": "window",
-}
-RULED = ("rop", "efficiency", "max_von_mises")
-LABELS = {"rop": "rop (m/h)", "efficiency": "efficiency", "max_von_mises": "max σ_VM (MPa)"}
+#: The verification's checks (its CSV's names) and their short names in a verdict.
+CHECKS = {"step_tolerance": "step", "reduced_basis": "basis", "mesh": "mesh", "window": "window"}
 
 
-def _rows(results: Path) -> list[dict]:
-    with open(results / "verification" / "verification.csv", newline="") as f:
+def _label(observable: str) -> str:
+    name = {"max_von_mises": "max σ_VM"}.get(observable, observable)
+    unit = OBSERVABLES[observable][2]
+    return f"{name} ({unit})" if unit else name
+
+
+def _csv(results: Path, name: str) -> list[dict]:
+    """The rows of ``results/verification/<name>.csv``."""
+    with open(results / "verification" / f"{name}.csv", newline="") as f:
         return list(csv.DictReader(f))
 
 
@@ -54,7 +54,7 @@ def _format(x: float) -> str:
 
 def _verdict(by_check: dict, total: dict) -> str:
     open_checks = {
-        verdict: [CHECK_NAMES[c] for c in CHECKS if by_check[c]["verdict"] == verdict]
+        verdict: [short for c, short in CHECKS.items() if by_check[c]["verdict"] == verdict]
         for verdict in ("not converged", "unresolved")
     }
     text = f"**{total['verdict']}**" if total["verdict"] != "converged" else "converged"
@@ -70,7 +70,7 @@ def table(results_dirs: list[Path], sample: str = "realisations") -> str:
         "|" + "---|" * 10,
     ]
     for results in results_dirs:
-        rows = [r for r in _rows(results) if r["sample"] == sample]
+        rows = [r for r in _csv(results, "verification") if r["sample"] == sample]
         for observable in RULED:
             factor = OBSERVABLES[observable][1]
             mine = {r["check"]: r for r in rows if r["observable"] == observable}
@@ -84,7 +84,7 @@ def table(results_dirs: list[Path], sample: str = "realisations") -> str:
                 for c in CHECKS
             ]
             lines.append(
-                f"| {cell} | {LABELS[observable]} | {_size(total['base'], factor):.4g} | "
+                f"| {cell} | {_label(observable)} | {_size(total['base'], factor):.4g} | "
                 + " | ".join(checks)
                 + f" | {abs(_size(total['error'], factor)):.3g} "
                 f"({100 * float(total['relative_error']):.3g} %) "
@@ -109,18 +109,20 @@ def pair_cost(results: Path) -> tuple[float, float]:
     against the study's, the same factor for every level), from the jobs' Snakemake
     benchmarks."""
     bench = results / "benchmarks"
-    seconds, count = 0.0, 0
-    for tsv in bench.glob("cells/V0~*/Omega~*/block~*.tsv"):
-        with xr.open_dataset(results / tsv.relative_to(bench).with_suffix(".nc")) as ds:
-            count += ds.sizes["realization"]
-        seconds += _seconds(tsv)
-    base = seconds / count  # a realisation of the study's blocks, their mean
+
+    def per_realisation(pattern: str) -> dict[Path, float]:
+        """Each job's wall time over its realisations (its NetCDF file's count)."""
+        times = {}
+        for tsv in bench.glob(pattern):
+            with xr.open_dataset(results / tsv.relative_to(bench).with_suffix(".nc")) as ds:
+                times[tsv] = _seconds(tsv) / ds.sizes["realization"]
+        return times
+
+    blocks = per_realisation("cells/V0~*/Omega~*/block~*.tsv")
+    base = sum(blocks.values()) / len(blocks)  # a realisation of the study's blocks, their mean
     levels, later = base, 0.0
-    for tsv in bench.glob("verification/*/V0~*/Omega~*/realizations.tsv"):
-        level = tsv.parts[-4]
-        with xr.open_dataset(results / tsv.relative_to(bench).with_suffix(".nc")) as ds:
-            seconds = _seconds(tsv) / ds.sizes["realization"]
-        if level.startswith("window"):
+    for tsv, seconds in per_realisation("verification/*/V0~*/Omega~*/realizations.tsv").items():
+        if tsv.parts[-4].startswith("window"):
             later = seconds
         else:
             levels += seconds
@@ -136,7 +138,8 @@ def pairs(results_dirs: list[Path]) -> str:
         "|" + "---|" * 9,
     ]
     for results in results_dirs:
-        levels = [r for r in _levels(results) if r["sample"] == "realisations"]
+        cell = results.name.removeprefix("paper_verification_").replace("_", ", ")
+        levels = [r for r in _csv(results, "levels") if r["sample"] == "realisations"]
         (window,) = (results / "verification" / "window~1").glob("V0~*/Omega~*/realizations.nc")
         cost, cost_later = pair_cost(results)
         with xr.open_dataset(window) as later:
@@ -151,9 +154,8 @@ def pairs(results_dirs: list[Path]) -> str:
                 values = later[observable].values / factor
                 sd = float(np.std(values, ddof=1))
                 n_now, n_later = _pairs(spread, base), _pairs(math.sqrt(2) * sd, values.mean())
-                cell = results.name.removeprefix("paper_verification_").replace("_", ", ")
                 lines.append(
-                    f"| ({cell}) | {LABELS[observable]} | {spread:.2g} (value {base:.4g}) "
+                    f"| ({cell}) | {_label(observable)} | {spread:.2g} (value {base:.4g}) "
                     f"| {n_now:.3g} | {n_now * cost / 3600:.3g} | {values.mean():.4g} "
                     f"| {sd:.2g} | {n_later:.3g} | {n_later * cost_later / 3600:.3g} |"
                 )
@@ -162,11 +164,6 @@ def pairs(results_dirs: list[Path]) -> str:
             f"{cost_later:.0f} over the next (every level of every check) | | | | | | |"
         )
     return "\n".join(lines)
-
-
-def _levels(results: Path) -> list[dict]:
-    with open(results / "verification" / "levels.csv", newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def main(argv=None) -> None:
